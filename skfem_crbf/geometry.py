@@ -1,0 +1,166 @@
+"""Beam geometry: centreline, cross-section frames and the reference coordinates e0.
+
+A beam is a ``MeshLine1`` in the arc length ``s`` of its centreline (the
+element coordinate x of the straight configuration; scikit-fem's line mesh
+must stay 1-D) plus, at every node, the reference position ``X(s)`` and an
+orthonormal frame ``[t, d2, d3]`` (tangent, cross-section axes y and z).
+The reference nodal coordinates ``e0`` of a parent basis follow from the
+names of its nodal coordinates: ``r -> X``, ``r_x -> t``, ``r_y -> d2``,
+``r_z -> d3`` (so ``X = S e0``, the reference of Eq. 25).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from skfem import MeshLine1
+
+
+def _finite_vector(v, name) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be three finite numbers, got {v!r}")
+    return v
+
+
+def _check_positive(value, name):
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+def _check_elements(n):
+    if int(n) != n or n < 1:
+        raise ValueError(f"number of elements must be a positive integer, got {n!r}")
+    return int(n)
+
+
+@dataclass
+class Beam:
+    """A beam: mesh in arc length, node positions and frames, cross-section.
+
+    Attributes
+    ----------
+    mesh : MeshLine1
+        Mesh in the arc-length coordinate, vertices ``s``.
+    X : ndarray (nnodes, 3)
+        Reference centreline positions.
+    frames : ndarray (nnodes, 3, 3)
+        Columns ``[t, d2, d3]``: unit tangent and cross-section axes.
+    width, height : float
+        Section size along d2 (W, y) and d3 (H, z).
+    """
+
+    mesh: MeshLine1
+    X: np.ndarray
+    frames: np.ndarray
+    width: float
+    height: float
+
+    @property
+    def s(self) -> np.ndarray:
+        return self.mesh.p[0]
+
+    @property
+    def length(self) -> float:
+        return float(self.s[-1] - self.s[0])
+
+    @property
+    def nnodes(self) -> int:
+        return self.X.shape[0]
+
+    @property
+    def area(self) -> float:
+        return self.width * self.height
+
+    def node_at(self, s: float) -> int:
+        """Index of the node at arc length ``s`` (raises if there is none)."""
+        i = int(np.argmin(np.abs(self.s - s)))
+        if not np.isclose(self.s[i], s, atol=1e-9 * max(self.length, 1.0)):
+            raise ValueError(f"no node at arc length s = {s}")
+        return i
+
+    def nodal_reference(self, dofnames) -> np.ndarray:
+        """Reference nodal coordinates, shape (nnodes, nkinds, 3)."""
+        table = {"r": self.X, "r_x": self.frames[:, :, 0],
+                 "r_y": self.frames[:, :, 1], "r_z": self.frames[:, :, 2]}
+        return np.stack([table[name] for name in dofnames], axis=1)
+
+
+def _frame(direction, normal):
+    t = direction / np.linalg.norm(direction)
+    d2 = normal - np.dot(normal, t) * t
+    if np.linalg.norm(d2) < 1e-12 * np.linalg.norm(normal):
+        raise ValueError("cross-section axis 'normal' must not be parallel to the beam direction")
+    d2 /= np.linalg.norm(d2)
+    return np.column_stack([t, d2, np.cross(t, d2)])
+
+
+def straight_beam(length: float, n_elements: int, width: float, height: float,
+                  origin=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0),
+                  normal=(0.0, 1.0, 0.0), nodes=None) -> Beam:
+    """A straight beam along ``direction`` with section axis y along ``normal``.
+
+    Parameters
+    ----------
+    length, n_elements, width, height
+        Length L, number of equal elements (ignored if ``nodes`` is given),
+        section width W (along y) and height H (along z).
+    origin, direction, normal
+        Start point, beam axis and the section's y axis (made orthogonal to
+        the axis); z completes a right-handed frame.
+    nodes
+        Optional increasing arc-length coordinates from 0 to L.
+    """
+    _check_positive(length, "beam length")
+    _check_positive(width, "section width")
+    _check_positive(height, "section height")
+    origin = _finite_vector(origin, "origin")
+    direction = _finite_vector(direction, "direction")
+    normal = _finite_vector(normal, "normal")
+    if np.linalg.norm(direction) == 0:
+        raise ValueError("beam direction must be non-zero")
+    if nodes is None:
+        s = np.linspace(0.0, length, _check_elements(n_elements) + 1)
+    else:
+        s = np.asarray(nodes, dtype=float)
+        if s.ndim != 1 or s.size < 2 or np.any(np.diff(s) <= 0) or not np.isclose(s[0], 0) \
+                or not np.isclose(s[-1], length):
+            raise ValueError("nodes must increase strictly from 0 to the beam length")
+    A = _frame(direction, normal)
+    X = origin + np.outer(s, A[:, 0])
+    return Beam(MeshLine1.init_tensor(s), X, np.repeat(A[None], s.size, axis=0),
+                float(width), float(height))
+
+
+def arc_beam(radius: float, angle: float, n_elements: int, width: float, height: float,
+             center=(0.0, 0.0, 0.0), start=(1.0, 0.0, 0.0), plane_normal=(0.0, 0.0, 1.0),
+             section_in_plane: bool = True) -> Beam:
+    """A beam along a circular arc (an initially curved reference).
+
+    The arc starts at ``center + radius * start`` and turns by ``angle``
+    (radians, right-handed about ``plane_normal``).  The section's y axis
+    is the inward radial direction if ``section_in_plane`` (bending in the
+    arc's plane is bending about z), else the plane normal.
+    """
+    for v, name in ((radius, "arc radius"), (width, "section width"), (height, "section height")):
+        _check_positive(v, name)
+    if not np.isfinite(angle) or angle == 0:
+        raise ValueError(f"arc angle must be finite and non-zero, got {angle!r}")
+    n = _check_elements(n_elements)
+    center = _finite_vector(center, "center")
+    u = _finite_vector(start, "start")
+    k = _finite_vector(plane_normal, "plane_normal")
+    k = k / np.linalg.norm(k)
+    u = u - np.dot(u, k) * k
+    u /= np.linalg.norm(u)
+    v = np.cross(k, u)
+    sgn = np.sign(angle)
+    phi = np.linspace(0.0, abs(angle), n + 1)
+    s = radius * phi
+    radial = np.cos(phi)[:, None] * u + sgn * np.sin(phi)[:, None] * v
+    X = center + radius * radial
+    t = -np.sin(phi)[:, None] * u + sgn * np.cos(phi)[:, None] * v
+    d2 = -radial if section_in_plane else np.repeat(k[None] * sgn, n + 1, axis=0)
+    d3 = np.cross(t, d2)
+    frames = np.stack([t, d2, d3], axis=2)
+    return Beam(MeshLine1.init_tensor(s), X, frames, float(width), float(height))

@@ -1,0 +1,184 @@
+"""Nodal coordinate maps e^k = f(p^k) on a parent ANCF basis (paper sections 3-5).
+
+Every element of the paper is a parent basis (ANCF24 or LINBEAM18) plus a
+map from reduced nodal coordinates ``p^k`` to the parent's ANCF nodal
+coordinates ``e^k``:
+
+=============  =========  =======================  ==============================
+element        parent     p^k                      e^k = f(p^k)
+=============  =========  =======================  ==============================
+ANCF24         ancf24     [r, r_x, r_y, r_z]       identity
+ANCF/CRBF18    ancf24     [r, r_x, theta]          [r, r_x, a2, a3]   (Eq. 6-13)
+ANCF/CRBF14    ancf24     [r, theta, alpha]        [r, alpha a1, a2, a3] (Eq. 16-19)
+LINBEAM18      linbeam18  [r, r_y, r_z]            identity
+CRBF12         linbeam18  [r, theta]               [r, a2, a3]        (Eq. 23-24)
+=============  =========  =======================  ==============================
+
+A map returns f, its Jacobian ``B^k = de^k/dp^k`` and its second
+derivatives ``d2e^k/dp^k2``.  From these one code path gives everything:
+``gamma^k = (d2e/dp2)[p', p']`` (= ``(dB/dt) p'``, Eq. 11-13, 19, 24), and
+the geometric tangent term ``sum_i Q_i d2e_i/dp2`` of statics.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .rotations import get_rotation
+
+PARENT_KINDS = {"ancf24": ("r", "r_x", "r_y", "r_z"), "linbeam18": ("r", "r_y", "r_z")}
+
+
+class NodalMap:
+    """A nodal coordinate map on a parent basis.
+
+    Parameters
+    ----------
+    parent
+        ``'ancf24'`` or ``'linbeam18'``.
+    sources
+        For each parent kind, how it is produced: ``('copy', name)`` copies
+        the reduced block ``name``; ``('col', j)`` is column j of the
+        rotation matrix A; ``('alpha_col', j)`` is ``alpha`` times it.
+    blocks
+        Reduced blocks ``[(name, size), ...]`` in order; ``'theta'`` has the
+        rotation parametrisation's size.
+    rotation
+        Rotation parametrisation name (used only if a block is ``theta``).
+    """
+
+    def __init__(self, name: str, parent: str, sources, blocks, rotation: str = "euler_xyz"):
+        self.name = name
+        self.parent = parent
+        self.kinds = PARENT_KINDS[parent]
+        self.sources = tuple(sources)
+        self.rotation = get_rotation(rotation) if any(b == "theta" for b, _ in blocks) else None
+        sizes = {b: (self.rotation.size if b == "theta" else n) for b, n in blocks}
+        self.slices, start = {}, 0
+        for b, _ in blocks:
+            self.slices[b] = slice(start, start + sizes[b])
+            start += sizes[b]
+        self.size = start
+        self.ne = 3 * len(self.kinds)
+        self.is_identity = all(s[0] == "copy" for s in self.sources) and self.size == self.ne
+        self.names = [f"{b}^{c + 1}" if sizes[b] > 1 else b
+                      for b, _ in blocks for c in range(sizes[b])]
+
+    def __repr__(self):
+        rot = f", rotation={self.rotation.name!r}" if self.rotation else ""
+        return f"NodalMap({self.name!r}, parent={self.parent!r}{rot})"
+
+    def evaluate(self, P: np.ndarray, second: bool = True):
+        """f, B and d2e/dp2 for m nodes.
+
+        Parameters
+        ----------
+        P : ndarray (m, size)
+
+        Returns
+        -------
+        e : (m, ne)
+        B : (m, ne, size)
+        H : (m, ne, size, size) or None (None when the map is linear)
+        """
+        P = np.atleast_2d(P)
+        m = P.shape[0]
+        e = np.zeros((m, self.ne))
+        B = np.zeros((m, self.ne, self.size))
+        H = np.zeros((m, self.ne, self.size, self.size)) if (second and not self.is_identity) else None
+        if self.rotation is not None:
+            th = self.slices["theta"]
+            A, dA, ddA = self.rotation.derivatives(P[:, th])
+        for k, (how, arg) in enumerate(self.sources):
+            rows = slice(3 * k, 3 * k + 3)
+            if how == "copy":
+                src = self.slices[arg]
+                e[:, rows] = P[:, src]
+                B[:, rows, src] = np.eye(3)
+            elif how == "col":
+                e[:, rows] = A[:, :, arg]
+                B[:, rows, th] = dA[:, :, arg, :]
+                if H is not None:
+                    H[:, rows, th, th] = ddA[:, :, arg]
+            elif how == "alpha_col":
+                al = self.slices["alpha"]
+                alpha = P[:, al]  # (m, 1)
+                e[:, rows] = alpha * A[:, :, arg]
+                B[:, rows, th] = alpha[:, :, None] * dA[:, :, arg, :]
+                B[:, rows, al] = A[:, :, arg, None]
+                if H is not None:
+                    H[:, rows, th, th] = alpha[:, :, None, None] * ddA[:, :, arg]
+                    H[:, rows, th, al] = dA[:, :, arg, :, None]
+                    H[:, rows, al, th] = dA[:, :, arg, None, :]
+            else:  # pragma: no cover - guarded by the constructors below
+                raise ValueError(how)
+        return e, B, H
+
+    def from_ancf(self, e0: np.ndarray) -> np.ndarray:
+        """Reduced coordinates of ANCF nodal coordinates (m, ne), e.g. the reference.
+
+        Raises ``ValueError`` if the ANCF coordinates are not representable
+        (e.g. non-orthonormal transverse gradients for a CRBF map).
+        """
+        e0 = np.atleast_2d(e0)
+        m = e0.shape[0]
+        vec = {kind: e0[:, 3 * k:3 * k + 3] for k, kind in enumerate(self.kinds)}
+        P = np.zeros((m, self.size))
+        if self.rotation is not None:
+            a2, a3 = vec["r_y"], vec["r_z"]
+            A = np.stack([np.cross(a2, a3), a2, a3], axis=2)
+            P[:, self.slices["theta"]] = self.rotation.from_matrix(A)
+        for (how, arg), kind in zip(self.sources, self.kinds):
+            if how == "copy":
+                P[:, self.slices[arg]] = vec[kind]
+            elif how == "alpha_col":
+                P[:, self.slices["alpha"]] = np.linalg.norm(vec[kind], axis=1)[:, None]
+        back = self.evaluate(P, second=False)[0]
+        err = np.abs(back - e0).max()
+        if not err <= 1e-8 * max(1.0, np.abs(e0).max()):
+            raise ValueError(f"{self.name}: these ANCF nodal coordinates cannot be represented "
+                             f"(mismatch {err:.2e}); CRBF nodes need orthonormal r_y, r_z "
+                             "(and r_x along r_y x r_z for CRBF14)")
+        return P
+
+
+def identity_map(parent: str) -> NodalMap:
+    """Plain ANCF nodes: p = e."""
+    kinds = PARENT_KINDS[parent]
+    return NodalMap(parent, parent, [("copy", k) for k in kinds], [(k, 3) for k in kinds])
+
+
+def crbf18_map(rotation: str = "euler_xyz") -> NodalMap:
+    """ANCF/CRBF18: p = [r, r_x, theta], r_y = a2, r_z = a3 (Eq. 10-13)."""
+    return NodalMap("crbf18", "ancf24", [("copy", "r"), ("copy", "r_x"), ("col", 1), ("col", 2)],
+                    [("r", 3), ("r_x", 3), ("theta", 3)], rotation)
+
+
+def crbf14_map(rotation: str = "euler_xyz") -> NodalMap:
+    """ANCF/CRBF14: p = [r, theta, alpha], r_x = alpha a1, r_y = a2, r_z = a3 (Eq. 16-19)."""
+    return NodalMap("crbf14", "ancf24",
+                    [("copy", "r"), ("alpha_col", 0), ("col", 1), ("col", 2)],
+                    [("r", 3), ("theta", 3), ("alpha", 1)], rotation)
+
+
+def crbf12_map(rotation: str = "euler_xyz") -> NodalMap:
+    """CRBF12 on LINBEAM18: p = [r, theta], r_y = a2, r_z = a3 (Eq. 23-24)."""
+    return NodalMap("crbf12", "linbeam18", [("copy", "r"), ("col", 1), ("col", 2)],
+                    [("r", 3), ("theta", 3)], rotation)
+
+
+#: element name -> (display name, parent basis, map factory)
+ELEMENTS = {
+    "ancf24": ("ANCF24", "ancf24", lambda rotation="euler_xyz": identity_map("ancf24")),
+    "crbf18": ("ANCF/CRBF18", "ancf24", crbf18_map),
+    "crbf14": ("ANCF/CRBF14", "ancf24", crbf14_map),
+    "linbeam18": ("LINBEAM18", "linbeam18", lambda rotation="euler_xyz": identity_map("linbeam18")),
+    "crbf12": ("CRBF12", "linbeam18", crbf12_map),
+}
+
+
+def element_map(element: str, rotation: str = "euler_xyz") -> NodalMap:
+    """The nodal map of a named element (``ancf24``, ``crbf18``, ...)."""
+    try:
+        return ELEMENTS[element][2](rotation)
+    except KeyError:
+        raise ValueError(f"unknown element {element!r}; choose from {', '.join(ELEMENTS)}") from None

@@ -1,0 +1,90 @@
+"""St. Venant-Kirchhoff material: D (paper Eq. A.1) and the ECM split D = D0 + Dv."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Voigt order used throughout: xx, yy, zz, 2xy, 2xz, 2yz (paper Eq. 25).
+VOIGT_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+MODELS = ("gcm", "ecm")
+
+
+@dataclass(frozen=True)
+class Material:
+    """Linear elastic isotropic material.
+
+    Parameters
+    ----------
+    E
+        Young's modulus in Pa, > 0.
+    nu
+        Poisson ratio, in (-1, 0.5).
+    rho
+        Density in kg/m^3, >= 0 (only needed for mass and gravity).
+    """
+
+    E: float
+    nu: float
+    rho: float = 0.0
+
+    def __post_init__(self):
+        for name in ("E", "nu", "rho"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float, np.floating, np.integer)) or not np.isfinite(v):
+                raise ValueError(f"Material: {name} must be a finite number, got {v!r}")
+        if self.E <= 0:
+            raise ValueError(f"Material: Young's modulus E must be > 0, got {self.E}")
+        if not -1.0 < self.nu < 0.5:
+            raise ValueError(f"Material: Poisson ratio nu must lie in (-1, 0.5), got {self.nu}")
+        if self.rho < 0:
+            raise ValueError(f"Material: density rho must be >= 0, got {self.rho}")
+
+    @property
+    def lam(self) -> float:
+        """First Lame parameter."""
+        return self.E * self.nu / ((1 + self.nu) * (1 - 2 * self.nu))
+
+    @property
+    def mu(self) -> float:
+        """Shear modulus G."""
+        return self.E / (2 * (1 + self.nu))
+
+    def D(self) -> np.ndarray:
+        """Elasticity matrix in Voigt notation with engineering shear (Eq. A.1)."""
+        D = np.zeros((6, 6))
+        D[:3, :3] = self.lam
+        D[[0, 1, 2], [0, 1, 2]] += 2 * self.mu
+        D[[3, 4, 5], [3, 4, 5]] = self.mu
+        return D
+
+
+def ecm_split(material: Material, k2: float = 5 / 6, k3: float = 5 / 6):
+    """Split D into D0 (volume) and Dv (centreline) for the ECM (Eq. 26, Appendix).
+
+    ``D0 = diag(E, E, E, k2 G, k3 G, G)`` holds no Poisson coupling;
+    ``Dv`` is the normal-strain block of D minus ``E I3`` with zero shear
+    rows and columns.
+
+    Parameters
+    ----------
+    material
+        The material.
+    k2, k3
+        Shear correction factors of the xy and xz shear strains.  The
+        default 5/6 reproduces the paper's tables (Cowper's value does not).
+
+    Returns
+    -------
+    D0, Dv : ndarray
+        Two (6, 6) matrices.
+    """
+    for name, k in (("k2", k2), ("k3", k3)):
+        if not np.isfinite(k) or k <= 0:
+            raise ValueError(f"shear correction factor {name} must be > 0, got {k}")
+    G = material.mu
+    D0 = np.diag([material.E, material.E, material.E, k2 * G, k3 * G, G])
+    Dv = np.zeros((6, 6))
+    Dv[:3, :3] = material.D()[:3, :3] - material.E * np.eye(3)
+    return D0, Dv

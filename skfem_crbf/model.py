@@ -1,0 +1,233 @@
+"""A beam model: parent basis + nodal maps + material + quadrature.
+
+:class:`BeamModel` answers what solvers ask (internal force and tangent in
+reduced coordinates, the mass, loads) without the solver knowing which of
+the five elements it runs.  Forces, tangents and mass are computed once in
+ANCF coordinates by :mod:`skfem_crbf.kernels` and mapped through the nodal
+maps (Q_p = B^T Q_e, K_p = B^T K_e B + geometric term, M_p = B^T M B).
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import CellBasis, ElementVector
+
+from .elements import PARENTS
+from .geometry import Beam
+from .kernels import internal_forces, strain_energy, consistent_mass, body_force
+from .layout import NodalLayout
+from .maps import ELEMENTS, element_map
+from .material import Material, MODELS, ecm_split
+from .quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
+                         build_rule, centerline_rule, section_rule)
+
+
+def _element_coordinates(e: np.ndarray, element_dofs: np.ndarray) -> np.ndarray:
+    """Global ANCF vector -> per-element nodal matrices (nel, 3, nsh)."""
+    n, nel = element_dofs.shape
+    return e[element_dofs].reshape(n // 3, 3, nel).transpose(2, 1, 0)
+
+
+class BeamModel:
+    """A beam discretised with one of the paper's elements.
+
+    Parameters
+    ----------
+    beam
+        Geometry (:func:`~skfem_crbf.geometry.straight_beam`, ``arc_beam``).
+    element
+        ``'ancf24'``, ``'crbf18'``, ``'crbf14'``, ``'linbeam18'`` or ``'crbf12'``.
+    material
+        :class:`~skfem_crbf.material.Material`.
+    model
+        ``'gcm'`` (general continuum mechanics, Eq. 25) or ``'ecm'``
+        (enhanced continuum mechanics, Eq. 26).
+    maps
+        Optional list of one :class:`~skfem_crbf.maps.NodalMap` per node
+        (mixed meshes); overrides ``element``'s map but must share its parent.
+    rotation
+        Rotation parametrisation of the CRBF maps (``'euler_xyz'``).
+    k2, k3
+        ECM shear correction factors (default 5/6).
+    axial_points, section_points, centerline_points
+        Gauss points along x (default 5 for ANCF24, 3 for LINBEAM18), over
+        the section (default 3 x 3) and along the ECM centreline (default:
+        ``axial_points``).
+    """
+
+    def __init__(self, beam: Beam, element: str = "ancf24", material: Material | None = None,
+                 model: str = "gcm", maps=None, rotation: str = "euler_xyz",
+                 k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
+                 section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None):
+        if element not in ELEMENTS:
+            raise ValueError(f"unknown element {element!r}; choose from {', '.join(ELEMENTS)}")
+        if model not in MODELS:
+            raise ValueError(f"unknown elastic model {model!r}; choose from {', '.join(MODELS)}")
+        if not isinstance(material, Material):
+            raise ValueError("material must be a skfem_crbf.Material")
+        self.beam, self.element, self.material, self.model = beam, element, material, model
+        self.display_name, self.parent, _ = ELEMENTS[element]
+        if maps is None:
+            m = element_map(element, rotation)
+            maps = [m] * beam.nnodes
+        if len(maps) != beam.nnodes:
+            raise ValueError(f"need one nodal map per node ({beam.nnodes}), got {len(maps)}")
+        self.layout = NodalLayout(maps)
+        if self.layout.parent != self.parent:
+            raise ValueError(f"nodal maps are on parent {self.layout.parent!r}, element "
+                             f"{element!r} needs {self.parent!r}")
+
+        axial_points = DEFAULT_AXIAL_POINTS[self.parent] if axial_points is None else axial_points
+        centerline_points = axial_points if centerline_points is None else centerline_points
+        self.quadrature = dict(axial=axial_points, section=tuple(section_points),
+                               centerline=centerline_points)
+        elem_cls = PARENTS[self.parent]
+        # scikit-fem: vector basis for the DOF numbering and boundary selection,
+        # scalar bases (fresh element instances) for the axial quadrature.
+        self.basis = CellBasis(beam.mesh, ElementVector(elem_cls(), 3), intorder=1)
+        self.elem = self.basis.elem.elem
+        self.element_dofs = self.basis.element_dofs
+        self.n_e = self.basis.N
+        if self.n_e != self.layout.n_e:  # pragma: no cover - consistency of the two numberings
+            raise RuntimeError("DOF numbering mismatch between scikit-fem and the nodal layout")
+        e0_nodes = beam.nodal_reference(self.elem.dofnames)  # (nnodes, nk, 3)
+        self.e0 = e0_nodes.reshape(-1).copy()
+        self.p0 = self.layout.from_ancf(self.e0)
+        E0 = _element_coordinates(self.e0, self.element_dofs)
+
+        sbasis = CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(axial_points))
+        y, z, w = section_rule(beam.width, beam.height, *self.quadrature["section"])
+        if model == "gcm":
+            self.rules = [build_rule(sbasis, E0, y, z, w, material.D())]
+        else:
+            D0, Dv = ecm_split(material, k2, k3)
+            cbasis = sbasis if centerline_points == axial_points else \
+                CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(centerline_points))
+            self.rules = [build_rule(sbasis, E0, y, z, w, D0),
+                          build_rule(cbasis, E0, *centerline_rule(beam.width, beam.height), Dv)]
+        self.volume_rule = self.rules[0]
+        n = self.element_dofs.shape[0]
+        self._rows = np.broadcast_to(self.element_dofs.T[:, :, None], (beam.mesh.nelements, n, n)).ravel()
+        self._cols = np.broadcast_to(self.element_dofs.T[:, None, :], (beam.mesh.nelements, n, n)).ravel()
+        self._mass = None
+
+    # ----------------------------------------------------------------- sizes
+    @property
+    def n_p(self) -> int:
+        """Number of reduced (solver) coordinates."""
+        return self.layout.n_p
+
+    @property
+    def nelements(self) -> int:
+        return self.beam.mesh.nelements
+
+    # ------------------------------------------------------------ assembly
+    def _assemble_vector(self, fe: np.ndarray) -> np.ndarray:
+        return np.bincount(self.element_dofs.T.ravel(), weights=fe.ravel(), minlength=self.n_e)
+
+    def _assemble_matrix(self, Ke: np.ndarray) -> sp.csr_matrix:
+        return sp.csr_matrix((Ke.ravel(), (self._rows, self._cols)), shape=(self.n_e, self.n_e))
+
+    def element_coordinates(self, e: np.ndarray) -> np.ndarray:
+        """Per-element nodal matrices (nel, 3, nsh) of an ANCF vector."""
+        return _element_coordinates(e, self.element_dofs)
+
+    def internal_force(self, e: np.ndarray, tangent: bool = True):
+        """ANCF internal force f = dU/de (= -Q_e) and, optionally, K_e = df/de."""
+        out = internal_forces(self.element_coordinates(e), self.rules, tangent=tangent)
+        if tangent:
+            return self._assemble_vector(out[0]), self._assemble_matrix(out[1])
+        return self._assemble_vector(out)
+
+    def strain_energy(self, e: np.ndarray) -> float:
+        """Total elastic energy U (Eq. 25 / 26)."""
+        return float(strain_energy(self.element_coordinates(e), self.rules).sum())
+
+    def mass_matrix(self) -> sp.csr_matrix:
+        """Constant ANCF mass matrix M = int rho S^T S dV (sparse, cached)."""
+        if self._mass is None:
+            self._mass = self._assemble_matrix(consistent_mass(self.volume_rule, self.material.rho))
+        return self._mass
+
+    def gravity_force(self, g) -> np.ndarray:
+        """Generalized ANCF force of gravity ``g`` (3,) in m/s^2."""
+        return self._assemble_vector(body_force(self.volume_rule, self.material.rho * np.asarray(g, float)))
+
+    def to_ancf(self, p: np.ndarray) -> np.ndarray:
+        """ANCF nodal coordinates e = f(p)."""
+        return self.layout.to_ancf(p)
+
+    def reduced_residual(self, p: np.ndarray, fext, Kext=None, tangent: bool = True):
+        """Residual ``B^T (f_int(e) - F_ext(e))`` and its tangent in reduced coordinates.
+
+        Parameters
+        ----------
+        p
+            Reduced coordinates.
+        fext
+            ANCF external force at this state (array of n_e).
+        Kext
+            ``dF_ext/de`` (sparse) for configuration-dependent loads, or None.
+        """
+        if self.layout.is_identity:
+            if not tangent:
+                return self.internal_force(p, tangent=False) - fext
+            f, K = self.internal_force(p)
+            if Kext is not None:
+                K = K - Kext
+            return f - fext, K
+        e, B, H = self.layout.evaluate(p, second=tangent)
+        if not tangent:
+            return B.T @ (self.internal_force(e, tangent=False) - fext)
+        f, K = self.internal_force(e)
+        if Kext is not None:
+            K = K - Kext
+        R = f - fext
+        Kp = (B.T @ K @ B + self.layout.hessian_term(H, R)).tocsr()
+        return B.T @ R, Kp
+
+    # ------------------------------------------------------------ selection
+    def nodes(self, where) -> np.ndarray:
+        """Node indices selected like scikit-fem's ``basis.get_dofs(where)``.
+
+        ``where`` is a callable of the arc-length coordinate (``lambda x:
+        np.isclose(x[0], 0)``), a node index or a list of node indices.
+        """
+        if callable(where):
+            dofs = self.basis.get_dofs(where).all()
+            return np.unique(dofs // (self.n_e // self.beam.nnodes))
+        nodes = np.atleast_1d(np.asarray(where, dtype=int))
+        if np.any(nodes < 0) or np.any(nodes >= self.beam.nnodes):
+            raise ValueError(f"node indices must lie in [0, {self.beam.nnodes - 1}], got {nodes.tolist()}")
+        return nodes
+
+    def dofs(self, where, names=None) -> np.ndarray:
+        """Reduced DOF indices of the selected nodes, optionally only some names.
+
+        Names are those of the node's map, e.g. ``'r^1'``, ``'r_x^2'``,
+        ``'theta^3'``, ``'alpha'``; a name without component (``'r'``)
+        selects all its components.
+        """
+        out = []
+        for k in self.nodes(where):
+            mnames = self.layout.names(k)
+            sel = range(len(mnames)) if names is None else \
+                [i for i, n in enumerate(mnames) if n in names or n.split("^")[0] in names]
+            if names is not None and not sel:
+                raise ValueError(f"node {k} ({self.layout.maps[k].name}) has none of the DOFs {names}; "
+                                 f"it has {mnames}")
+            out.extend(self.layout.p_offsets[k] + np.array(list(sel), dtype=int))
+        return np.array(out, dtype=int)
+
+    def clamp(self, where) -> np.ndarray:
+        """DOFs of a clamp: every reduced coordinate of the selected nodes."""
+        return self.dofs(where)
+
+    def spherical_joint(self, where) -> np.ndarray:
+        """DOFs of a spherical joint: the position r of the selected nodes."""
+        return self.dofs(where, ["r"])
+
+    def node_position(self, e: np.ndarray, node: int) -> np.ndarray:
+        """Position r of a node from an ANCF vector."""
+        k = self.n_e // self.beam.nnodes
+        return e[node * k:node * k + 3]

@@ -1,0 +1,144 @@
+"""Quadrature: scikit-fem's axial Gauss rule times a cross-section rule.
+
+The volume rule of a beam element is the tensor product of the axial
+Gauss-Legendre rule that scikit-fem's ``CellBasis`` evaluates on
+``MeshLine1`` and a Gauss rule over the rectangular W x H cross-section.
+The ECM centreline rule (Eq. 26, second term) takes the same axial points
+at y = z = 0 with weight W*H.
+
+Defaults (the paper's tables are reproduced with them):
+
+* ANCF24: 5 axial points, 3 x 3 over the section, 5 on the centreline.
+* LINBEAM18: 3 axial points (the minimum that reproduces Tables 3/5),
+  3 x 3 over the section, 3 on the centreline.
+
+Reduced rules (e.g. 3 axial x 2 x 2) are cheaper; for the large-load
+cantilever they change the tip value by up to about 7e-4 relative, see
+``docs/validation.md``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+DEFAULT_AXIAL_POINTS = {"ancf24": 5, "linbeam18": 3}
+DEFAULT_SECTION_POINTS = (3, 3)
+
+
+def axial_intorder(npoints: int) -> int:
+    """scikit-fem integration order whose Gauss rule has ``npoints`` points."""
+    if int(npoints) != npoints or npoints < 1:
+        raise ValueError(f"number of axial quadrature points must be a positive integer, got {npoints}")
+    return 2 * int(npoints) - 1
+
+
+def section_rule(width: float, height: float, ny: int = 3, nz: int = 3):
+    """Tensor Gauss-Legendre rule on [-W/2, W/2] x [-H/2, H/2].
+
+    Returns
+    -------
+    y, z, w : ndarray
+        Points and weights, ``w.sum() == width * height``.
+    """
+    for name, n in (("ny", ny), ("nz", nz)):
+        if int(n) != n or n < 1:
+            raise ValueError(f"section quadrature {name} must be a positive integer, got {n}")
+    gy, wy = np.polynomial.legendre.leggauss(int(ny))
+    gz, wz = np.polynomial.legendre.leggauss(int(nz))
+    Y, Z = np.meshgrid(gy * width / 2, gz * height / 2, indexing="ij")
+    W = np.outer(wy * width / 2, wz * height / 2)
+    return Y.ravel(), Z.ravel(), W.ravel()
+
+
+def centerline_rule(width: float, height: float):
+    """The ECM centreline 'rule': the point y = z = 0 with weight W*H."""
+    return np.zeros(1), np.zeros(1), np.array([width * height])
+
+
+@dataclass
+class IntegrationRule:
+    """Precomputed data of one integration rule over all elements.
+
+    Attributes
+    ----------
+    N : ndarray (nel, nq, nsh)
+        Scalar shape functions S_a at the points.
+    g : ndarray (nel, nq, nsh, 3)
+        ``J0^-1 R0``-pushed gradients: ``F = sum_a e_a g_a^T`` is the
+        deformation gradient in the local orthonormal reference frame R0.
+    w : ndarray (nel, nq)
+        Physical weights ``w_x l * w_yz * det J0``.
+    D : ndarray (6, 6)
+        Elasticity matrix used with this rule.
+    """
+
+    N: np.ndarray
+    g: np.ndarray
+    w: np.ndarray
+    D: np.ndarray
+
+
+def section_factors(kinds, y, z):
+    """Cross-section factors c_a(y, z) and their gradients for each kind."""
+    c = np.empty((len(kinds), y.size))
+    dc = np.zeros((len(kinds), y.size, 2))
+    for a, k in enumerate(kinds):
+        if k == "1":
+            c[a] = 1.0
+        elif k == "y":
+            c[a] = y
+            dc[a, :, 0] = 1.0
+        elif k == "z":
+            c[a] = z
+            dc[a, :, 1] = 1.0
+        else:
+            raise ValueError(f"unknown section factor {k!r}")
+    return c, dc
+
+
+def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRule:
+    """Tensor the scikit-fem axial rule of ``basis`` with a section rule.
+
+    Parameters
+    ----------
+    basis
+        Scalar ``CellBasis`` of a parent element (``ElementLineBeam``).
+    E0 : ndarray (nel, 3, nsh)
+        Reference nodal coordinates per element (X = S e0, Eq. 25).
+    y, z, wyz
+        Section points and weights (``section_rule`` or ``centerline_rule``).
+    D
+        Elasticity matrix to store with the rule.
+    """
+    elem = basis.elem
+    nsh = elem.nshape
+    kinds = [s for _, s in elem.local_functions()]
+    phi = np.array([basis.basis[a][0].value for a in range(nsh)])  # (nsh, nel, nqa)
+    dphi = np.array([basis.basis[a][0].grad[0] for a in range(nsh)])
+    c, dc = section_factors(kinds, np.asarray(y), np.asarray(z))  # (nsh, ns), (nsh, ns, 2)
+    nel, nqa = phi.shape[1:]
+    ns = c.shape[1]
+    N = np.einsum("aeq,as->eqsa", phi, c)
+    dN = np.empty((nel, nqa, ns, nsh, 3))
+    dN[..., 0] = np.einsum("aeq,as->eqsa", dphi, c)
+    dN[..., 1] = np.einsum("aeq,as->eqsa", phi, dc[..., 0])
+    dN[..., 2] = np.einsum("aeq,as->eqsa", phi, dc[..., 1])
+    N = N.reshape(nel, nqa * ns, nsh)
+    dN = dN.reshape(nel, nqa * ns, nsh, 3)
+    J0 = np.einsum("eka,eqaj->eqkj", E0, dN)
+    detJ0 = np.linalg.det(J0)
+    if np.any(~np.isfinite(detJ0)) or np.any(detJ0 <= 0):
+        bad = np.unique(np.nonzero(~(detJ0 > 0))[0])
+        raise ValueError(
+            f"reference configuration is degenerate or inverted (det J0 <= 0) in elements {bad.tolist()[:10]}; "
+            "check the cross-section axes and that the beam is not curved more tightly than its section")
+    # Strain is measured in the local orthonormal frame R0 of the reference
+    # (Gram-Schmidt of J0, tangent first), so that D0 of the ECM stays
+    # aligned with the beam axis whatever the beam's direction.
+    Q, Rr = np.linalg.qr(J0)
+    Q = Q * np.sign(np.diagonal(Rr, axis1=-2, axis2=-1))[..., None, :]
+    T = np.linalg.solve(J0, Q)  # J0^-1 R0
+    g = np.einsum("eqak,eqkj->eqaj", dN, T)
+    wq = (basis.dx[:, :, None] * np.asarray(wyz)[None, None, :]).reshape(nel, nqa * ns)
+    return IntegrationRule(N=N, g=g, w=wq * detJ0, D=np.asarray(D, dtype=float))

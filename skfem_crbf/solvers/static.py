@@ -1,0 +1,150 @@
+"""Static equilibrium: Newton-Raphson with adaptive load stepping.
+
+Solves ``B^T (f_int(f(p)) - lambda F_ext) = 0`` on the free reduced
+coordinates for lambda going from 0 to 1.  An increment whose Newton
+iterations diverge or do not converge is halved (cut-back) and retried;
+after an easy increment the next one grows.  Failure raises
+:class:`StaticSolveError` carrying the last converged state.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+
+class StaticSolveError(RuntimeError):
+    """Newton failed; ``p`` and ``load_factor`` are the last converged state."""
+
+    def __init__(self, message, p=None, load_factor=0.0):
+        super().__init__(message)
+        self.p = p
+        self.load_factor = load_factor
+
+
+@dataclass
+class StaticResult:
+    """Converged static state.
+
+    Attributes
+    ----------
+    p, e
+        Reduced and ANCF coordinates.
+    newton_iterations
+        Total Newton iterations (all increments).
+    load_steps
+        Accepted load increments.
+    cutbacks
+        Rejected (halved) increments.
+    wall_time_s
+        Solve time.
+    history
+        Accepted load factors.
+    """
+
+    p: np.ndarray
+    e: np.ndarray
+    newton_iterations: int
+    load_steps: int
+    cutbacks: int
+    wall_time_s: float
+    history: list = field(default_factory=list)
+
+
+def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, tol: float = 1e-10,
+                 max_iter: int = 25, min_increment: float = 1e-4, p_start=None) -> StaticResult:
+    """Solve the static problem of ``model`` under ``loads``.
+
+    Parameters
+    ----------
+    model
+        :class:`~skfem_crbf.model.BeamModel`.
+    loads
+        :class:`~skfem_crbf.loads.Loads` (ANCF coordinates).
+    fixed
+        Reduced DOF indices held fixed (e.g. ``model.clamp(...)``).
+    fixed_values
+        Their values (default: the reference ``model.p0``).
+    load_steps
+        Initial number of equal load increments.
+    tol
+        Convergence when the free residual satisfies
+        ``|R_free| <= tol * max(|F_ext|, 1)`` (or the Newton correction is
+        at round-off level).
+    max_iter
+        Newton iterations per increment before cut-back.
+    min_increment
+        Smallest load increment before giving up.
+    p_start
+        Initial guess (default the reference).
+    """
+    if int(load_steps) != load_steps or load_steps < 1:
+        raise ValueError(f"load_steps must be a positive integer, got {load_steps}")
+    t0 = time.perf_counter()
+    p = np.array(model.p0 if p_start is None else p_start, dtype=float)
+    fixed = np.unique(np.asarray(fixed, dtype=int))
+    if fixed_values is not None:
+        p[fixed] = fixed_values
+    else:
+        p[fixed] = model.p0[fixed]
+    free = np.setdiff1d(np.arange(model.n_p), fixed)
+    if not np.all(np.isfinite(loads.constant)):
+        raise ValueError("the external load contains NaN or infinite values")
+    fscale = max(np.linalg.norm(loads.constant), 1.0)
+
+    lam, dlam = 0.0, 1.0 / load_steps
+    iterations = cutbacks = 0
+    history = []
+    while lam < 1.0 - 1e-14:
+        dlam = min(dlam, 1.0 - lam)
+        target = lam + dlam
+        trial = p.copy()
+        ok, it = _newton(model, loads, trial, free, target, tol, max_iter, fscale)
+        iterations += it
+        if ok:
+            p, lam = trial, target
+            history.append(lam)
+            if it <= 4:
+                dlam *= 2.0
+        else:
+            cutbacks += 1
+            dlam *= 0.5
+            if dlam < min_increment:
+                raise StaticSolveError(
+                    f"Newton did not converge: load increment fell below {min_increment:g} at load "
+                    f"factor {lam:.6g} ({cutbacks} cut-backs); the last converged state is kept in "
+                    "the exception (.p, .load_factor)", p=p, load_factor=lam)
+    return StaticResult(p=p, e=model.to_ancf(p), newton_iterations=iterations,
+                        load_steps=len(history), cutbacks=cutbacks,
+                        wall_time_s=time.perf_counter() - t0, history=history)
+
+
+def _newton(model, loads, p, free, lam, tol, max_iter, fscale):
+    """Newton iterations in place on ``p``; returns (converged, iterations)."""
+    r0 = None
+    for it in range(1, max_iter + 1):
+        e = model.to_ancf(p)
+        R, K = model.reduced_residual(p, loads.force(e, lam), loads.stiffness(lam))
+        Rf = R[free]
+        rn = np.linalg.norm(Rf)
+        if not np.isfinite(rn):
+            return False, it
+        if r0 is None:
+            r0 = rn
+        if rn <= tol * fscale:
+            return True, it - 1
+        if it > 3 and rn > 1e6 * max(r0, tol * fscale):
+            return False, it
+        Kf = K[free][:, free].tocsc()
+        try:
+            dp = spla.spsolve(Kf, -Rf)
+        except RuntimeError:
+            return False, it
+        if not np.all(np.isfinite(dp)):
+            return False, it
+        p[free] += dp
+        if np.linalg.norm(dp) <= 1e-14 * max(np.linalg.norm(p[free]), 1.0):
+            return True, it
+    return False, max_iter
