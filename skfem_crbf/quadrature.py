@@ -114,7 +114,7 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRu
     elem = basis.elem
     nsh = elem.nshape
     kinds = [s for _, s in elem.local_functions()]
-    phi = np.array([basis.basis[a][0].value for a in range(nsh)])  # (nsh, nel, nqa)
+    phi = np.array([np.asarray(basis.basis[a][0]) for a in range(nsh)])  # (nsh, nel, nqa)
     dphi = np.array([basis.basis[a][0].grad[0] for a in range(nsh)])
     c, dc = section_factors(kinds, np.asarray(y), np.asarray(z))  # (nsh, ns), (nsh, ns, 2)
     nel, nqa = phi.shape[1:]

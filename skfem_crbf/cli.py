@@ -1,0 +1,167 @@
+"""The ``skfem-crbf`` command line."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .maps import ELEMENTS
+from .material import MODELS
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump, exit code 2
+        raise _CliError(message)
+
+
+class _CliError(Exception):
+    pass
+
+
+def _writable_dir(path: str) -> Path:
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        probe = p / ".skfem-crbf-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise _CliError(f"cannot write to output folder {path!r}: {exc.strerror or exc}") from None
+    return p
+
+
+def _public(d: dict) -> dict:
+    return {k: v for k, v in d.items() if not k.startswith("_")}
+
+
+def cmd_cantilever(args) -> int:
+    from .scenes import solve_cantilever
+    options = {}
+    if args.axial_points is not None:
+        options["axial_points"] = args.axial_points
+    if args.section_points is not None:
+        options["section_points"] = tuple(args.section_points)
+    r = solve_cantilever(args.element, args.elements, args.load, args.model,
+                         load_steps=args.load_steps, **options)
+    if args.vtk or args.png:
+        from .output.vtk import write_beam_vtu
+        if args.vtk:
+            write_beam_vtu(args.vtk, r["_model"], r["_result"].e)
+        if args.png:
+            from .output.render import render_static_png
+            render_static_png(args.png, r["_model"], r["_result"].e, field=args.field)
+    if args.json:
+        print(json.dumps(_public(r)))
+    else:
+        ux, uy, uz = r["tip_displacement"]
+        print(f"{ELEMENTS[args.element][0]} {args.model.upper()} n={args.elements} P={args.load:g} N: "
+              f"tip u = [{ux:.6e}, {uy:.9e}, {uz:.3e}] m, {r['newton_iterations']} Newton iterations, "
+              f"{r['wall_time_s']:.3f} s")
+    return 0
+
+
+def cmd_tables(args) -> int:
+    from .studies.static_tables import run_static_tables, write_static_tables
+    out = _writable_dir(args.out)
+    rows = run_static_tables(args.tables, progress=_progress_printer(args.tables))
+    paths = write_static_tables(rows, out)
+    print(f"wrote {paths['csv']} and {paths['markdown']}")
+    return 0
+
+
+def _progress_printer(tables):
+    from .paper_data import static_cells
+    from tqdm import tqdm
+    bar = tqdm(total=sum(len(static_cells(t)) for t in tables), desc="cantilever cells",
+               file=sys.stderr, leave=False)
+
+    def step(row):
+        bar.update(1)
+        if bar.n == bar.total:
+            bar.close()
+    return step
+
+
+def cmd_paper(args) -> int:
+    from .studies.report import write_report
+    out = _writable_dir(args.out)
+    path = write_report(out, full=args.full)
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_solid(args) -> int:
+    from .solid import solid_cantilever
+    r = solid_cantilever(args.load, mesh=tuple(args.mesh), grading=args.grading)
+    if args.json:
+        print(json.dumps(r))
+    else:
+        print(f"solid cantilever P={args.load:g} N, mesh {args.mesh}: end-face centroid u = "
+              f"{r['tip_displacement']} m ({r['wall_time_s']:.2f} s)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="skfem-crbf", description="Spatial ANCF and ANCF/CRBF beam elements "
+                "(Kulkarni & Shabana) on scikit-fem.")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+
+    c = sub.add_parser("cantilever", help="the paper's static cantilever (section 7.1)")
+    c.add_argument("--element", choices=list(ELEMENTS), default="ancf24")
+    c.add_argument("--elements", type=int, default=10)
+    c.add_argument("--load", type=float, default=6.25e4, help="tip load in N along -y (default 62500)")
+    c.add_argument("--model", choices=list(MODELS), default="gcm")
+    c.add_argument("--load-steps", type=int, default=None, help="initial load increments")
+    c.add_argument("--axial-points", type=int, default=None)
+    c.add_argument("--section-points", type=int, nargs=2, default=None, metavar=("NY", "NZ"))
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+    c.add_argument("--vtk", default=None, metavar="FILE.vtu", help="write the deformed beam")
+    c.add_argument("--png", default=None, metavar="FILE.png", help="render the deformed beam")
+    c.add_argument("--field", default="eps_xx", help="field to colour the render with")
+    c.set_defaults(func=cmd_cantilever)
+
+    t = sub.add_parser("tables", help="Tables 2-5 beside the paper's values")
+    t.add_argument("--out", required=True)
+    t.add_argument("--tables", nargs="+", choices=["table2", "table3", "table4", "table5"],
+                   default=["table2", "table3", "table4", "table5"])
+    t.set_defaults(func=cmd_tables)
+
+    r = sub.add_parser("paper", help="reproduce the paper's results into a report")
+    r.add_argument("--out", required=True)
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("--quick", action="store_true", help="a few minutes on 2 cores (default)")
+    g.add_argument("--full", action="store_true", help="the whole study")
+    r.set_defaults(func=cmd_paper)
+
+    s = sub.add_parser("solid-cantilever", help="3D solid cross-check (scikit-fem quadratic hexahedra)")
+    s.add_argument("--load", type=float, default=6.25e4)
+    s.add_argument("--mesh", type=int, nargs=3, default=[16, 4, 2], metavar=("NX", "NY", "NZ"))
+    s.add_argument("--grading", type=float, default=1.0)
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=cmd_solid)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        return args.func(args)
+    except _CliError as exc:
+        print(f"skfem-crbf: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("skfem-crbf: interrupted; finished results are on disk", file=sys.stderr)
+        return 130
+    except (ValueError, OSError, RuntimeError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"skfem-crbf: error: {msg}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,52 @@
+"""Elastic energy, forces and tangent: finite differences and objectivity."""
+import numpy as np
+import pytest
+
+from skfem_crbf import BeamModel, Material, straight_beam, arc_beam
+from conftest import rigid_motion, random_rotation
+
+CASES = [(el, mod) for el in ("ancf24", "linbeam18") for mod in ("gcm", "ecm")]
+
+
+def _deformed(model, rng, scale=0.2):
+    return model.e0 + scale * rng.standard_normal(model.n_e)
+
+
+@pytest.mark.parametrize("element,model_name", CASES)
+def test_force_is_gradient_of_energy(element, model_name, rng):
+    # central differences of U at a random large deformation (20 % gradients)
+    model = BeamModel(straight_beam(1.0, 3, 0.1, 0.05), element, Material(2e7, 0.3), model_name)
+    e = _deformed(model, rng)
+    f = model.internal_force(e, tangent=False)
+    h = 1e-6
+    fd = np.array([(model.strain_energy(e + h * d) - model.strain_energy(e - h * d)) / (2 * h)
+                   for d in np.eye(model.n_e)])
+    np.testing.assert_allclose(f, fd, rtol=0, atol=1e-6 * np.abs(f).max())
+
+
+@pytest.mark.parametrize("element,model_name", CASES)
+def test_tangent_is_jacobian_of_force(element, model_name, rng):
+    model = BeamModel(arc_beam(1.0, 1.0, 3, 0.1, 0.05), element, Material(2e7, 0.3), model_name)
+    e = _deformed(model, rng)
+    _, K = model.internal_force(e)
+    K = K.toarray()
+    h = 1e-6
+    fd = np.column_stack([(model.internal_force(e + h * d, tangent=False)
+                           - model.internal_force(e - h * d, tangent=False)) / (2 * h)
+                          for d in np.eye(model.n_e)])
+    np.testing.assert_allclose(K, fd, rtol=0, atol=1e-6 * np.abs(K).max())
+    np.testing.assert_allclose(K, K.T, rtol=0, atol=1e-12 * np.abs(K).max())
+
+
+@pytest.mark.parametrize("element,model_name", CASES)
+@pytest.mark.parametrize("curved", [False, True])
+def test_rigid_motion_gives_zero_strain_and_force(element, model_name, curved, rng):
+    geom = arc_beam(0.8, 2.0, 4, 0.1, 0.05) if curved else \
+        straight_beam(2.0, 4, 0.5, 0.1, direction=(1, -2, 0.5), normal=(0, 0, 1))
+    model = BeamModel(geom, element, Material(2.07e11, 0.3), model_name)
+    e = rigid_motion(model, random_rotation(rng), rng.standard_normal(3))
+    # scale of forces for a 1 % strain, to judge round-off
+    fscale = np.abs(model.internal_force(model.e0 + 0.01 * rng.standard_normal(model.n_e),
+                                         tangent=False)).max()
+    assert np.abs(model.internal_force(e, tangent=False)).max() < 1e-10 * fscale
+    assert model.strain_energy(e) < 1e-20 * fscale

@@ -1,0 +1,128 @@
+"""Nodal maps: B, gamma, the mapped tangent and the nonlinear mass."""
+import numpy as np
+import pytest
+
+from skfem_crbf import BeamModel, Material, straight_beam, arc_beam, element_map
+from skfem_crbf.rotations import EulerXYZ, skew
+
+CRBF = ("crbf18", "crbf14", "crbf12")
+
+
+def _model(element, n=3, geom=None, rho=7200.0):
+    geom = geom or straight_beam(1.0, n, 0.1, 0.05)
+    return BeamModel(geom, element, Material(2e7, 0.3, rho), "ecm")
+
+
+def _random_state(model, rng, angle=0.6):
+    p = model.p0 + 0.1 * rng.standard_normal(model.n_p)
+    for k in range(model.beam.nnodes):
+        names = model.layout.names(k)
+        th = [model.layout.p_offsets[k] + i for i, n in enumerate(names) if n.startswith("theta")]
+        p[th] = model.p0[th] + angle * rng.uniform(-1, 1, 3) * [1, 0.5, 1]  # keep |theta_2| < pi/2
+    return p
+
+
+def test_euler_B_blocks_are_paper_formula(rng):
+    # Eq. 10: d r_y / d theta = -skew(a2) G,  d r_z / d theta = -skew(a3) G
+    rot = EulerXYZ()
+    th = rng.uniform(-1.2, 1.2, (5, 3))
+    A, dA, _ = rot.derivatives(th)
+    G = rot.G(th)
+    for j in range(3):
+        np.testing.assert_allclose(dA[:, :, j, :], -skew(A[:, :, j]) @ G, atol=1e-14)
+
+
+@pytest.mark.parametrize("element", CRBF)
+def test_B_and_second_derivatives_against_finite_differences(element, rng):
+    m = element_map(element)
+    P = rng.standard_normal((4, m.size))
+    e, B, H = m.evaluate(P)
+    h = 1e-6
+    for i in range(m.size):
+        d = np.zeros(m.size)
+        d[i] = h
+        ep, Bp, _ = m.evaluate(P + d)
+        em, Bm, _ = m.evaluate(P - d)
+        np.testing.assert_allclose(B[:, :, i], (ep - em) / (2 * h), atol=1e-8)
+        np.testing.assert_allclose(H[:, :, :, i], (Bp - Bm) / (2 * h), atol=1e-8)
+
+
+@pytest.mark.parametrize("element", CRBF)
+def test_gamma_against_trajectory(element, rng):
+    # e(t) = f(p(t)) with p(t) = p + v t + a t^2/2:  e'' = B p'' + gamma  (Eq. 12, 14)
+    model = _model(element)
+    p, v, a = _random_state(model, rng), rng.standard_normal(model.n_p), rng.standard_normal(model.n_p)
+    h = 1e-4
+
+    def e_of(t):
+        return model.to_ancf(p + v * t + 0.5 * a * t**2)
+
+    edd = (e_of(h) - 2 * e_of(0.0) + e_of(-h)) / h**2
+    _, B, H = model.layout.evaluate(p)
+    np.testing.assert_allclose(B @ a + model.layout.gamma(H, v), edd, atol=1e-5 * np.abs(edd).max())
+
+
+@pytest.mark.parametrize("element", CRBF)
+def test_reduced_tangent_against_finite_differences(element, rng):
+    model = _model(element, geom=arc_beam(1.0, 1.2, 3, 0.1, 0.05))
+    p = _random_state(model, rng)
+    fext = 1e3 * rng.standard_normal(model.n_e)  # the geometric term needs the total force
+    R, K = model.reduced_residual(p, fext)
+    K = K.toarray()
+    h = 1e-6
+    fd = np.column_stack([(model.reduced_residual(p + h * d, fext, tangent=False)
+                           - model.reduced_residual(p - h * d, fext, tangent=False)) / (2 * h)
+                          for d in np.eye(model.n_p)])
+    np.testing.assert_allclose(K, fd, rtol=0, atol=1e-6 * np.abs(K).max())
+    # without the geometric term the tangent is measurably wrong
+    e, B, H = model.layout.evaluate(p)
+    _, Ke = model.internal_force(e)
+    assert np.abs((B.T @ Ke @ B).toarray() - fd).max() > 1e-4 * np.abs(K).max()
+
+
+@pytest.mark.parametrize("element", CRBF)
+def test_rigid_rotation_gives_zero_force(element, rng):
+    model = _model(element)
+    R = EulerXYZ().matrix(np.array([0.7, -1.1, 2.5]))[0]
+    e0 = model.e0.reshape(model.beam.nnodes, -1, 3)
+    e = (e0 @ R.T)
+    e[:, 0] += [0.3, -2.0, 1.0]
+    p = model.layout.from_ancf(e.ravel())
+    f = model.reduced_residual(p, np.zeros(model.n_e), tangent=False)
+    scale = np.abs(model.reduced_residual(_random_state(model, rng, 0.05), np.zeros(model.n_e),
+                                          tangent=False)).max()
+    assert np.abs(f).max() < 1e-10 * scale
+
+
+@pytest.mark.parametrize("element", CRBF)
+def test_kinetic_energy_of_spinning_beam(element, rng):
+    # rigid spin about the origin: T = 1/2 p'^T (B^T M B) p' = 1/2 w.I w exactly
+    L, W, H, rho = 1.0, 0.1, 0.05, 7200.0
+    model = _model(element, n=4, geom=straight_beam(L, 4, W, H), rho=rho)
+    omega = np.array([0.4, -1.3, 2.1])
+    R = EulerXYZ().matrix(np.array([0.3, 0.4, -0.2]))[0]  # spin seen at a rotated pose
+    e0 = model.e0.reshape(model.beam.nnodes, -1, 3)
+    e = e0 @ R.T
+    p = model.layout.from_ancf(e.ravel())
+    edot = np.cross(omega, e)  # every nodal vector (positions too) turns with omega
+    pdot = np.zeros(model.n_p)
+    rot = EulerXYZ()
+    for k in range(model.beam.nnodes):
+        names = model.layout.names(k)
+        off = model.layout.p_offsets[k]
+        th = [off + i for i, nm in enumerate(names) if nm.startswith("theta")]
+        pdot[th] = np.linalg.solve(rot.G(p[th])[0], omega)
+        pdot[off:off + 3] = edot[k, 0]
+        if "r_x^1" in names:
+            i = names.index("r_x^1")
+            pdot[off + i:off + i + 3] = edot[k, 1]
+    _, B, _ = model.layout.evaluate(p)
+    Mp = (B.T @ model.mass_matrix() @ B).toarray()
+    mass = rho * L * W * H
+    I0 = np.diag([mass * (W**2 + H**2) / 12, mass * (L**2 / 3 + H**2 / 12),
+                  mass * (L**2 / 3 + W**2 / 12)])
+    I0[0, 1] = I0[1, 0] = 0.0
+    I = R @ I0 @ R.T
+    np.testing.assert_allclose(0.5 * pdot @ Mp @ pdot, 0.5 * omega @ I @ omega, rtol=1e-12)
+    np.testing.assert_allclose(Mp, Mp.T, atol=1e-14 * np.abs(Mp).max())
+    assert np.linalg.eigvalsh(Mp).min() > 0
