@@ -69,10 +69,13 @@ def _strain_operator(F: np.ndarray, g: np.ndarray) -> np.ndarray:
     return B
 
 
-def internal_forces(E: np.ndarray, rules, tangent: bool = True):
+def internal_forces(E: np.ndarray, rules, tangent: bool = True, backend: str = "numba"):
     """Internal force f = dU/de and tangent K = d2U/de2 per element.
 
     The generalized elastic force of the paper is ``Q_e = -f``.
+    ``backend='numba'`` runs the compiled kernels of
+    :mod:`skfem_crbf.kernels_numba`; ``'numpy'`` the vectorised reference
+    below (same results to round-off).
 
     Returns
     -------
@@ -83,6 +86,18 @@ def internal_forces(E: np.ndarray, rules, tangent: bool = True):
     n = 3 * nsh
     f = np.zeros((nel, nsh, 3))
     K = np.zeros((nel, n, n)) if tangent else None
+    if backend == "numba":
+        from . import kernels_numba as nb
+        E = np.ascontiguousarray(E)
+        for rule in rules:
+            if tangent:
+                nb.forces_and_tangent(E, rule.g, rule.w, rule.D, f, K)
+            else:
+                nb.forces(E, rule.g, rule.w, rule.D, f)
+        f = f.reshape(nel, n)
+        return (f, K) if tangent else f
+    if backend != "numpy":
+        raise ValueError(f"unknown kernel backend {backend!r}")
     for rule in rules:
         F = deformation_gradient(E, rule.g)
         eps = green_lagrange(F)

@@ -191,6 +191,19 @@ class _SolidModel:
                                weights=fe.ravel(), minlength=self.nfree + 1)
         return out[:-1]
 
+    def energy(self, u_free: np.ndarray, load: float) -> float:
+        """Total potential energy ``int W(E) dX - load * f_ext . u``."""
+        ue = self._element_values(u_free)
+        w = 0.0
+        for sl in self._chunks():
+            F = self._def_grad(ue, sl)
+            C = np.einsum("kIeq,kJeq->IJeq", F, F)
+            E = 0.5 * (C - np.eye(3)[:, :, None, None])
+            trE = E[0, 0] + E[1, 1] + E[2, 2]
+            W = 0.5 * self.lam * trE**2 + self.mu * np.einsum("IJeq,IJeq->eq", E, E)
+            w += float(np.sum(W * self.dx[sl]))
+        return w - load * float(self.fext @ u_free)
+
     def residual(self, u_free: np.ndarray, load: float) -> np.ndarray:
         """Out-of-balance force ``f_int(u) - load * f_ext`` (free DOFs)."""
         return self.internal_force(u_free) - load * self.fext
@@ -266,27 +279,43 @@ def _factor_solve(K: sp.csr_matrix, rhs: np.ndarray) -> np.ndarray:
 
 def _newton(model: _SolidModel, u0: np.ndarray, load: float, fnorm: float,
             tol: float, max_iter: int, solve: Callable) -> tuple[np.ndarray, int, bool, float]:
-    """Newton with backtracking line search on the residual norm."""
+    """Newton with a backtracking line search.
+
+    A trial step ``u + alpha du`` (alpha = 1, 1/2, ..., 1/64) is accepted if
+    it lowers the residual norm, or if it satisfies the Armijo condition on
+    the potential energy (dead loads are conservative).  The energy test is
+    needed because the first full step of every increment raises ``||R||``
+    by one to two orders of magnitude (membrane forces from the rotation
+    mismatch) although Newton then converges quadratically; a pure
+    residual-norm search cuts those good steps and stalls.
+    """
     u = u0.copy()
     R = model.residual(u, load)
     rn = np.linalg.norm(R)
+    Pi = model.energy(u, load)
     for it in range(1, max_iter + 1):
         du = solve(model.tangent(u), -R)
         if not np.all(np.isfinite(du)):
             return u, it, False, rn / fnorm
+        slope = float(du @ R)              # dPi/dalpha at alpha = 0
         alpha = 1.0
         while True:
             u_try = u + alpha * du
             R_try = model.residual(u_try, load)
             rn_try = np.linalg.norm(R_try)
-            # Armijo-type sufficient decrease; 1/64 keeps the search short and
-            # leaves a hopeless step to the load cut-back.
-            if np.isfinite(rn_try) and rn_try <= (1 - 1e-4 * alpha) * rn:
-                break
+            if np.isfinite(rn_try):
+                if rn_try <= (1 - 1e-4 * alpha) * rn:
+                    break
+                if slope < 0:
+                    Pi_try = model.energy(u_try, load)
+                    if Pi_try <= Pi + 1e-4 * alpha * slope:
+                        break
             alpha *= 0.5
             if alpha < 1.0 / 64:
+                # Leave hopeless steps to the load cut-back.
                 return u, it, False, rn / fnorm
         u, R, rn = u_try, R_try, rn_try
+        Pi = model.energy(u, load)
         if rn <= tol * fnorm:
             return u, it, True, rn / fnorm
     return u, max_iter, False, rn / fnorm

@@ -50,3 +50,16 @@ def test_rigid_motion_gives_zero_strain_and_force(element, model_name, curved, r
                                          tangent=False)).max()
     assert np.abs(model.internal_force(e, tangent=False)).max() < 1e-10 * fscale
     assert model.strain_energy(e) < 1e-20 * fscale
+
+
+@pytest.mark.parametrize("element,model_name", CASES)
+def test_compiled_kernels_match_numpy_reference(element, model_name, rng):
+    from skfem_crbf.kernels import internal_forces
+    model = BeamModel(arc_beam(1.0, 1.0, 4, 0.1, 0.05), element, Material(2e7, 0.3), model_name)
+    E = model.element_coordinates(_deformed(model, rng))
+    f_nb, K_nb = internal_forces(E, model.rules, backend="numba")
+    f_np, K_np = internal_forces(E, model.rules, backend="numpy")
+    np.testing.assert_allclose(f_nb, f_np, rtol=0, atol=1e-12 * np.abs(f_np).max())
+    np.testing.assert_allclose(K_nb, K_np, rtol=0, atol=1e-12 * np.abs(K_np).max())
+    np.testing.assert_allclose(internal_forces(E, model.rules, tangent=False, backend="numba"),
+                               f_np, rtol=0, atol=1e-12 * np.abs(f_np).max())

@@ -1,0 +1,116 @@
+"""Compiled (numba) versions of the elastic force and tangent kernels.
+
+Same mathematics and array layout as :mod:`skfem_crbf.kernels` (which is
+the readable reference and is used to test these); one pass per element
+and quadrature point, accumulating the element force and tangent without
+temporaries.  The tangent is built from its upper triangle.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+_PAIRS = np.array([[0, 0], [1, 1], [2, 2], [0, 1], [0, 2], [1, 2]], dtype=np.int64)
+
+
+@njit(cache=True)
+def _point_state(E, g, e, q, D, F, eps, s, S):
+    nsh = E.shape[2]
+    for k in range(3):
+        for j in range(3):
+            acc = 0.0
+            for a in range(nsh):
+                acc += E[e, k, a] * g[e, q, a, j]
+            F[k, j] = acc
+    for v in range(6):
+        i, j = _PAIRS[v, 0], _PAIRS[v, 1]
+        c = F[0, i] * F[0, j] + F[1, i] * F[1, j] + F[2, i] * F[2, j]
+        eps[v] = 0.5 * (c - 1.0) if v < 3 else c
+    for v in range(6):
+        acc = 0.0
+        for w in range(6):
+            acc += D[v, w] * eps[w]
+        s[v] = acc
+    S[0, 0], S[1, 1], S[2, 2] = s[0], s[1], s[2]
+    S[0, 1] = S[1, 0] = s[3]
+    S[0, 2] = S[2, 0] = s[4]
+    S[1, 2] = S[2, 1] = s[5]
+
+
+@njit(cache=True)
+def _add_force(F, S, wq, g, e, q, P, f):
+    """f[e, a, k] += wq (F S g_a)_k: the first Piola stress against the shape gradients."""
+    for k in range(3):
+        for j in range(3):
+            P[k, j] = (F[k, 0] * S[0, j] + F[k, 1] * S[1, j] + F[k, 2] * S[2, j]) * wq
+    for a in range(g.shape[2]):
+        for k in range(3):
+            f[e, a, k] += P[k, 0] * g[e, q, a, 0] + P[k, 1] * g[e, q, a, 1] + P[k, 2] * g[e, q, a, 2]
+
+
+@njit(cache=True)
+def forces(E, g, w, D, f):
+    """Accumulate f[e, a, k] += sum_q w (F S g_a)_k (internal force)."""
+    nel, nq, nsh = g.shape[0], g.shape[1], g.shape[2]
+    F = np.empty((3, 3))
+    eps = np.empty(6)
+    s = np.empty(6)
+    S = np.empty((3, 3))
+    P = np.empty((3, 3))
+    for e in range(nel):
+        for q in range(nq):
+            _point_state(E, g, e, q, D, F, eps, s, S)
+            _add_force(F, S, w[e, q], g, e, q, P, f)
+
+
+@njit(cache=True)
+def forces_and_tangent(E, g, w, D, f, K):
+    """Internal force as :func:`forces` and tangent K[e] += B^T D B + geometric part."""
+    nel, nq, nsh = g.shape[0], g.shape[1], g.shape[2]
+    n = 3 * nsh
+    F = np.empty((3, 3))
+    eps = np.empty(6)
+    s = np.empty(6)
+    S = np.empty((3, 3))
+    P = np.empty((3, 3))
+    B = np.empty((6, n))
+    DB = np.empty((6, n))
+    Sg = np.empty((nsh, 3))
+    for e in range(nel):
+        for q in range(nq):
+            _point_state(E, g, e, q, D, F, eps, s, S)
+            wq = w[e, q]
+            _add_force(F, S, wq, g, e, q, P, f)
+            for a in range(nsh):
+                for k in range(3):
+                    # strain operator d eps_v / d e_ak (engineering shear)
+                    for v in range(6):
+                        i, j = _PAIRS[v, 0], _PAIRS[v, 1]
+                        if v < 3:
+                            B[v, 3 * a + k] = F[k, i] * g[e, q, a, i]
+                        else:
+                            B[v, 3 * a + k] = F[k, i] * g[e, q, a, j] + F[k, j] * g[e, q, a, i]
+                for j in range(3):
+                    Sg[a, j] = (S[j, 0] * g[e, q, a, 0] + S[j, 1] * g[e, q, a, 1]
+                                + S[j, 2] * g[e, q, a, 2]) * wq
+            for v in range(6):
+                for m in range(n):
+                    acc = 0.0
+                    for u in range(6):
+                        acc += D[v, u] * B[u, m]
+                    DB[v, m] = acc * wq
+            for m in range(n):
+                for m2 in range(m, n):
+                    acc = 0.0
+                    for v in range(6):
+                        acc += B[v, m] * DB[v, m2]
+                    K[e, m, m2] += acc
+            for a in range(nsh):
+                for b in range(a, nsh):
+                    kg = g[e, q, a, 0] * Sg[b, 0] + g[e, q, a, 1] * Sg[b, 1] + g[e, q, a, 2] * Sg[b, 2]
+                    for k in range(3):
+                        K[e, 3 * a + k, 3 * b + k] += kg
+        # only the upper triangle was accumulated: mirror it
+        for m in range(n):
+            for m2 in range(m + 1, n):
+                K[e, m2, m] = K[e, m, m2]
