@@ -102,6 +102,72 @@ def cmd_solid(args) -> int:
     return 0
 
 
+HISTORY_COLUMNS = ["t", "tip_x", "tip_y", "tip_z", "eps_xx", "eps_xy", "eps_xz",
+                   "energy_kinetic", "energy_strain", "energy_gravity", "energy_total"]
+
+
+def cmd_pendulum(args) -> int:
+    import csv
+    from .scenes import pendulum_system
+    from .solvers.dynamic import IntegrationError, simulate
+    out = _writable_dir(args.out)
+    if args.frame_every < 1:
+        raise _CliError("--frame-every must be a positive integer")
+    system = pendulum_system(args.element, args.elements, args.preset, args.gravity_axis, args.model,
+                             args.rotation)
+    options = {}
+    if args.integrator == "genalpha":
+        options.update(h=args.h, rho_inf=args.rho_inf)
+    else:
+        options.update(rtol=args.rtol, atol=args.atol)
+    writer, frames, gif_states, gif_times = None, None, [], []
+    if not args.no_vtk:
+        from .output.vtk import FrameWriter
+        frames = FrameWriter(out, system.model, "frames")
+    count = [0]
+    with open(out / "history.csv", "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(HISTORY_COLUMNS)
+
+        def on_sample(t, row, q, v):
+            # written and flushed as the run goes: an interrupted run keeps its history
+            writer.writerow([repr(float(t))] + [repr(float(row[c])) for c in HISTORY_COLUMNS[1:]])
+            fh.flush()
+            if count[0] % args.frame_every == 0:
+                e = system.ancf(q)
+                if frames is not None:
+                    frames.write(t, e)
+                if args.gif:
+                    gif_states.append(e)
+                    gif_times.append(t)
+            count[0] += 1
+
+        failure = None
+        try:
+            result = simulate(system, args.t_end, args.dt_out, args.integrator, callback=on_sample,
+                              progress=not args.quiet, **options)
+        except IntegrationError as exc:
+            failure, result = str(exc), exc.result
+    if frames is not None:
+        frames.close()
+    summary = {"element": args.element, "elements": args.elements, "preset": args.preset,
+               "integrator": args.integrator, "gravity_axis": args.gravity_axis, "t_end": args.t_end,
+               "completed": result.completed, "message": result.message,
+               "t_reached": float(result.times[-1]) if result.times.size else 0.0,
+               "wall_time_s": result.wall_time_s, **result.stats, "options": options}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    if args.gif and gif_states:
+        from .output.render import render_animation
+        render_animation(out / "pendulum.gif", system.model, gif_states, gif_times, field=args.field)
+    if failure is not None:
+        print(f"skfem-crbf: error: {failure}; results up to t = {summary['t_reached']:.4g} s are in {out}",
+              file=sys.stderr)
+        return 1
+    print(f"{ELEMENTS[args.element][0]} n={args.elements} {args.preset} pendulum, {args.integrator}: "
+          f"{result.stats['steps']} steps, {result.wall_time_s:.2f} s; wrote {out / 'history.csv'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="skfem-crbf", description="Spatial ANCF and ANCF/CRBF beam elements "
                 "(Kulkarni & Shabana) on scikit-fem.")
@@ -133,6 +199,28 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--quick", action="store_true", help="a few minutes on 2 cores (default)")
     g.add_argument("--full", action="store_true", help="the whole study")
     r.set_defaults(func=cmd_paper)
+
+    d = sub.add_parser("pendulum", help="the paper's pendulum under gravity (sections 7.2-7.3)")
+    d.add_argument("--element", choices=list(ELEMENTS), default="ancf24")
+    d.add_argument("--elements", type=int, default=5)
+    d.add_argument("--preset", choices=["thin", "thick"], default="thin")
+    d.add_argument("--integrator", choices=["genalpha", "adams"], default="genalpha")
+    d.add_argument("--t-end", type=float, default=2.0)
+    d.add_argument("--dt-out", type=float, default=0.01, help="output interval (s)")
+    d.add_argument("--gravity-axis", choices=["y", "z"], default="y")
+    d.add_argument("--model", choices=list(MODELS), default=None, help="elastic model (preset's default)")
+    d.add_argument("--rotation", default="euler_xyz", help="rotation parameters of CRBF nodes")
+    d.add_argument("--h", type=float, default=5e-3, help="generalized-alpha step (s)")
+    d.add_argument("--rho-inf", type=float, default=0.8, help="generalized-alpha spectral radius")
+    d.add_argument("--rtol", type=float, default=1e-6, help="Adams relative tolerance")
+    d.add_argument("--atol", type=float, default=1e-8, help="Adams absolute tolerance")
+    d.add_argument("--out", required=True, help="output folder (history.csv, summary.json, frames.pvd)")
+    d.add_argument("--no-vtk", action="store_true", help="do not write VTK frames")
+    d.add_argument("--frame-every", type=int, default=5, help="write every n-th sample as a frame")
+    d.add_argument("--gif", action="store_true", help="render pendulum.gif of the frames")
+    d.add_argument("--field", default="eps_xx", help="field to colour renders with")
+    d.add_argument("--quiet", action="store_true", help="no progress bar")
+    d.set_defaults(func=cmd_pendulum)
 
     s = sub.add_parser("solid-cantilever", help="3D solid cross-check (scikit-fem quadratic hexahedra)")
     s.add_argument("--load", type=float, default=6.25e4)

@@ -49,6 +49,13 @@ class NodalLayout:
         cols = np.concatenate([np.broadcast_to(pi[:, None, :], (len(n), self.ne, m.size)).ravel()
                                for m, n, pi, ei in self.groups])
         self._b_rows, self._b_cols = rows, cols
+        # Node-level arrays padded to the largest map, so that element-level
+        # products (B_el^T K_el B_el) run as one batched matmul even on meshes
+        # that mix maps; padded columns carry the DOF index -1 and are dropped.
+        self.s_max = int(sizes.max())
+        self.padded_dofs = np.full((self.nnodes, self.s_max), -1, dtype=np.int64)
+        for k in range(self.nnodes):
+            self.padded_dofs[k, :sizes[k]] = self.node_dofs(k)
 
     def node_dofs(self, node: int) -> np.ndarray:
         """Reduced DOF indices of one node."""
@@ -84,6 +91,32 @@ class NodalLayout:
                           shape=(self.n_e, self.n_p))
         return e, B, H
 
+    def evaluate_nodes(self, p: np.ndarray, second: bool = True):
+        """e = f(p) and node-level, padded B and d2e/dp2.
+
+        Returns
+        -------
+        e : ndarray (n_e,)
+        Bn : ndarray (nnodes, ne, s_max)
+        Hn : ndarray (nnodes, ne, s_max, s_max), or None if every map is linear
+        """
+        e = np.empty(self.n_e)
+        Bn = np.zeros((self.nnodes, self.ne, self.s_max))
+        Hn = None
+        if second and not self.is_identity:
+            Hn = np.zeros((self.nnodes, self.ne, self.s_max, self.s_max))
+        for m, nodes, pidx, eidx in self.groups:
+            ek, Bk, Hk = m.evaluate(p[pidx], second=second)
+            e[eidx] = ek
+            Bn[nodes, :, :m.size] = Bk
+            if Hn is not None and Hk is not None:
+                Hn[nodes, :, :m.size, :m.size] = Hk
+        return e, Bn, Hn
+
+    def padded(self, x: np.ndarray) -> np.ndarray:
+        """A reduced vector as node-level padded array (nnodes, s_max), zeros in the padding."""
+        return np.where(self.padded_dofs >= 0, np.append(x, 0.0)[self.padded_dofs], 0.0)
+
     def to_ancf(self, p: np.ndarray) -> np.ndarray:
         """e = f(p) only."""
         if self.is_identity:
@@ -101,6 +134,21 @@ class NodalLayout:
                 v = pdot[pidx]
                 g[eidx] = np.einsum("kamn,km,kn->ka", Hk, v, v)
         return g
+
+    def hessian_product(self, H, x: np.ndarray) -> sp.csr_matrix:
+        """``(d2e/dp2)[., x]``: the derivative of ``B x`` with respect to p (n_e x n_p, B's pattern).
+
+        With x = p' this is dB/dt, so that ``gamma = hessian_product(H, p') p'``
+        and ``d gamma / d p' = 2 hessian_product(H, p')``.
+        """
+        data = []
+        for (m, nodes, pidx, eidx), (_, _, Hk) in zip(self.groups, H):
+            if Hk is None:
+                data.append(np.zeros(len(nodes) * self.ne * m.size))
+            else:
+                data.append(np.einsum("kamn,kn->kam", Hk, x[pidx]).ravel())
+        return sp.csr_matrix((np.concatenate(data), (self._b_rows, self._b_cols)),
+                             shape=(self.n_e, self.n_p))
 
     def hessian_term(self, H, R: np.ndarray) -> sp.csr_matrix:
         """Geometric tangent term ``sum_i R_i d2e_i/dp2``, block diagonal (n_p x n_p).

@@ -66,6 +66,7 @@ class BeamModel:
         if not isinstance(material, Material):
             raise ValueError("material must be a skfem_crbf.Material")
         self.beam, self.element, self.material, self.model = beam, element, material, model
+        self.k2, self.k3 = k2, k3
         self.display_name, self.parent, _ = ELEMENTS[element]
         if maps is None:
             m = element_map(element, rotation)
@@ -95,21 +96,35 @@ class BeamModel:
         self.p0 = self.layout.from_ancf(self.e0)
         E0 = _element_coordinates(self.e0, self.element_dofs)
 
-        sbasis = CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(axial_points))
-        y, z, w = section_rule(beam.width, beam.height, *self.quadrature["section"])
-        if model == "gcm":
-            self.rules = [build_rule(sbasis, E0, y, z, w, material.D())]
-        else:
-            D0, Dv = ecm_split(material, k2, k3)
-            cbasis = sbasis if centerline_points == axial_points else \
-                CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(centerline_points))
-            self.rules = [build_rule(sbasis, E0, y, z, w, D0),
-                          build_rule(cbasis, E0, *centerline_rule(beam.width, beam.height), Dv)]
+        self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule = self.rules[0]
         n = self.element_dofs.shape[0]
         self._rows = np.broadcast_to(self.element_dofs.T[:, :, None], (beam.mesh.nelements, n, n)).ravel()
         self._cols = np.broadcast_to(self.element_dofs.T[:, None, :], (beam.mesh.nelements, n, n)).ravel()
         self._mass = None
+
+    def _build_rules(self, E0, axial_points, section_points, centerline_points):
+        """Integration rules of the elastic energy (one for GCM, volume + centreline for ECM)."""
+        beam, elem_cls = self.beam, PARENTS[self.parent]
+        sbasis = CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(axial_points))
+        y, z, w = section_rule(beam.width, beam.height, *section_points)
+        if self.model == "gcm":
+            return [build_rule(sbasis, E0, y, z, w, self.material.D())]
+        D0, Dv = ecm_split(self.material, self.k2, self.k3)
+        cbasis = sbasis if centerline_points == axial_points else \
+            CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(centerline_points))
+        return [build_rule(sbasis, E0, y, z, w, D0),
+                build_rule(cbasis, E0, *centerline_rule(beam.width, beam.height), Dv)]
+
+    def iteration_rules(self, axial_points: int, section_points=(2, 2)):
+        """Cheaper rules for approximate tangents (Newton iteration matrices only).
+
+        A modified Newton method converges with an approximate matrix as long
+        as the residual is exact; integrating the tangent with fewer points
+        cuts the cost of each factorisation several times.
+        """
+        E0 = _element_coordinates(self.e0, self.element_dofs)
+        return self._build_rules(E0, axial_points, tuple(section_points), axial_points)
 
     # ----------------------------------------------------------------- sizes
     @property

@@ -1,7 +1,4 @@
-"""The paper's scenes: the static cantilever of section 7.1.
-
-The pendulum scenes follow with the dynamics.
-"""
+"""The paper's scenes: the static cantilever (section 7.1) and the pendulum (7.2-7.3)."""
 from __future__ import annotations
 
 import time
@@ -71,3 +68,56 @@ def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = 
         "_model": m,
         "_result": res,
     }
+
+
+#: Section 7.2-7.3 pendulum presets (the thick set's elastic model is not stated; GCM as the thin one).
+PENDULUM = {
+    "thin": dict(E=2e7, nu=0.3, rho=7200.0, length=1.0, width=0.02, height=0.02, model="gcm"),
+    "thick": dict(E=2e6, nu=0.0, rho=5400.0, length=2.0, width=0.1, height=0.1, model="gcm"),
+}
+GRAVITY = 9.81
+
+
+def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "thin",
+                    gravity_axis: str = "y", model: str | None = None, rotation: str = "euler_xyz",
+                    **model_options):
+    """The paper's pendulum as a :class:`~skfem_crbf.system.BeamSystem`.
+
+    Beam along +X, spherical joint at x = 0, released from rest horizontal,
+    gravity 9.81 m/s^2 along ``-gravity_axis`` (``'y'``, the vertical axis
+    of the paper, or ``'z'``, which swings the beam about Y and drives Euler
+    angles into their singularity).
+    """
+    from .system import BeamSystem
+    if preset not in PENDULUM:
+        raise ValueError(f"unknown pendulum preset {preset!r}; choose from {', '.join(PENDULUM)}")
+    axes = {"y": 1, "z": 2}
+    if gravity_axis not in axes:
+        raise ValueError(f"gravity axis must be 'y' or 'z', got {gravity_axis!r}")
+    if isinstance(elements, bool) or int(elements) != elements or elements < 1:
+        raise ValueError(f"number of elements must be a positive integer, got {elements!r}")
+    c = PENDULUM[preset]
+    beam = straight_beam(c["length"], int(elements), c["width"], c["height"])
+    m = BeamModel(beam, element, Material(c["E"], c["nu"], c["rho"]), model or c["model"],
+                  rotation=rotation, **model_options)
+    g = np.zeros(3)
+    g[axes[gravity_axis]] = -GRAVITY
+    return BeamSystem(m, m.spherical_joint(0), gravity=g)
+
+
+def run_pendulum(element: str = "ancf24", elements: int = 5, preset: str = "thin", t_end: float = 2.0,
+                 dt_out: float = 0.01, integrator: str = "genalpha", gravity_axis: str = "y",
+                 model: str | None = None, rotation: str = "euler_xyz", callback=None,
+                 progress: bool = False, model_options: dict | None = None, **integrator_options):
+    """Build and integrate the pendulum; returns ``(system, result)``.
+
+    ``result`` is a :class:`~skfem_crbf.solvers.dynamic.DynamicResult`;
+    a failed run raises :class:`~skfem_crbf.solvers.dynamic.IntegrationError`
+    carrying the samples so far.
+    """
+    from .solvers.dynamic import simulate
+    system = pendulum_system(element, elements, preset, gravity_axis, model, rotation,
+                             **(model_options or {}))
+    result = simulate(system, t_end, dt_out, integrator, callback=callback, progress=progress,
+                      **integrator_options)
+    return system, result

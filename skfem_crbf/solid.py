@@ -392,15 +392,17 @@ def solid_cantilever(load: float, mesh: tuple[int, int, int] = (16, 4, 2),
     iters = steps = cutbacks = 0
 
     if not nonlinear:
-        u = _factor_solve(model.tangent(np.zeros(model.nfree)), load * model.fext)
-        rel = float(np.linalg.norm(model.tangent(np.zeros(model.nfree)) @ u
-                                   - load * model.fext)
+        # the tangent at u = 0 is the linear-elasticity stiffness
+        K = model.tangent(np.zeros(model.nfree))
+        u = _factor_solve(K, load * model.fext)
+        rel = float(np.linalg.norm(K @ u - load * model.fext)
                     / max(np.linalg.norm(load * model.fext), 1e-300))
         steps = 1
         if not np.all(np.isfinite(u)):
             raise SolidSolveError("linear solve produced non-finite values", 0.0)
     else:
         u = np.zeros(model.nfree)
+        u_prev, done_prev = u, 0.0
         done, dlam, rel = 0.0, 1.0 / load_steps, 0.0
         fnorm_unit = np.linalg.norm(model.fext) * abs(load)
         while done < 1.0 - 1e-12:
@@ -408,10 +410,13 @@ def solid_cantilever(load: float, mesh: tuple[int, int, int] = (16, 4, 2),
             if 1.0 - target < 1e-9:
                 target = 1.0
             fnorm = max(fnorm_unit * target, 1e-300)
-            u_new, it, ok, rel_try = _newton(model, u, target * load, fnorm, tol,
+            # secant predictor from the last two equilibria saves Newton steps
+            guess = u if done == 0.0 else u + (target - done) / (done - done_prev) * (u - u_prev)
+            u_new, it, ok, rel_try = _newton(model, guess, target * load, fnorm, tol,
                                              max_iter, _factor_solve)
             iters += it
             if ok:
+                u_prev, done_prev = u, done
                 u, done, rel = u_new, target, rel_try
                 steps += 1
             else:

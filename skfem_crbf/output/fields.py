@@ -206,7 +206,7 @@ def beam_grid(model, nx: int = 4, ny: int = 3, nz: int = 3) -> BeamGrid:
     station = np.empty((nel, nx), dtype=np.int64)
     station[:, 0], station[:, -1] = mesh.t[0], mesh.t[1]
     station[:, 1:-1] = nnodes + np.arange(nel * (nx - 2)).reshape(nel, nx - 2)
-    s_el = basis.global_coordinates().value[0]  # (nel, nx)
+    s_el = np.asarray(basis.global_coordinates()[0])  # (nel, nx)
     s_station = np.empty(nnodes + nel * (nx - 2))
     s_station[station] = s_el
     s_station[:nnodes] = mesh.p[0]

@@ -97,6 +97,12 @@ def _reference_edges(grid: BeamGrid) -> pv.PolyData:
     return pv.PolyData(grid.reference, lines=lines)
 
 
+def _bounds(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Box (2, 3) around the drawn points and the undeformed outline."""
+    return np.array([np.minimum(points.min(0), reference.min(0)),
+                     np.maximum(points.max(0), reference.max(0))])
+
+
 def _symmetric_clim(field: str, values: np.ndarray):
     lo, hi = float(values.min()), float(values.max())
     if field.startswith("eps"):
@@ -107,7 +113,7 @@ def _symmetric_clim(field: str, values: np.ndarray):
 
 
 def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_size=(1200, 700), *,
-                      grid: BeamGrid | None = None, title: str | None = None) -> Path:
+                      grid: BeamGrid | None = None, title: str | None = None, warp: float = 1.0) -> Path:
     """Render the deformed beam ``e`` coloured by ``field`` to a PNG file.
 
     Parameters
@@ -127,6 +133,10 @@ def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_
         Prebuilt output grid (default: :func:`beam_grid` with its defaults).
     title
         Text in the upper left corner (default: the element's name).
+    warp
+        Displacement magnification of the drawn shape (the colours are the
+        true field values); e.g. ``warp=200`` makes the 0.8 mm tip
+        deflection of the small-load cantilever visible.
 
     Returns
     -------
@@ -134,20 +144,22 @@ def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_
         The file written.  The undeformed beam is drawn as gray outline.
     """
     _check_field(field)
+    if not (np.isfinite(warp) and warp > 0):
+        raise ValueError(f"warp must be a finite factor > 0, got {warp!r}")
     grid = beam_grid(model) if grid is None else grid
     values = grid.evaluate(e)
-    solid = _solid(grid, values["position"])
+    shape = grid.reference + warp * values["displacement"]
+    solid = _solid(grid, shape)
     solid.point_data[field] = _scalars(values[field])
     plotter = pv.Plotter(off_screen=True, window_size=tuple(window_size))
     try:
         plotter.set_background(_BACKGROUND)
         _add_scene(plotter, grid, solid, _reference_edges(grid), field,
                    _symmetric_clim(field, solid.point_data[field]))
-        plotter.add_text(title if title is not None else getattr(model, "display_name", ""),
-                         position="upper_left", font_size=12, color="black")
-        bounds = np.array([np.minimum(values["position"].min(0), grid.reference.min(0)),
-                           np.maximum(values["position"].max(0), grid.reference.max(0))])
-        _camera(plotter, grid, bounds)
+        if title is None:
+            title = getattr(model, "display_name", "") + (f"  (shape x{warp:g})" if warp != 1 else "")
+        plotter.add_text(title, position="upper_left", font_size=12, color="black")
+        _camera(plotter, grid, _bounds(shape, grid.reference))
         path = Path(path)
         plotter.screenshot(str(path))
     finally:
@@ -156,7 +168,8 @@ def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_
 
 
 def render_animation(path, model, states, times, field: str = "eps_xx", window_size=(1000, 600), *,
-                     fps: float = 10.0, clim=None, grid: BeamGrid | None = None) -> Path:
+                     fps: float = 10.0, clim=None, grid: BeamGrid | None = None,
+                     label: str = "t = {t:.4g} s") -> Path:
     """Write an animated GIF of a sequence of ANCF states.
 
     The camera and the colour range are fixed over all frames (computed
@@ -182,6 +195,10 @@ def render_animation(path, model, states, times, field: str = "eps_xx", window_s
         Colour range (min, max); default: the range over all frames.
     grid
         Prebuilt output grid.
+    label
+        Frame caption after the element name, formatted with ``t`` (the
+        frame's entry of ``times``); e.g. ``"P = {t:.1f} MN"`` for a load
+        series.
     """
     from PIL import Image
 
@@ -193,13 +210,15 @@ def render_animation(path, model, states, times, field: str = "eps_xx", window_s
                          f"and {len(times)} times")
     if not fps > 0:
         raise ValueError(f"fps must be > 0, got {fps}")
+    try:
+        label.format(t=0.0)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise ValueError(f"label must be a format string using only {{t}}, got {label!r}") from exc
     grid = beam_grid(model) if grid is None else grid
     frames = [grid.evaluate(s) for s in states]
     positions = np.stack([f["position"] for f in frames])
     scalars = np.stack([_scalars(f[field]) for f in frames])
     clim = _symmetric_clim(field, scalars) if clim is None else tuple(clim)
-    bounds = np.array([np.minimum(positions.min((0, 1)), grid.reference.min(0)),
-                       np.maximum(positions.max((0, 1)), grid.reference.max(0))])
 
     solid = _solid(grid, positions[0])
     solid.point_data[field] = scalars[0]
@@ -208,14 +227,14 @@ def render_animation(path, model, states, times, field: str = "eps_xx", window_s
     try:
         plotter.set_background(_BACKGROUND)
         _add_scene(plotter, grid, solid, _reference_edges(grid), field, clim)
-        label = plotter.add_text("", position="upper_left", font_size=12, color="black")
-        _camera(plotter, grid, bounds)
+        caption = plotter.add_text("", position="upper_left", font_size=12, color="black")
+        _camera(plotter, grid, _bounds(positions.reshape(-1, 3), grid.reference))
         for t, pts, val in zip(times, positions, scalars):
             # update the arrays in place: the actors, camera and colour map stay
             solid.points[:] = pts
             solid.point_data[field][:] = val
             solid.Modified()
-            label.SetText(2, f"{getattr(model, 'display_name', '')}  t = {t:.4g} s")  # 2: upper left
+            caption.SetText(2, f"{getattr(model, 'display_name', '')}  {label.format(t=t)}")  # 2: upper left
             plotter.render()
             images.append(Image.fromarray(plotter.screenshot(return_img=True)))
     finally:

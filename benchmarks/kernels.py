@@ -1,0 +1,212 @@
+"""Microseconds per element of the elastic force and tangent, raw and mapped.
+
+For each element type and elastic model (GCM, ECM) and for 5, 55 and 400
+elements this times
+
+* the raw per-element kernel ``skfem_crbf.kernels.internal_forces`` on the
+  compact (nel, 3, nsh) nodal matrices (force only; force + tangent), and
+* the full mapped reduced residual ``BeamModel.reduced_residual`` (force
+  only; force + tangent), i.e. kernel + assembly + the CRBF nodal map
+  (``B^T f``, ``B^T K B`` and the geometric term),
+
+and reports the median over repeats divided by the number of elements,
+plus the log-log growth of each time from 5 to 400 elements (1.0 is
+linear).  The numba JIT is warmed up first.
+
+Run from the repository root::
+
+    python -m benchmarks.kernels [--json FILE] [--quick]
+
+This module also holds the small helpers the other benchmarks share
+(machine information, timing, tables, the JSON file).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+ELEMENTS = ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")
+MODELS = ("gcm", "ecm")
+
+
+# ----------------------------------------------------------------- helpers
+def machine_info() -> dict:
+    """CPU model, core count, Python / numpy / numba / scipy / scikit-fem versions, BLAS threads."""
+    import numba
+    import scipy
+    import skfem
+    cpu = "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        load = os.getloadavg()
+    except OSError:
+        load = None
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load_average_at_start": load,
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "scipy": scipy.__version__,
+        "scikit-fem": getattr(skfem, "__version__", "unknown"),
+        "blas_threads_env": {k: os.environ[k] for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+                                                        "MKL_NUM_THREADS") if k in os.environ},
+    }
+
+
+def command_line() -> str:
+    """The command that is running, as typed (``python -m benchmarks.NAME ...``)."""
+    main = sys.modules["__main__"]
+    spec = getattr(main, "__spec__", None)
+    head = ["python", "-m", spec.name] if spec is not None else ["python", sys.argv[0]]
+    return " ".join(head + sys.argv[1:])
+
+
+def median_time(fn, repeats: int = 15, min_total: float = 0.2, max_repeats: int = 400) -> dict:
+    """Median (and min) wall time of ``fn()`` in seconds after one warm-up call.
+
+    At least ``repeats`` calls; more (up to ``max_repeats``) until the
+    calls add up to ``min_total`` seconds, so that fast calls are not
+    judged on a handful of samples.
+    """
+    fn()
+    times = []
+    t_start = time.perf_counter()
+    while len(times) < repeats or (time.perf_counter() - t_start < min_total and len(times) < max_repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return {"median": float(np.median(times)), "min": float(np.min(times)), "repeats": len(times)}
+
+
+def growth(n, t) -> float:
+    """Log-log slope of time against element count between the first and last entry."""
+    return float(np.log(t[-1] / t[0]) / np.log(n[-1] / n[0]))
+
+
+def format_table(headers, rows) -> str:
+    """A Markdown table (right-aligned numbers) of ``rows`` (lists of str/float/int)."""
+    def cell(v):
+        if isinstance(v, float):
+            return f"{v:.4g}" if abs(v) < 1e-3 or abs(v) >= 1e5 else f"{v:.3f}" if abs(v) < 10 else f"{v:.1f}"
+        return str(v)
+    text = [[cell(v) for v in r] for r in rows]
+    widths = [max(len(h), *(len(r[i]) for r in text)) for i, h in enumerate(headers)]
+    line = lambda cells: "| " + " | ".join(c.rjust(w) for c, w in zip(cells, widths)) + " |"
+    return "\n".join([line(headers), "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
+                     + [line(r) for r in text])
+
+
+def common_arguments(description: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--json", metavar="FILE", help="write the results to this JSON file")
+    parser.add_argument("--quick", action="store_true", help="fewer repeats (a smoke run)")
+    return parser
+
+
+def write_json(path, payload: dict) -> None:
+    """Write ``payload`` with the machine information and command line to ``path``."""
+    if not path:
+        return
+    payload = {"command": command_line(), "machine": machine_info(), **payload}
+    with open(path, "w") as f:
+        json.dump(payload, f, indent=1)
+    print(f"\nwrote {path}")
+
+
+def warm_up_jit() -> None:
+    """Compile (or load from numba's cache) the force and tangent kernels once."""
+    from skfem_crbf.scenes import cantilever_model
+    for element in ("ancf24", "linbeam18"):
+        m = cantilever_model(element, 2, "ecm")
+        m.internal_force(m.e0, tangent=False)
+        m.internal_force(m.e0)
+
+
+def deformed_state(model, scale: float = 1e-2, seed: int = 0) -> np.ndarray:
+    """Reduced coordinates near the reference (a reproducible generic state)."""
+    rng = np.random.default_rng(seed)
+    return model.p0 + scale * rng.standard_normal(model.n_p)
+
+
+# -------------------------------------------------------------- benchmark
+def time_element(element: str, model_name: str, n: int, repeats: int, backend: str = "numba") -> dict:
+    """Seconds per call of the four evaluations for one element type, model and mesh size."""
+    from skfem_crbf.kernels import internal_forces
+    from skfem_crbf.scenes import cantilever_model
+    m = cantilever_model(element, n, model_name)
+    p = deformed_state(m)
+    E = m.element_coordinates(m.to_ancf(p))
+    fext = np.zeros(m.n_e)
+    calls = {
+        "kernel_force": lambda: internal_forces(E, m.rules, tangent=False, backend=backend),
+        "kernel_tangent": lambda: internal_forces(E, m.rules, tangent=True, backend=backend),
+        "mapped_force": lambda: m.reduced_residual(p, fext, tangent=False),
+        "mapped_tangent": lambda: m.reduced_residual(p, fext, tangent=True),
+    }
+    out = {"element": element, "model": model_name, "elements": n, "n_p": m.n_p,
+           "points_per_element": int(sum(r.w.shape[1] for r in m.rules))}
+    for name, fn in calls.items():
+        t = median_time(fn, repeats=repeats)
+        out[name + "_s"] = t["median"]
+        out[name + "_min_s"] = t["min"]
+        out[name + "_us_per_element"] = t["median"] / n * 1e6
+    return out
+
+
+COLUMNS = ("kernel_force", "kernel_tangent", "mapped_force", "mapped_tangent")
+
+
+def main(argv=None):
+    parser = common_arguments(__doc__.splitlines()[0])
+    parser.add_argument("--elements", type=int, nargs="+", default=[5, 55, 400],
+                        help="mesh sizes (default 5 55 400)")
+    parser.add_argument("--backend", default="numba", choices=("numba", "numpy"),
+                        help="kernel backend of the raw-kernel columns")
+    args = parser.parse_args(argv)
+    repeats = 3 if args.quick else 15
+    warm_up_jit()
+    rows = []
+    for element in ELEMENTS:
+        for model_name in MODELS:
+            for n in args.elements:
+                rows.append(time_element(element, model_name, n, repeats, args.backend))
+                print(".", end="", flush=True, file=sys.stderr)
+    print(file=sys.stderr)
+    headers = ["element", "model", "n", "points/el", "kernel f", "kernel f+K", "mapped R", "mapped R+K"]
+    print("us per element (median), raw kernel and mapped reduced residual incl. assembly:\n")
+    print(format_table(headers, [[r["element"], r["model"], r["elements"], r["points_per_element"]]
+                                 + [r[c + "_us_per_element"] for c in COLUMNS] for r in rows]))
+    growths = []
+    ns = sorted(set(args.elements))
+    if len(ns) > 1:
+        for element in ELEMENTS:
+            for model_name in MODELS:
+                sel = {r["elements"]: r for r in rows if r["element"] == element and r["model"] == model_name}
+                growths.append({"element": element, "model": model_name, "from": ns[0], "to": ns[-1],
+                                **{c: growth(ns, [sel[k][c + "_s"] for k in ns]) for c in COLUMNS}})
+        print(f"\ngrowth of the time per call from {ns[0]} to {ns[-1]} elements "
+              "(log-log slope; 1 = linear):\n")
+        print(format_table(["element", "model", "kernel f", "kernel f+K", "mapped R", "mapped R+K"],
+                           [[g["element"], g["model"]] + [g[c] for c in COLUMNS] for g in growths]))
+    write_json(args.json, {"backend": args.backend, "repeats": repeats, "results": rows, "growth": growths})
+    return rows
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,153 @@
+"""Cost against accuracy of the quadrature rule, on the paper's static Tables 2-5.
+
+For each element, elastic model and quadrature rule (axial points x
+section points [+ ECM centreline points]) this reports
+
+* the raw force + tangent kernel time per element at 55 elements and its
+  speed-up against the default rule,
+* the median wall time of the large-load cantilever at the largest mesh and
+  its speed-up,
+* the tip deflection u_y of the Table 2/3 (62.5 kN) and Table 4/5
+  (62.5 MN) cells: relative change against the default rule and relative
+  difference to the paper's value.
+
+Defaults: ANCF24 parent (ANCF24, CRBF18, CRBF14) 5 x 3 x 3 (+5 centreline),
+LINBEAM18 parent (LINBEAM18, CRBF12) 3 x 3 x 3 (+3 centreline).  See
+``docs/performance.md`` for which reduced rules are still exact.
+
+Run from the repository root::
+
+    python -m benchmarks.quadrature [--json FILE] [--quick] [--element ancf24 ...]
+"""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from .kernels import (MODELS, common_arguments, deformed_state, format_table, median_time,
+                      warm_up_jit, write_json)
+from .static import paper_value
+
+# (axial, (ny, nz), centreline) -- centreline is used by the ECM only; the first rule is the default
+ANCF_RULES = {
+    "gcm": [(5, (3, 3), None), (4, (3, 3), None), (3, (3, 3), None), (5, (2, 2), None),
+            (4, (2, 2), None), (3, (2, 2), None)],
+    "ecm": [(5, (3, 3), 5), (4, (3, 3), 4), (3, (3, 3), 3), (5, (2, 2), 5), (3, (2, 2), 5),
+            (3, (2, 2), 3)],
+}
+LINBEAM_RULES = {
+    "gcm": [(3, (3, 3), None), (2, (3, 3), None), (3, (2, 2), None), (2, (2, 2), None)],
+    "ecm": [(3, (3, 3), 3), (2, (3, 3), 2), (3, (2, 2), 3), (2, (2, 2), 2)],
+}
+#: (parent) -> rules, small-load table, large-load table, mesh sizes present in both
+PARENTS = {
+    "ancf24": (ANCF_RULES, "table2", "table4", (10, 40)),
+    "linbeam18": (LINBEAM_RULES, "table3", "table5", (20, 40)),
+}
+ELEMENT_PARENT = {"ancf24": "ancf24", "crbf18": "ancf24", "crbf14": "ancf24",
+                  "linbeam18": "linbeam18", "crbf12": "linbeam18"}
+
+
+def rule_name(model: str, rule) -> str:
+    axial, (ny, nz), cl = rule
+    return f"{axial}x{ny}x{nz}" + (f"+{cl}" if model == "ecm" else "")
+
+
+def rule_options(rule) -> dict:
+    axial, section, cl = rule
+    opts = dict(axial_points=axial, section_points=section)
+    if cl is not None:
+        opts["centerline_points"] = cl
+    return opts
+
+
+def kernel_time(element: str, model: str, rule, repeats: int, n: int = 55) -> float:
+    """Force + tangent kernel seconds per element at ``n`` elements."""
+    from skfem_crbf.kernels import internal_forces
+    from skfem_crbf.scenes import cantilever_model
+    m = cantilever_model(element, n, model, **rule_options(rule))
+    E = m.element_coordinates(m.to_ancf(deformed_state(m)))
+    return median_time(lambda: internal_forces(E, m.rules, tangent=True), repeats=repeats)["median"] / n
+
+
+def study(element: str, model: str, rule, repeats: int) -> dict:
+    from skfem_crbf.scenes import LARGE_LOAD, SMALL_LOAD, solve_cantilever
+    rules, small_table, large_table, ns = PARENTS[ELEMENT_PARENT[element]]
+    opts = rule_options(rule)
+    cells = []
+    for table, load in ((small_table, SMALL_LOAD), (large_table, LARGE_LOAD)):
+        for n in ns:
+            r = solve_cantilever(element, n, load, model, **opts)
+            cells.append({"table": table, "elements": n, "load": load, "tip_uy": r["tip_displacement"][1],
+                          "paper_tip_uy": paper_value(table, element, model, n),
+                          "newton_iterations": r["newton_iterations"]})
+    walls = [solve_cantilever(element, ns[-1], LARGE_LOAD, model, **opts)["wall_time_s"]
+             for _ in range(repeats)]
+    return {"element": element, "model": model, "rule": rule_name(model, rule),
+            "axial_points": rule[0], "section_points": list(rule[1]),
+            "centerline_points": rule[2] if model == "ecm" else None,
+            "kernel_tangent_us_per_element": 1e6 * kernel_time(element, model, rule, 15 if repeats > 1 else 3),
+            "large_cantilever_elements": ns[-1], "large_cantilever_wall_s": float(np.median(walls)),
+            "cells": cells}
+
+
+def relative(a, b):
+    return None if a is None or b is None else a / b - 1.0
+
+
+def main(argv=None):
+    parser = common_arguments(__doc__.splitlines()[0])
+    parser.add_argument("--element", nargs="+", default=list(ELEMENT_PARENT), choices=list(ELEMENT_PARENT))
+    args = parser.parse_args(argv)
+    repeats = 1 if args.quick else 3
+    warm_up_jit()
+    rows = []
+    for element in args.element:
+        rules = PARENTS[ELEMENT_PARENT[element]][0]
+        for model in MODELS:
+            ref = None
+            for rule in rules[model]:
+                r = study(element, model, rule, repeats)
+                ref = ref or r
+                r["default_rule"] = ref["rule"]
+                r["kernel_speedup"] = ref["kernel_tangent_us_per_element"] / r["kernel_tangent_us_per_element"]
+                r["cantilever_speedup"] = ref["large_cantilever_wall_s"] / r["large_cantilever_wall_s"]
+                for c, c0 in zip(r["cells"], ref["cells"]):
+                    c["change_vs_default"] = relative(c["tip_uy"], c0["tip_uy"])
+                    c["diff_vs_paper"] = relative(c["tip_uy"], c["paper_tip_uy"])
+                rows.append(r)
+                print(".", end="", flush=True, file=sys.stderr)
+    print(file=sys.stderr)
+
+    def rel(v):
+        return "-" if v is None else f"{v:+.2e}"
+
+    print("cost: force+tangent kernel at 55 elements; wall time of the large cantilever at the "
+          "largest mesh (median):\n")
+    print(format_table(
+        ["element", "model", "rule", "us/el f+K", "kernel speed-up", "cantilever [ms]", "solve speed-up",
+         "max |change| small", "max |change| large"],
+        [[r["element"], r["model"], r["rule"] + (" (default)" if r["rule"] == r["default_rule"] else ""),
+          r["kernel_tangent_us_per_element"], r["kernel_speedup"], 1e3 * r["large_cantilever_wall_s"],
+          r["cantilever_speedup"],
+          f"{max(abs(c['change_vs_default']) for c in r['cells'][:2]):.1e}",
+          f"{max(abs(c['change_vs_default']) for c in r['cells'][2:]):.1e}"] for r in rows]))
+    print("\ntip u_y per cell: relative change against the default rule / relative difference "
+          "to the paper (cell = table:elements; tables 2, 3 small load, 4, 5 large load):\n")
+    groups = {}
+    for r in rows:
+        groups.setdefault(ELEMENT_PARENT[r["element"]], []).append(r)
+    for parent, rs in groups.items():
+        labels = [f"{c['table'][-1]}:{c['elements']}" for c in rs[0]["cells"]]
+        print(format_table(["element", "model", "rule"] + [f"{lab} vs default / vs paper" for lab in labels],
+                           [[r["element"], r["model"], r["rule"]]
+                            + [f"{rel(c['change_vs_default'])} / {rel(c['diff_vs_paper'])}" for c in r["cells"]]
+                            for r in rs]))
+        print()
+    write_json(args.json, {"repeats": repeats, "results": rows})
+    return rows
+
+
+if __name__ == "__main__":
+    main()

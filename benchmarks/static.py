@@ -1,0 +1,84 @@
+"""Wall time of the large-load cantilever (section 7.1, 62.5 MN) at 10 and 40 elements.
+
+For all five elements and GCM/ECM: the median wall time of
+``solve_cantilever`` (model set-up + Newton with load stepping, what a
+user waits for), its split into set-up and solve, the Newton iteration
+count, and the tip deflection beside the paper's Table 4/5 value where the
+paper has that cell.
+
+Run from the repository root::
+
+    python -m benchmarks.static [--json FILE] [--quick] [--elements 10 40] [--repeats 5]
+"""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from .kernels import ELEMENTS, MODELS, common_arguments, format_table, warm_up_jit, write_json
+
+
+def paper_value(table: str, element: str, model: str, n: int):
+    """The paper's tip u_y of a static cell, or None where the paper has no such cell."""
+    from skfem_crbf.paper_data import static_cells
+    for t, el, mod, nn, _, uy in static_cells(table):
+        if (el, mod, nn) == (element, model, n):
+            return uy
+    return None
+
+
+def large_load_table(element: str) -> str:
+    from skfem_crbf.maps import ELEMENTS as MAPS
+    return "table4" if MAPS[element][1] == "ancf24" else "table5"
+
+
+def time_cantilever(element: str, model: str, n: int, load: float, repeats: int, **options) -> dict:
+    """Median timings of ``repeats`` solves (after one warm-up solve) of one cantilever."""
+    from skfem_crbf.scenes import solve_cantilever
+    solve_cantilever(element, n, load, model, **options)
+    runs = [solve_cantilever(element, n, load, model, **options) for _ in range(repeats)]
+    r = runs[0]
+    walls = [x["wall_time_s"] for x in runs]
+    return {
+        "element": element, "model": model, "elements": n, "load": load,
+        "wall_time_s": float(np.median(walls)), "wall_time_min_s": float(np.min(walls)),
+        "setup_time_s": float(np.median([x["setup_time_s"] for x in runs])),
+        "solve_time_s": float(np.median([x["solve_time_s"] for x in runs])),
+        "newton_iterations": r["newton_iterations"], "load_steps": r["load_steps"],
+        "tip_uy": r["tip_displacement"][1], "repeats": repeats,
+    }
+
+
+def main(argv=None):
+    from skfem_crbf.scenes import LARGE_LOAD
+    parser = common_arguments(__doc__.splitlines()[0])
+    parser.add_argument("--elements", type=int, nargs="+", default=[10, 40])
+    parser.add_argument("--repeats", type=int, default=None, help="solves per cell (default 7, --quick 2)")
+    args = parser.parse_args(argv)
+    repeats = args.repeats or (2 if args.quick else 7)
+    warm_up_jit()
+    rows = []
+    for element in ELEMENTS:
+        for model in MODELS:
+            for n in args.elements:
+                r = time_cantilever(element, model, n, LARGE_LOAD, repeats)
+                table = large_load_table(element)
+                r["paper_table"], r["paper_tip_uy"] = table, paper_value(table, element, model, n)
+                rows.append(r)
+                print(".", end="", flush=True, file=sys.stderr)
+    print(file=sys.stderr)
+    headers = ["element", "model", "n", "wall [ms]", "setup [ms]", "solve [ms]", "Newton it.",
+               "ms / it.", "tip u_y [m]", "paper [m]"]
+    print(f"large cantilever ({LARGE_LOAD:g} N), median of {repeats} solves:\n")
+    print(format_table(headers, [
+        [r["element"], r["model"], r["elements"], 1e3 * r["wall_time_s"], 1e3 * r["setup_time_s"],
+         1e3 * r["solve_time_s"], r["newton_iterations"], 1e3 * r["solve_time_s"] / r["newton_iterations"],
+         f"{r['tip_uy']:.6f}", "-" if r["paper_tip_uy"] is None else f"{r['paper_tip_uy']:.6f}"]
+        for r in rows]))
+    write_json(args.json, {"load_N": LARGE_LOAD, "repeats": repeats, "results": rows})
+    return rows
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,179 @@
+"""Implicit generalized-alpha integrator (Chung & Hulbert 1993; Arnold & Bruls 2007 form).
+
+For ``r(q, q', q'') = 0`` the step from t_n to t_n + h solves for the true
+acceleration ``q''_{n+1}`` with
+
+    (1 - alpha_m) a_{n+1} + alpha_m a_n = (1 - alpha_f) q''_{n+1} + alpha_f q''_n
+    q_{n+1}  = q_n + h q'_n + h^2 (1/2 - beta) a_n + h^2 beta a_{n+1}
+    q'_{n+1} = q'_n + h (1 - gamma) a_n + h gamma a_{n+1}
+
+(``a`` is the acceleration-like auxiliary variable of Arnold & Bruls).  The
+parameters follow from the spectral radius at infinity ``rho_inf``:
+``alpha_m = (2 rho - 1)/(rho + 1)``, ``alpha_f = rho/(rho + 1)``,
+``gamma = 1/2 + alpha_f - alpha_m``, ``beta = (gamma + 1/2)^2 / 4``
+(second order; rho_inf = 1 is the trapezoidal rule, no numerical damping).
+
+Newton iterations are *modified*: the banded LU of the iteration matrix is
+kept across iterations and steps and rebuilt only when convergence slows
+(contraction rate above ``rebuild_rate``), a step needed many iterations,
+or the step size changed.  A step whose iterations fail with a fresh
+matrix is halved (cut-back); after a few good steps the size grows back.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .linalg import BandedLU, SingularMatrixError
+
+
+class StepFailure(RuntimeError):
+    """A step could not be completed; the integrator state is the last accepted one."""
+
+
+def genalpha_coefficients(rho_inf: float):
+    """(alpha_m, alpha_f, beta, gamma) of the Chung-Hulbert method."""
+    if not 0.0 <= rho_inf <= 1.0:
+        raise ValueError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
+    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    af = rho_inf / (rho_inf + 1.0)
+    gamma = 0.5 + af - am
+    beta = 0.25 * (gamma + 0.5) ** 2
+    return am, af, beta, gamma
+
+
+class GeneralizedAlpha:
+    """Generalized-alpha time stepping of a :class:`~skfem_crbf.system.BeamSystem`.
+
+    Parameters
+    ----------
+    system
+        The equations of motion.
+    q0, v0
+        Initial free coordinates and velocities.
+    h
+        Nominal step size (s); it is adjusted down to divide the output
+        interval.
+    rho_inf
+        Spectral radius at infinity, in [0, 1] (default 0.8: mild damping
+        of the unresolved axial and cross-section modes).
+    tol
+        Convergence when the coordinate correction of a Newton iteration
+        (estimated to the limit with the contraction rate) is below
+        ``tol * L`` (L the beam length).
+    max_iter
+        Newton iterations per attempt.
+    h_min
+        Smallest step before giving up (default ``h / 2**12``).
+    """
+
+    name = "genalpha"
+
+    def __init__(self, system, q0, v0, h: float = 1e-3, rho_inf: float = 0.8, tol: float = 1e-9,
+                 max_iter: int = 12, h_min: float | None = None, rebuild_rate: float = 0.3):
+        if not (np.isfinite(h) and h > 0):
+            raise ValueError(f"step size must be positive, got {h!r}")
+        self.system = system
+        self.am, self.af, self.beta, self.gamma = genalpha_coefficients(rho_inf)
+        self.rho_inf = rho_inf
+        self.h_nominal = float(h)
+        self.h = float(h)
+        self._h_min_given = h_min
+        self.h_min = self.h_nominal / 2 ** 12 if h_min is None else float(h_min)
+        self.tol = tol * max(system.length, 1.0)
+        self.max_iter = int(max_iter)
+        self.rebuild_rate = rebuild_rate
+        self.t = 0.0
+        self.q = np.array(q0, dtype=float)
+        self.v = np.array(v0, dtype=float)
+        self.qdd = system.acceleration(self.q, self.v)  # consistent initial acceleration
+        self.a = self.qdd.copy()
+        self.steps = self.rejected_steps = self.newton_iterations = self.factorizations = 0
+        self._lu, self._lu_h, self._rebuild = None, None, True
+        self._good = 0
+
+    def align(self, dt_out: float) -> None:
+        """Make the nominal step divide the output interval so samples fall on steps."""
+        n = max(1, int(np.ceil(dt_out / self.h_nominal - 1e-9)))
+        self.h_nominal = self.h = dt_out / n
+        if self._h_min_given is None:
+            self.h_min = self.h_nominal / 2 ** 12
+
+    @property
+    def stats(self) -> dict:
+        return {"steps": self.steps, "rejected_steps": self.rejected_steps,
+                "newton_iterations": self.newton_iterations, "factorizations": self.factorizations}
+
+    def advance(self, t_target: float) -> None:
+        """Step to ``t_target`` (raises :class:`StepFailure`, keeping the last good state)."""
+        while t_target - self.t > 1e-9 * self.h_nominal:
+            h = min(self.h, t_target - self.t)
+            if self._step(h):
+                self.t = t_target if abs(t_target - self.t - h) <= 1e-9 * self.h_nominal else self.t + h
+                self.steps += 1
+                self._good += 1
+                if self.h < self.h_nominal and self._good >= 4:
+                    self.h, self._good = min(2.0 * self.h, self.h_nominal), 0
+            else:
+                self.rejected_steps += 1
+                self._good = 0
+                self._rebuild = True
+                self.h = 0.5 * h
+                if self.h < self.h_min:
+                    raise StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
+                                      f"even with step {h:.3g} s (smallest allowed {self.h_min:.3g} s)")
+
+    def _step(self, h: float) -> bool:
+        s, am, af, beta, gamma = self.system, self.am, self.af, self.beta, self.gamma
+        c = (1.0 - af) / (1.0 - am)
+        bp, gp = h * h * beta * c, h * gamma * c
+        a_base = (af * self.qdd - am * self.a) / (1.0 - am)
+        q_base = self.q + h * self.v + h * h * (0.5 - beta) * self.a
+        v_base = self.v + h * (1.0 - gamma) * self.a
+        # constant-acceleration predictor: extrapolating q'' does not help, the
+        # acceleration carries the (damped) high-frequency axial content
+        qdd = self.qdd.copy()
+        if self._lu_h != h:
+            self._rebuild = True
+        fresh, prev, it_used = False, None, 0
+        for it in range(1, self.max_iter + 1):
+            it_used = it
+            a = a_base + c * qdd
+            q = q_base + h * h * beta * a
+            v = v_base + h * gamma * a
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+                break
+            try:
+                if self._rebuild:
+                    r, ab = s.residual(q, v, qdd, tangent=True, beta_p=bp, gamma_p=gp)
+                    self._lu = BandedLU(ab, s.assembler.kl, s.assembler.ku)
+                    self._lu_h, self._rebuild, fresh, prev = h, False, True, None
+                    self.factorizations += 1
+                else:
+                    r = s.residual(q, v, qdd)
+            except SingularMatrixError:
+                break
+            if not np.all(np.isfinite(r)):
+                break
+            d = self._lu.solve(-r)
+            qdd = qdd + d
+            dq = bp * float(np.max(np.abs(d)))
+            if not np.isfinite(dq):
+                break
+            rate = None if prev is None or prev == 0.0 else dq / prev
+            if dq <= self.tol or (rate is not None and rate < 1.0 and rate / (1.0 - rate) * dq <= self.tol):
+                self.newton_iterations += it
+                a = a_base + c * qdd
+                self.q = q_base + h * h * beta * a
+                self.v = v_base + h * gamma * a
+                self.a, self.qdd = a, qdd
+                if it > 4:
+                    self._rebuild = True
+                return True
+            if rate is not None and rate > self.rebuild_rate:
+                if fresh and rate >= 1.0:
+                    break  # diverging even with a current matrix
+                if not fresh:
+                    self._rebuild = True
+            prev = dq
+        self.newton_iterations += it_used
+        return False

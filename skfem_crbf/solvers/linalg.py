@@ -1,0 +1,53 @@
+"""Banded LU factorisation (LAPACK gbtrf/gbtrs) for beam matrices.
+
+Beam coordinates are numbered node by node, so every mass, tangent and
+iteration matrix of a mesh is banded with a half-bandwidth below twice the
+nodal coordinate count, whatever the number of elements.  A banded LU is
+several times faster than a general sparse LU at these sizes and its
+factors are reused across Newton iterations.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import lapack
+
+
+class SingularMatrixError(np.linalg.LinAlgError):
+    """The matrix to factorise is singular (e.g. a mechanism left unconstrained)."""
+
+
+class BandedLU:
+    """LU factors of a band matrix in LAPACK gbtrf storage.
+
+    Parameters
+    ----------
+    ab : ndarray (2 kl + ku + 1, n)
+        ``A[i, j]`` at ``ab[kl + ku + i - j, j]`` (the first ``kl`` rows are
+        workspace), as produced by :meth:`skfem_crbf.assembly.Assembler.band`.
+    kl, ku
+        Number of sub- and super-diagonals.
+    """
+
+    def __init__(self, ab: np.ndarray, kl: int, ku: int):
+        if not np.all(np.isfinite(ab)):
+            raise SingularMatrixError("matrix has non-finite entries")
+        self.kl, self.ku = kl, ku
+        self.lu, self.piv, info = lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
+        if info > 0:
+            raise SingularMatrixError(f"matrix is singular (zero pivot at unknown {info - 1})")
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        x, info = lapack.dgbtrs(self.lu, self.kl, self.ku, b, self.piv)
+        if info != 0:  # pragma: no cover - only for malformed arguments
+            raise ValueError(f"dgbtrs failed with info={info}")
+        return x
+
+
+def band_to_dense(ab: np.ndarray, kl: int, ku: int) -> np.ndarray:
+    """Dense matrix of gbtrf band storage (for checks and small problems)."""
+    n = ab.shape[1]
+    A = np.zeros((n, n))
+    for d in range(-kl, ku + 1):  # d = j - i
+        j = np.arange(max(0, d), min(n, n + d))
+        A[j - d, j] = ab[kl + ku - d, j]
+    return A

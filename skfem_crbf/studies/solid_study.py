@@ -1,0 +1,210 @@
+"""Convergence study of the 3D solid cross-check against the beam values.
+
+Solves the clamped block (:func:`skfem_crbf.solid.solid_cantilever`) on a
+family of meshes refined by the same factor in all three directions, for
+the small load (linear elasticity) and the large load (St. Venant-Kirchhoff,
+Newton with load steps), extrapolates the end-face centroid deflection by
+Richardson, and compares it with the analytic value (Eq. 27), the paper's
+commercial beam values and our ANCF24 ECM beam with 40 elements.
+
+Run as ``python -m skfem_crbf.studies.solid_study --out DIR``; writes
+``DIR/solid_convergence.csv`` (rewritten after every solve, so an
+interrupted run keeps the finished ones) and ``DIR/solid_convergence.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ..scenes import ANALYTIC_SMALL_TIP, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD, solve_cantilever
+from ..solid import solid_cantilever
+from .static_tables import richardson_limit
+
+#: Three meshes, each twice as fine as the last in x, y and z.
+DEFAULT_MESHES = ((8, 2, 1), (16, 4, 2), (32, 8, 4))
+#: Element size ratio free end / clamp along x: the stress concentration at
+#: the clamped face converges faster with small elements there (docs/solid.md).
+DEFAULT_GRADING = 4.0
+#: ANCF24 ECM elements of the beam reference (the issue's acceptance value).
+BEAM_ELEMENTS = 40
+#: Acceptance of issue 5: the solid limit within 0.5 % of the target value.
+TOLERANCE = 5e-3
+COLUMNS = ["load_N", "kind", "label", "mesh", "dofs", "uy_m", "ux_m", "rel_diff_target",
+           "newton_iterations", "wall_time_s"]
+
+
+def _check_meshes(meshes) -> list[tuple[int, int, int]]:
+    """At least three meshes, each a uniform refinement of the first."""
+    meshes = [tuple(int(n) for n in m) for m in meshes]
+    if len(meshes) < 3 or any(len(m) != 3 or min(m) < 1 for m in meshes):
+        raise ValueError(f"need at least three meshes of three element counts >= 1, got {meshes}")
+    base = meshes[0]
+    for m in meshes[1:]:
+        if len({a / b for a, b in zip(m, base)}) != 1 or m[0] <= base[0]:
+            raise ValueError(f"mesh {m} is not a uniform refinement of {base} (Richardson needs "
+                             "the same refinement factor in x, y and z)")
+        base = m
+    return meshes
+
+
+def _target(load: float, beam_uy: float) -> tuple[str, float]:
+    # small load: the analytic value; large load: our converged ANCF24 ECM beam
+    if load == SMALL_LOAD:
+        return "analytic Eq. 27", ANALYTIC_SMALL_TIP
+    return f"ANCF24 ECM {BEAM_ELEMENTS} el.", beam_uy
+
+
+def _row(load, kind, label, uy, target, mesh="", dofs="", ux="", iters="", wall=""):
+    return dict(load_N=load, kind=kind, label=label, mesh=mesh, dofs=dofs, uy_m=uy, ux_m=ux,
+                rel_diff_target=uy / target - 1.0, newton_iterations=iters, wall_time_s=wall)
+
+
+def _write_csv(rows: list[dict], path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    tmp.replace(path)
+
+
+def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRADING,
+                    loads=(SMALL_LOAD, LARGE_LOAD), progress: bool = True) -> dict:
+    """Solve the solid on ``meshes`` for each load and write CSV + markdown.
+
+    Parameters
+    ----------
+    out_dir
+        Output folder (created if missing).
+    meshes
+        At least three ``(nx, ny, nz)``, each a uniform refinement of the
+        previous one (same factor in all directions).
+    grading
+        Element size ratio free end / clamp along x.
+    loads
+        Tip loads in N; each must be ``SMALL_LOAD`` or ``LARGE_LOAD`` (the
+        loads with published reference values).
+    progress
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    dict
+        ``rows`` (the CSV rows), ``summary`` (per load: ``limit``,
+        ``order``, ``target``, ``target_label``, ``rel_diff``, ``passed``),
+        ``csv`` and ``markdown`` paths and ``wall_time_s``.
+    """
+    meshes = _check_meshes(meshes)
+    loads = [float(p) for p in loads]
+    if not loads or any(p not in COMMERCIAL_TIP for p in loads):
+        raise ValueError(f"loads must be among {sorted(COMMERCIAL_TIP)} (the paper's), got {loads}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path, md_path = out / "solid_convergence.csv", out / "solid_convergence.md"
+    t0 = time.perf_counter()
+    rows, summary = [], {}
+    with tqdm(total=len(loads) * (len(meshes) + 1), desc="solid cross-check", file=sys.stderr,
+              disable=not progress) as bar:
+        for load in loads:
+            beam = solve_cantilever("ancf24", BEAM_ELEMENTS, load, "ecm")
+            bar.update(1)
+            label, target = _target(load, beam["tip_displacement"][1])
+            solids = []
+            for mesh in meshes:
+                r = solid_cantilever(load, mesh, grading=grading)
+                solids.append(r)
+                rows.append(_row(load, "solid", "solid " + ("SVK Newton" if r["nonlinear"] else "linear"),
+                                 r["tip_displacement"][1], target, "x".join(map(str, mesh)), r["dofs"],
+                                 r["tip_displacement"][0], r["newton_iterations"], round(r["wall_time_s"], 3)))
+                _write_csv(rows, csv_path)
+                bar.update(1)
+            limit, order = richardson_limit([m[0] for m in meshes], [r["tip_displacement"][1] for r in solids])
+            rows.append(_row(load, "richardson", f"Richardson (order {order:.2f})", limit, target))
+            rows.append(_row(load, "beam", f"ANCF24 ECM {BEAM_ELEMENTS} el. (ours)",
+                             beam["tip_displacement"][1], target, ux=beam["tip_displacement"][0],
+                             iters=beam["newton_iterations"], wall=round(beam["wall_time_s"], 3)))
+            rows.append(_row(load, "commercial", "commercial beam (paper)", COMMERCIAL_TIP[load], target))
+            if load == SMALL_LOAD:
+                rows.append(_row(load, "analytic", "analytic Eq. 27 (paper)", ANALYTIC_SMALL_TIP, target))
+            rel = limit / target - 1.0
+            summary[load] = dict(limit=limit, order=order, target=target, target_label=label,
+                                 rel_diff=rel, finest_rel_diff=solids[-1]["tip_displacement"][1] / target - 1,
+                                 passed=abs(rel) <= TOLERANCE)
+            _write_csv(rows, csv_path)
+    wall = time.perf_counter() - t0
+    md_path.write_text(solid_markdown(rows, summary, meshes, grading, wall))
+    return dict(rows=rows, summary=summary, csv=csv_path, markdown=md_path, wall_time_s=wall)
+
+
+def _fmt(value, spec):
+    return "" if value == "" else format(value, spec)
+
+
+def solid_markdown(rows: list[dict], summary: dict, meshes, grading: float, wall_time_s: float) -> str:
+    """Markdown tables of a :func:`run_solid_study` result."""
+    args = " ".join("x".join(map(str, m)) for m in meshes)
+    lines = [f"Generated by `python -m skfem_crbf.studies.solid_study --out DIR --meshes {args} "
+             f"--grading {grading:g}` in {wall_time_s:.0f} s. End-face centroid (L, 0, 0) "
+             "deflection u_y; the relative difference is to the target value of each load.", ""]
+    for load, s in summary.items():
+        regime = "linear elasticity" if load == SMALL_LOAD else "St. Venant-Kirchhoff, Newton with load steps"
+        lines += [f"#### P = {load:g} N ({regime}); target: {s['target_label']}", "",
+                  "| source | mesh | DOFs | u_y (m) | u_x (m) | vs target | Newton it. | wall time (s) |",
+                  "|---|---|---:|---:|---:|---:|---:|---:|"]
+        for r in (r for r in rows if r["load_N"] == load):
+            lines.append(f"| {r['label']} | {r['mesh']} | {r['dofs']} | {r['uy_m']:.6e} | "
+                         f"{_fmt(r['ux_m'], '.4e')} | {100 * r['rel_diff_target']:+.3f} % | "
+                         f"{r['newton_iterations']} | {_fmt(r['wall_time_s'], '.2f')} |")
+        verdict = "met" if s["passed"] else "NOT met"
+        lines += ["", f"Acceptance: Richardson limit {s['limit']:.6e} m is {100 * s['rel_diff']:+.3f} % "
+                  f"from the target (finest mesh {100 * s['finest_rel_diff']:+.3f} %); "
+                  f"tolerance {100 * TOLERANCE:.1f} %: **{verdict}**.", ""]
+    return "\n".join(lines)
+
+
+def _mesh_arg(text: str) -> tuple[int, int, int]:
+    try:
+        m = tuple(int(v) for v in text.lower().split("x"))
+    except ValueError:
+        m = ()
+    if len(m) != 3 or min(m) < 1:
+        raise argparse.ArgumentTypeError(f"mesh must look like 16x4x2, got {text!r}")
+    return m
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line and exit code 2, no usage dump
+        self.exit(2, f"solid_study: error: {message}\n")
+
+
+def main(argv=None) -> int:
+    """Command line: ``python -m skfem_crbf.studies.solid_study --out DIR``."""
+    p = _Parser(prog="python -m skfem_crbf.studies.solid_study",
+                                description=__doc__.splitlines()[0])
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--meshes", type=_mesh_arg, nargs="+", default=list(DEFAULT_MESHES),
+                   metavar="NXxNYxNZ", help="at least three uniformly refined meshes "
+                   "(default: 8x2x1 16x4x2 32x8x4)")
+    p.add_argument("--grading", type=float, default=DEFAULT_GRADING,
+                   help=f"element size ratio free end / clamp (default {DEFAULT_GRADING:g})")
+    args = p.parse_args(argv)
+    try:
+        result = run_solid_study(args.out, args.meshes, args.grading)
+    except (ValueError, OSError, RuntimeError) as exc:
+        print(f"solid_study: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"solid_study: interrupted; finished solves are in {args.out}", file=sys.stderr)
+        return 130
+    print(Path(result["markdown"]).read_text())
+    print(f"wrote {result['csv']} and {result['markdown']}")
+    return 0 if all(s["passed"] for s in result["summary"].values()) else 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,272 @@
+"""Equations of motion of a beam model on its free reduced coordinates (paper section 6).
+
+ANCF nodes (identity maps) give ``M e'' = Q`` with the constant mass matrix,
+factorised once.  CRBF nodes give
+
+    (B^T M B) p'' = B^T (Q - M gamma),    gamma = (dB/dt) p'        (Eq. 14-15)
+
+with the nonlinear mass ``B^T M B`` formed element by element from the
+nodal B blocks (B is block diagonal per node) and assembled straight into
+band storage on the free unknowns.  Both cases run through the same code:
+the identity map is a map whose B is the unit matrix.
+
+Constraints (clamp, spherical joint) are eliminated: the listed reduced
+coordinates keep their reference values and zero velocity.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .assembly import Assembler
+from .kernels import consistent_mass, internal_forces
+from .probes import StrainProbe
+from .solvers.linalg import BandedLU
+
+
+class BeamSystem:
+    """Second-order dynamics ``r(q, q', q'') = 0`` of a :class:`~skfem_crbf.model.BeamModel`.
+
+    Parameters
+    ----------
+    model
+        The beam model.
+    fixed
+        Reduced DOF indices held at their reference values (e.g.
+        ``model.spherical_joint(0)`` or ``model.clamp(...)``).
+    gravity
+        Gravitational acceleration vector (3,) in m/s^2.
+    loads
+        Optional dead :class:`~skfem_crbf.loads.Loads` (constant ANCF forces).
+    probe_s
+        Arc length of the strain probe (default: mid-length) on the centreline.
+    tangent_points
+        ``(axial, ny, nz)`` Gauss points for the iteration-matrix tangent
+        only (residuals always use the model's rules); ``'auto'`` (default)
+        takes (3, 2, 2) on ANCF24 parents and (2, 2, 2) on LINBEAM18 ones,
+        which leaves the Newton iteration counts unchanged on the paper's
+        pendulums at a third of the cost; None: the model's own rules.
+    """
+
+    def __init__(self, model, fixed=(), gravity=(0.0, 0.0, 0.0), loads=None, probe_s: float | None = None,
+                 tangent_points="auto"):
+        self.model = model
+        layout = model.layout
+        n_p = model.n_p
+        fixed = np.unique(np.asarray(fixed, dtype=np.int64))
+        if fixed.size and (fixed.min() < 0 or fixed.max() >= n_p):
+            raise ValueError(f"fixed DOF indices must lie in [0, {n_p - 1}]")
+        self.fixed = fixed
+        self.free = np.setdiff1d(np.arange(n_p), fixed)
+        self.n = self.free.size
+        if self.n == 0:
+            raise ValueError("every coordinate is fixed: nothing moves")
+        self.index = np.full(n_p, -1, dtype=np.int64)
+        self.index[self.free] = np.arange(self.n)
+        self.p_ref = model.p0.copy()
+        self.identity = layout.is_identity
+        self.layout = layout
+
+        g = np.asarray(gravity, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be three finite numbers, got {gravity!r}")
+        self.F_gravity = model.gravity_force(g)
+        self.F_ext = self.F_gravity.copy()
+        if loads is not None:
+            if loads.linear is not None:
+                raise ValueError("dynamics supports dead loads only (no configuration-dependent moments)")
+            self.F_ext += loads.constant
+
+        t = model.beam.mesh.t
+        ne = layout.ne
+        expected = np.concatenate([t[0][:, None] * ne + np.arange(ne), t[1][:, None] * ne + np.arange(ne)], 1)
+        if not np.array_equal(model.element_dofs.T, expected):  # pragma: no cover - numbering invariant
+            raise RuntimeError("element DOFs are not node blocks; the element-level mapping needs them")
+        self._t = t
+        free_nodes = np.where(layout.padded_dofs >= 0, np.append(self.index, -1)[layout.padded_dofs], -1)
+        self.assembler = Assembler(np.concatenate([free_nodes[t[0]], free_nodes[t[1]]], axis=1), self.n)
+        self._free_nodes = free_nodes
+        self.M = model.mass_matrix()
+        self.M_el = consistent_mass(model.volume_rule, model.material.rho)
+        # Node-level blocks (geometric term of the map) are added to the
+        # element that owns the node: each node's first element, slot 0 or 1.
+        owner = np.empty(layout.nnodes, dtype=np.int64)
+        slot = np.empty(layout.nnodes, dtype=np.int64)
+        owner[t[1]], slot[t[1]] = np.arange(t.shape[1]), 1
+        owner[t[0]], slot[t[0]] = np.arange(t.shape[1]), 0
+        self._owner = [(np.nonzero(slot == s)[0], owner[slot == s]) for s in (0, 1)]
+        self._mass_lu = None
+        if self.identity:
+            self._mass_lu = BandedLU(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
+
+        self.tip = int(np.argmax(model.beam.mesh.p[0]))
+        self.tip_ref = model.node_position(model.e0, self.tip)
+        length = float(np.ptp(model.beam.mesh.p[0]))
+        self.length = length
+        self.probe = StrainProbe(model, 0.5 * length if probe_s is None else probe_s)
+        if isinstance(tangent_points, str):
+            if tangent_points != "auto":
+                raise ValueError(f"tangent_points must be 'auto', None or (axial, ny, nz), got {tangent_points!r}")
+            tangent_points = (3, 2, 2) if model.parent == "ancf24" else (2, 2, 2)
+        self._tangent_rules = None if tangent_points is None else \
+            model.iteration_rules(tangent_points[0], tangent_points[1:])
+        self.force_evaluations = 0
+        self.tangent_evaluations = 0
+
+    # ------------------------------------------------------------ kinematics
+    def full(self, q: np.ndarray, v: np.ndarray | None = None):
+        """Reduced coordinates (and velocities) of the whole mesh from the free ones."""
+        p = self.p_ref.copy()
+        p[self.free] = q
+        if v is None:
+            return p
+        pd = np.zeros_like(p)
+        pd[self.free] = v
+        return p, pd
+
+    def initial_state(self, v0=None, p_start=None):
+        """Free coordinates and velocities of the start state.
+
+        By default the reference configuration at rest; ``p_start`` (all
+        reduced coordinates, e.g. a static solution, whose fixed entries
+        must equal the reference) and ``v0`` (free velocities) override it.
+        """
+        q0 = self.p_ref[self.free].copy()
+        if p_start is not None:
+            p_start = np.asarray(p_start, dtype=float)
+            if p_start.shape != self.p_ref.shape:
+                raise ValueError(f"start state must have {self.p_ref.size} reduced coordinates, got {p_start.shape}")
+            if not np.allclose(p_start[self.fixed], self.p_ref[self.fixed], rtol=0, atol=1e-12):
+                raise ValueError("start state violates the constraints (fixed coordinates moved)")
+            q0 = p_start[self.free].copy()
+        v = np.zeros(self.n) if v0 is None else np.asarray(v0, dtype=float)
+        if v.shape != (self.n,):
+            raise ValueError(f"initial velocity must have {self.n} entries (free coordinates), got {v.shape}")
+        return q0, v
+
+    def _kinematics(self, q, v):
+        p, pd = self.full(q, v)
+        if self.identity:
+            return p, None, None, pd, None
+        e, Bn, Hn = self.layout.evaluate_nodes(p)
+        pdn = self.layout.padded(pd)
+        gamma = None if Hn is None else np.einsum("kamn,km,kn->ka", Hn, pdn, pdn).ravel()
+        return e, Bn, Hn, pdn, gamma
+
+    def _blockdiag(self, Xn):
+        t0, t1 = self._t
+        ne, s = Xn.shape[1:]
+        out = np.zeros((t0.size, 2 * ne, 2 * s))
+        out[:, :ne, :s] = Xn[t0]
+        out[:, ne:, s:] = Xn[t1]
+        return out
+
+    def _reduce(self, Bn, R):
+        """B^T R on the free coordinates."""
+        rn = np.einsum("kam,ka->km", Bn, R.reshape(Bn.shape[0], -1))
+        out = np.zeros(self.n + 1)
+        out[np.where(self._free_nodes >= 0, self._free_nodes, self.n)] = rn
+        return out[:self.n]
+
+    def _elastic(self, e, tangent):
+        E = self.model.element_coordinates(e)
+        if tangent:
+            self.tangent_evaluations += 1
+            if self._tangent_rules is not None:
+                K = internal_forces(E, self._tangent_rules, tangent=True)[1]
+                return internal_forces(E, self.model.rules, tangent=False), K
+        else:
+            self.force_evaluations += 1
+        return internal_forces(E, self.model.rules, tangent=tangent)
+
+    # ------------------------------------------------------------ equations
+    def acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """q'' from ``M_p q'' = B^T (F_ext - f_int - M gamma)`` (explicit integrators)."""
+        e, Bn, Hn, pdn, gamma = self._kinematics(q, v)
+        f = self.model._assemble_vector(self._elastic(e, False))
+        if self.identity:
+            return self._mass_lu.solve((self.F_ext - f)[self.free])
+        R = f - self.F_ext
+        if gamma is not None:
+            R = R + self.M @ gamma
+        Bel = self._blockdiag(Bn)
+        Mp = np.matmul(Bel.transpose(0, 2, 1), self.M_el @ Bel)
+        lu = BandedLU(self.assembler.band(Mp), self.assembler.kl, self.assembler.ku)
+        return lu.solve(-self._reduce(Bn, R))
+
+    def residual(self, q, v, qdd, tangent: bool = False, beta_p: float = 0.0, gamma_p: float = 0.0):
+        """Dynamic residual ``r = B^T (M e'' + f_int - F_ext)`` with ``e'' = B q'' + gamma``.
+
+        With ``tangent`` also the band-stored iteration matrix
+        ``S = dr/dq'' + beta_p dr/dq + gamma_p dr/dq'`` of Newmark-type
+        integrators (``q`` and ``q'`` depending linearly on ``q''`` with
+        slopes beta_p and gamma_p):
+
+            S = B^T M B + beta_p (B^T K B + sum_i R_i d2e_i/dp2 + B^T M H[q''])
+                + gamma_p 2 B^T M H[q'],
+
+        ``H[x] = (d2e/dp2)[., x]``; the derivative of gamma with respect to
+        q (third derivatives of the map) is left out (modified Newton).
+        """
+        e, Bn, Hn, pdn, gamma = self._kinematics(q, v)
+        out = self._elastic(e, tangent)
+        fel, Kel = out if tangent else (out, None)
+        f = self.model._assemble_vector(fel)
+        if self.identity:
+            edd = np.zeros(self.model.n_e)
+            edd[self.free] = qdd
+            r = (self.M @ edd + f - self.F_ext)[self.free]
+            if not tangent:
+                return r
+            return r, self.assembler.band(self.M_el + beta_p * Kel)
+        pdd = np.zeros(self.model.n_p)
+        pdd[self.free] = qdd
+        pddn = self.layout.padded(pdd)
+        edd = np.einsum("kam,km->ka", Bn, pddn).ravel()
+        if gamma is not None:
+            edd += gamma
+        R = self.M @ edd + f - self.F_ext
+        r = self._reduce(Bn, R)
+        if not tangent:
+            return r
+        Bel = self._blockdiag(Bn)
+        A = (self.M_el + beta_p * Kel) @ Bel
+        if Hn is not None:
+            Hx = np.einsum("kamn,kn->kam", Hn, beta_p * pddn + 2.0 * gamma_p * pdn)
+            A += self.M_el @ self._blockdiag(Hx)
+        S = np.matmul(Bel.transpose(0, 2, 1), A)
+        if Hn is not None:
+            G = beta_p * np.einsum("ka,kamn->kmn", R.reshape(Bn.shape[0], -1), Hn)
+            s = Bn.shape[2]
+            for k, (nodes, elems) in enumerate(self._owner):
+                S[elems, k * s:(k + 1) * s, k * s:(k + 1) * s] += G[nodes]
+        return r, self.assembler.band(S)
+
+    # ------------------------------------------------------------ outputs
+    def energies(self, q: np.ndarray, v: np.ndarray) -> dict:
+        """Kinetic, strain and gravitational energy and their sum (J)."""
+        p, pd = self.full(q, v)
+        if self.identity:
+            e, ed = p, pd
+        else:
+            e, Bn, _ = self.layout.evaluate_nodes(p, second=False)
+            ed = np.einsum("kam,km->ka", Bn, self.layout.padded(pd)).ravel()
+        T = 0.5 * float(ed @ (self.M @ ed))
+        U = self.model.strain_energy(e)
+        V = -float(self.F_gravity @ e)
+        return {"energy_kinetic": T, "energy_strain": U, "energy_gravity": V, "energy_total": T + U + V}
+
+    def outputs(self, q: np.ndarray, v: np.ndarray) -> dict:
+        """Sampled outputs: tip displacement, centre strains, energies."""
+        p = self.full(q)
+        e = p if self.identity else self.layout.to_ancf(p)
+        tip = self.model.node_position(e, self.tip) - self.tip_ref
+        eps = self.probe.strain(e)
+        row = {"tip_x": tip[0], "tip_y": tip[1], "tip_z": tip[2],
+               "eps_xx": eps[0], "eps_xy": 0.5 * eps[3], "eps_xz": 0.5 * eps[4]}
+        row.update(self.energies(q, v))
+        return row
+
+    def ancf(self, q: np.ndarray) -> np.ndarray:
+        """ANCF coordinates of the whole mesh from the free coordinates."""
+        p = self.full(q)
+        return p if self.identity else self.layout.to_ancf(p)
