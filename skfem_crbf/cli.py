@@ -168,6 +168,43 @@ def cmd_pendulum(args) -> int:
     return 0
 
 
+def _counts(spec: list[str] | None):
+    """``--counts ancf24=1,5,25 crbf12=5,95`` -> {element: [n, ...]}."""
+    if not spec:
+        return None
+    out = {}
+    for item in spec:
+        name, _, ns = item.partition("=")
+        if name not in ELEMENTS or not ns:
+            raise _CliError(f"--counts takes ELEMENT=N1,N2,... with ELEMENT in {', '.join(ELEMENTS)}; got {item!r}")
+        try:
+            out[name] = [int(n) for n in ns.split(",")]
+        except ValueError:
+            raise _CliError(f"--counts: element counts must be integers, got {ns!r}") from None
+        if min(out[name]) < 1:
+            raise _CliError("--counts: element counts must be positive")
+    return out
+
+
+def cmd_convergence(args) -> int:
+    from .studies.dynamics import convergence_study
+    out = _writable_dir(args.out)
+    rows = convergence_study(out, args.preset, _counts(args.counts), tuple(args.integrators), args.t_end)
+    worst = max((r for r in rows if r["completed"]), key=lambda r: r["nrmse_tip_x"], default=None)
+    print(f"wrote {out / f'convergence_{args.preset}.csv'} ({len(rows)} cases) and charts"
+          + (f"; largest tip-X NRMSE {worst['nrmse_tip_x']:.3g} ({worst['element']} n={worst['elements']})"
+             if worst else ""))
+    return 0
+
+
+def cmd_cpu_times(args) -> int:
+    from .studies.dynamics import cpu_time_study
+    out = _writable_dir(args.out)
+    cpu_time_study(out, tuple(args.presets), tuple(args.elements), args.integrator)
+    print(f"wrote {out / 'cpu_times.md'}, {out / 'cpu_times.csv'} and charts")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="skfem-crbf", description="Spatial ANCF and ANCF/CRBF beam elements "
                 "(Kulkarni & Shabana) on scikit-fem.")
@@ -210,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--gravity-axis", choices=["y", "z"], default="y")
     d.add_argument("--model", choices=list(MODELS), default=None, help="elastic model (preset's default)")
     d.add_argument("--rotation", default="euler_xyz", help="rotation parameters of CRBF nodes")
-    d.add_argument("--h", type=float, default=5e-3, help="generalized-alpha step (s)")
+    d.add_argument("--h", type=float, default=2e-3, help="generalized-alpha step (s)")
     d.add_argument("--rho-inf", type=float, default=0.8, help="generalized-alpha spectral radius")
     d.add_argument("--rtol", type=float, default=1e-6, help="Adams relative tolerance")
     d.add_argument("--atol", type=float, default=1e-8, help="Adams absolute tolerance")
@@ -221,6 +258,22 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--field", default="eps_xx", help="field to colour renders with")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=cmd_pendulum)
+
+    v = sub.add_parser("convergence", help="pendulum convergence against ANCF24 (Figs. 4-17)")
+    v.add_argument("--preset", choices=["thin", "thick"], default="thin")
+    v.add_argument("--counts", nargs="+", default=None, metavar="ELEMENT=N1,N2",
+                   help="meshes per element (default: the paper's ranges)")
+    v.add_argument("--integrators", nargs="+", choices=["genalpha", "adams"], default=["genalpha"])
+    v.add_argument("--t-end", type=float, default=2.0)
+    v.add_argument("--out", required=True)
+    v.set_defaults(func=cmd_convergence)
+
+    u = sub.add_parser("cpu-times", help="Tables 6-7: time of the 2 s pendulum, ours next to the paper's")
+    u.add_argument("--presets", nargs="+", choices=["thick", "thin"], default=["thick", "thin"])
+    u.add_argument("--elements", nargs="+", type=int, default=[1, 5, 15, 25, 35, 45, 55])
+    u.add_argument("--integrator", choices=["genalpha", "adams"], default="genalpha")
+    u.add_argument("--out", required=True)
+    u.set_defaults(func=cmd_cpu_times)
 
     s = sub.add_parser("solid-cantilever", help="3D solid cross-check (scikit-fem quadratic hexahedra)")
     s.add_argument("--load", type=float, default=6.25e4)

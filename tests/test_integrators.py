@@ -98,3 +98,16 @@ def test_bad_input_is_rejected():
         pendulum_system("ancf24", 2, "medium")
     with pytest.raises(ValueError, match="rho_inf"):
         simulate(s, 0.1, 0.01, "genalpha", rho_inf=2.0)
+
+
+def test_short_pendulum_matches_the_stored_reference():
+    # regression guard; regenerate with python -m skfem_crbf.studies.reference_data
+    import json
+    from pathlib import Path
+    from skfem_crbf.studies.reference_data import KEYS, compute
+    stored = json.loads((Path(__file__).parent / "data" / "pendulum_reference.json").read_text())
+    for old, new in zip(stored, compute()):
+        assert old["case"] == new["case"]
+        for k in KEYS:
+            a, b = np.array(old[k]), np.array(new[k])
+            assert np.abs(a - b).max() <= 1e-6 * max(np.ptp(a), 1e-12), (old["case"]["element"], k)

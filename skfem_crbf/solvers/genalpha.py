@@ -68,7 +68,7 @@ class GeneralizedAlpha:
 
     name = "genalpha"
 
-    def __init__(self, system, q0, v0, h: float = 1e-3, rho_inf: float = 0.8, tol: float = 1e-9,
+    def __init__(self, system, q0, v0, h: float = 2e-3, rho_inf: float = 0.8, tol: float = 1e-9,
                  max_iter: int = 12, h_min: float | None = None, rebuild_rate: float = 0.3):
         if not (np.isfinite(h) and h > 0):
             raise ValueError(f"step size must be positive, got {h!r}")

@@ -31,7 +31,43 @@ def _part_static(out: Path, full: bool) -> str:
             + static_tables_markdown(rows))
 
 
-PARTS = [("static", _part_static)]
+QUICK_COUNTS = {"ancf24": [1, 5, 15, 25], "crbf18": [5, 15, 25], "crbf14": [5, 15, 25],
+                "linbeam18": [15, 35, 95], "crbf12": [15, 35, 95]}
+
+
+def _part_convergence(out: Path, full: bool) -> str:
+    from .dynamics import convergence_study
+    presets = ("thin", "thick") if full else ("thin",)
+    integrators = ("genalpha", "adams") if full else ("genalpha",)
+    text = ["## Pendulum: convergence (Figs. 4-17)", "",
+            "Normalized RMS error NRMSE = sqrt(mean((x - x_ref)^2)) / (max x_ref - min x_ref) of the "
+            "tip X displacement and of the centre strains over 2 s, against ANCF24 with 55 elements "
+            "(generalized-alpha, 2 ms). Paper: 25 ANCF24/ANCF-CRBF elements and 95 linear elements give "
+            "the converged tip history.", ""]
+    for preset in presets:
+        rows = convergence_study(out / "dynamics", preset, None if full else QUICK_COUNTS, integrators)
+        text += [f"### {preset} pendulum", "",
+                 "| element | elements | integrator | NRMSE tip_x | NRMSE eps_xx | NRMSE eps_xy | wall time (s) |",
+                 "|---|---:|---|---:|---:|---:|---:|"]
+        text += [f"| {r['element']} | {r['elements']} | {r['integrator']} | {r['nrmse_tip_x']:.2e} | "
+                 f"{r['nrmse_eps_xx']:.2e} | {r['nrmse_eps_xy']:.2e} | {r['wall_time_s']:.2f} |" for r in rows]
+        text += ["", f"![speed against accuracy](dynamics/speed_accuracy_{preset}.png)",
+                 f"![tip X convergence](dynamics/convergence_{preset}_tip_x.png)",
+                 f"![tip X histories](dynamics/history_{preset}_tip_x.png)",
+                 f"![eps_xx histories](dynamics/history_{preset}_eps_xx.png)", ""]
+    return "\n".join(text)
+
+
+def _part_cpu_times(out: Path, full: bool) -> str:
+    from .dynamics import PAPER_COUNTS, cpu_time_study, cpu_time_markdown
+    rows = cpu_time_study(out / "dynamics", counts=PAPER_COUNTS if full else (1, 5, 25, 55))
+    return ("## Pendulum: CPU time, Tables 6-7\n\nWall time of 2 s of motion on this machine "
+            "(generalized-alpha, 2 ms steps; the solve only) next to the paper's CPU time.\n\n"
+            + cpu_time_markdown(rows)
+            + "\n![thin](dynamics/cpu_times_thin.png) ![thick](dynamics/cpu_times_thick.png)\n")
+
+
+PARTS = [("static", _part_static), ("convergence", _part_convergence), ("cpu_times", _part_cpu_times)]
 
 
 def write_report(out: Path, full: bool = False) -> Path:

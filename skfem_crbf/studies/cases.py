@@ -1,0 +1,89 @@
+"""One pendulum run as a *case*: parameters in, history and timings out, cached on disk.
+
+A case is a plain dict of parameters (scene preset, element, number of
+elements, integrator and its options).  :func:`run_case` stores every
+finished case as its own ``.npz`` file named by its parameters, so a study
+that is rerun skips the cases it already has and an interrupted study
+loses nothing but the case that was running.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+
+DEFAULTS = {"preset": "thin", "element": "ancf24", "elements": 5, "integrator": "genalpha",
+            "t_end": 2.0, "dt_out": 0.01, "gravity_axis": "y", "model": None, "rotation": "euler_xyz",
+            "options": {}}
+
+
+def normalize(case: dict) -> dict:
+    """Fill defaults and check names, so equal runs get equal keys."""
+    unknown = set(case) - set(DEFAULTS)
+    if unknown:
+        raise ValueError(f"unknown case parameters {sorted(unknown)}; known: {sorted(DEFAULTS)}")
+    out = {**DEFAULTS, **case}
+    out["options"] = dict(sorted(out["options"].items()))
+    out["elements"] = int(out["elements"])
+    return out
+
+
+def case_key(case: dict) -> str:
+    """File-name key: readable prefix plus a hash of every parameter."""
+    c = normalize(case)
+    blob = json.dumps(c, sort_keys=True, default=str)
+    digest = hashlib.sha1(blob.encode()).hexdigest()[:10]
+    return f"{c['preset']}-{c['element']}-n{c['elements']}-{c['integrator']}-{digest}"
+
+
+def run_case(case: dict, cache_dir=None, progress: bool = False) -> dict:
+    """Run (or load) one pendulum case.
+
+    Returns a dict with the normalized ``case``, ``times``, ``history``
+    (dict of arrays), ``stats``, ``wall_time_s``, ``completed``, ``message``
+    and ``cached`` (True if it came from ``cache_dir``).  A failed run is a
+    result too (``completed`` False, history up to the failure).
+    """
+    from ..scenes import run_pendulum
+    from ..solvers.dynamic import IntegrationError
+    c = normalize(case)
+    path = None
+    if cache_dir is not None:
+        path = Path(cache_dir) / f"{case_key(c)}.npz"
+        if path.exists():
+            with np.load(path, allow_pickle=False) as f:
+                meta = json.loads(str(f["meta"]))
+                hist = {k[2:]: f[k] for k in f.files if k.startswith("h_")}
+                return {**meta, "times": f["times"], "history": hist, "cached": True}
+    try:
+        _, res = run_pendulum(c["element"], c["elements"], c["preset"], c["t_end"], c["dt_out"],
+                              c["integrator"], c["gravity_axis"], c["model"], c["rotation"],
+                              progress=progress, **c["options"])
+    except IntegrationError as exc:
+        res = exc.result
+    meta = {"case": c, "stats": res.stats, "wall_time_s": res.wall_time_s, "completed": res.completed,
+            "message": res.message}
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez(tmp, meta=json.dumps(meta, default=str), times=res.times,
+                 **{f"h_{k}": v for k, v in res.history.items()})
+        tmp.replace(path)  # atomic: a half-written file never looks finished
+    return {**meta, "times": res.times, "history": res.history, "cached": False}
+
+
+def nrmse(x: np.ndarray, ref: np.ndarray) -> float:
+    """Normalized RMS error ``sqrt(mean((x - ref)^2)) / (max(ref) - min(ref))``.
+
+    Both histories must be sampled at the same times; a run that stopped
+    early (shorter ``x``) has infinite error.
+    """
+    x, ref = np.asarray(x, float), np.asarray(ref, float)
+    if x.shape != ref.shape:
+        return float("inf")
+    span = float(np.ptp(ref))
+    if span == 0.0:
+        raise ValueError("reference history is constant; the normalized RMS error is undefined")
+    return float(np.sqrt(np.mean((x - ref) ** 2)) / span)

@@ -1,0 +1,233 @@
+"""Pendulum studies of sections 7.2-7.3: convergence, CPU time (Tables 6-7), speed against accuracy.
+
+Every run is a cached case (:mod:`skfem_crbf.studies.cases`); the studies
+only choose cases, compare them with a converged ANCF24 reference and
+write CSV tables, markdown and PNG charts.  Timed cases run one at a time
+in this process, so no two timed runs share a core.
+"""
+from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..maps import ELEMENTS
+from ..paper_data import paper_tables, PAPER_NAMES
+
+_PAPER_LABEL = {ours: label for label, ours in PAPER_NAMES.items()}
+from .cases import nrmse, run_case
+
+QUANTITIES = ("tip_x", "eps_xx", "eps_xy")
+#: converged reference: ANCF24, 55 elements, generalized-alpha with a 2 ms step
+REFERENCE = {"element": "ancf24", "elements": 55, "integrator": "genalpha", "options": {"h": 2e-3}}
+PAPER_COUNTS = (1, 5, 15, 25, 35, 45, 55)
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _bar(total, desc):
+    from tqdm import tqdm
+    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
+
+
+def _write_csv(path: Path, rows: list[dict]) -> Path:
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return path
+
+
+def reference(preset: str, cache_dir, t_end: float = 2.0, reference_case: dict | None = None) -> dict:
+    """The converged ANCF24 history of a preset (computed once, then cached)."""
+    case = {**(reference_case or REFERENCE), "preset": preset, "t_end": t_end}
+    ref = run_case(case, cache_dir)
+    if not ref["completed"]:
+        raise RuntimeError(f"reference run failed: {ref['message']}")
+    return ref
+
+
+def convergence_study(out, preset: str = "thin", counts: dict | None = None,
+                      integrators=("genalpha",), t_end: float = 2.0, options: dict | None = None,
+                      reference_case: dict | None = None) -> list[dict]:
+    """NRMSE of tip-X and centre strains against the ANCF24 reference, per element and mesh.
+
+    Writes ``convergence_<preset>.csv``, ``convergence_<preset>_<q>.png``
+    (NRMSE against elements, the paper's Figs. 5, 8, 11, 13, 15, 17),
+    ``history_<preset>_<q>.png`` (overlays of the finest meshes, Figs. 4, 6,
+    7, 9, 10, 12, 14, 16) and ``speed_accuracy_<preset>.png``.
+
+    Parameters
+    ----------
+    counts
+        ``{element: [n, ...]}`` (default: 1-55 for the cubic, 5-95 for the linear elements).
+    integrators
+        Integrators to run each case with.
+    options
+        ``{integrator: options}`` (e.g. ``{'adams': {'rtol': 1e-6}}``).
+    """
+    out = Path(out)
+    cache = out / "cases"
+    counts = counts or {"ancf24": [1, 5, 15, 25, 35], "crbf18": [1, 5, 15, 25, 35],
+                        "crbf14": [1, 5, 15, 25, 35], "linbeam18": [5, 15, 35, 65, 95],
+                        "crbf12": [5, 15, 35, 65, 95]}
+    options = options or {}
+    ref = reference(preset, cache, t_end, reference_case)
+    cases = [(el, n, integ) for el, ns in counts.items() for n in ns for integ in integrators]
+    bar = _bar(len(cases), f"{preset} convergence")
+    rows, finest = [], {}
+    for el, n, integ in cases:
+        r = run_case({"preset": preset, "element": el, "elements": n, "integrator": integ,
+                      "t_end": t_end, "options": options.get(integ, {})}, cache)
+        row = {"preset": preset, "element": el, "elements": n, "integrator": integ,
+               "completed": r["completed"], "wall_time_s": r["wall_time_s"],
+               "steps": r["stats"].get("steps"), "force_evaluations": r["stats"].get("force_evaluations")}
+        for q in QUANTITIES:
+            row[f"nrmse_{q}"] = nrmse(r["history"][q], ref["history"][q]) if r["completed"] else float("inf")
+        rows.append(row)
+        if r["completed"] and n >= finest.get((el, integ), (0, None))[0]:
+            finest[(el, integ)] = (n, r)
+        bar.update(1)
+    bar.close()
+    out.mkdir(parents=True, exist_ok=True)
+    _write_csv(out / f"convergence_{preset}.csv", rows)
+    _convergence_charts(out, preset, rows, integrators)
+    _overlay_charts(out, preset, ref, finest)
+    speed_accuracy_chart(out / f"speed_accuracy_{preset}.png", rows, preset)
+    return rows
+
+
+def _convergence_charts(out, preset, rows, integrators):
+    plt = _plt()
+    for q in QUANTITIES:
+        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        for el in dict.fromkeys(r["element"] for r in rows):
+            for integ in integrators:
+                pts = [(r["elements"], r[f"nrmse_{q}"]) for r in rows
+                       if r["element"] == el and r["integrator"] == integ and np.isfinite(r[f"nrmse_{q}"])]
+                if pts:
+                    ax.semilogy(*zip(*pts), "o-", label=f"{ELEMENTS[el][0]} ({integ})")
+        ax.axhline(0.01, color="grey", lw=0.8, ls="--")
+        ax.set(xlabel="number of elements", ylabel=f"NRMSE of {q}", title=f"{preset} pendulum: {q} convergence")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / f"convergence_{preset}_{q}.png", dpi=120)
+        plt.close(fig)
+
+
+def _overlay_charts(out, preset, ref, finest):
+    plt = _plt()
+    for q in QUANTITIES:
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        ax.plot(ref["times"], ref["history"][q], "k-", lw=2.5, alpha=0.5,
+                label=f"reference ANCF24 n={ref['case']['elements']}")
+        for (el, integ), (n, r) in finest.items():
+            ax.plot(r["times"], r["history"][q], lw=1, label=f"{ELEMENTS[el][0]} n={n} ({integ})")
+        ax.set(xlabel="time (s)", ylabel=q, title=f"{preset} pendulum: {q} at the finest meshes")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / f"history_{preset}_{q}.png", dpi=120)
+        plt.close(fig)
+
+
+def speed_accuracy_chart(path, rows: list[dict], preset: str, quantity: str = "tip_x") -> Path:
+    """Wall time against NRMSE, one curve per element and integrator (the chart to choose a model by)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    keys = dict.fromkeys((r["element"], r["integrator"]) for r in rows)
+    for el, integ in keys:
+        pts = sorted((r[f"nrmse_{quantity}"], r["wall_time_s"], r["elements"]) for r in rows
+                     if r["element"] == el and r["integrator"] == integ and np.isfinite(r[f"nrmse_{quantity}"])
+                     and r[f"nrmse_{quantity}"] > 0)
+        if pts:
+            e, t, n = zip(*pts)
+            ax.loglog(e, t, "o-", label=f"{ELEMENTS[el][0]} ({integ})")
+            for xi, yi, ni in pts:
+                ax.annotate(str(ni), (xi, yi), fontsize=6, xytext=(2, 2), textcoords="offset points")
+    ax.axvline(0.01, color="grey", lw=0.8, ls="--")
+    ax.set(xlabel=f"NRMSE of {quantity} against the converged ANCF24", ylabel="wall time (s)",
+           title=f"{preset} pendulum, 2 s: speed against accuracy (labels: elements)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def cpu_time_study(out, presets=("thick", "thin"), counts=PAPER_COUNTS, integrator: str = "genalpha",
+                   options: dict | None = None) -> list[dict]:
+    """Tables 6 (thick) and 7 (thin): our wall time of the 2 s pendulum next to the paper's CPU time.
+
+    Writes ``cpu_times.csv``, ``cpu_times.md`` and ``cpu_times_<preset>.png``.
+    """
+    out = Path(out)
+    cache = out / "cases"
+    paper = paper_tables()["cpu_time_s"]
+    tables = {"thick": "table6_thick", "thin": "table7_thin"}
+    cases = [(p, el, n) for p in presets for n in counts for el in ELEMENTS]
+    bar = _bar(len(cases), "CPU-time cases")
+    rows = []
+    for preset, el, n in cases:
+        r = run_case({"preset": preset, "element": el, "elements": n, "integrator": integrator,
+                      "options": options or {}}, cache)
+        theirs = paper[tables[preset]].get(str(n), {}).get(_PAPER_LABEL[el])
+        rows.append({"preset": preset, "element": el, "elements": n, "integrator": integrator,
+                     "completed": r["completed"], "wall_time_s": r["wall_time_s"],
+                     "steps": r["stats"].get("steps"), "paper_cpu_s": theirs,
+                     "speedup": (theirs / r["wall_time_s"]) if theirs and r["wall_time_s"] > 0 else None})
+        bar.update(1)
+    bar.close()
+    out.mkdir(parents=True, exist_ok=True)
+    _write_csv(out / "cpu_times.csv", rows)
+    (out / "cpu_times.md").write_text(cpu_time_markdown(rows))
+    plt = _plt()
+    for preset in presets:
+        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        for i, el in enumerate(ELEMENTS):
+            pts = [(r["elements"], r["wall_time_s"], r["paper_cpu_s"]) for r in rows
+                   if r["preset"] == preset and r["element"] == el]
+            n, ours, theirs = zip(*pts)
+            line, = ax.semilogy(n, ours, "o-", label=f"{ELEMENTS[el][0]} (ours)")
+            ax.semilogy(n, [t if t else np.nan for t in theirs], "s--", color=line.get_color(), alpha=0.6,
+                        label=f"{ELEMENTS[el][0]} (paper)")
+        ax.set(xlabel="number of elements", ylabel="time for 2 s of motion (s)",
+               title=f"{preset} pendulum: CPU time, ours ({integrator}) vs the paper")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        fig.savefig(out / f"cpu_times_{preset}.png", dpi=120)
+        plt.close(fig)
+    return rows
+
+
+def cpu_time_markdown(rows: list[dict]) -> str:
+    """Markdown tables in the layout of Tables 6-7: ours / paper (speed-up)."""
+    lines = []
+    for preset, title in (("thick", "Table 6 (thick beam)"), ("thin", "Table 7 (thin beam)")):
+        sel = [r for r in rows if r["preset"] == preset]
+        if not sel:
+            continue
+        els = list(dict.fromkeys(r["element"] for r in sel))
+        lines += [f"### {title}: wall time of 2 s of motion, ours ({sel[0]['integrator']}) / paper CPU time", "",
+                  "| elements | " + " | ".join(ELEMENTS[e][0] for e in els) + " |",
+                  "|---:|" + "---:|" * len(els)]
+        for n in sorted({r["elements"] for r in sel}):
+            cells = []
+            for e in els:
+                r = next(x for x in sel if x["element"] == e and x["elements"] == n)
+                mark = "" if r["completed"] else " (failed)"
+                paper = f" / {r['paper_cpu_s']:.0f} s (x{r['speedup']:.0f})" if r["paper_cpu_s"] else ""
+                cells.append(f"{r['wall_time_s']:.2f} s{paper}{mark}")
+            lines.append(f"| {n} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
