@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .maps import ELEMENTS
 from .material import MODELS
+from .rotations import ROTATIONS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -37,7 +38,7 @@ def _public(d: dict) -> dict:
 
 def cmd_cantilever(args) -> int:
     from .scenes import solve_cantilever
-    options = {}
+    options = {"rotation": args.rotation}
     if args.axial_points is not None:
         options["axial_points"] = args.axial_points
     if args.section_points is not None:
@@ -205,6 +206,14 @@ def cmd_cpu_times(args) -> int:
     return 0
 
 
+def cmd_stability(args) -> int:
+    from .studies.stability import run_stability_study
+    out = _writable_dir(args.out)
+    run_stability_study(out, tuple(args.parts), args.quick)
+    print(f"wrote the stability study (CSV and PNG) into {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="skfem-crbf", description="Spatial ANCF and ANCF/CRBF beam elements "
                 "(Kulkarni & Shabana) on scikit-fem.")
@@ -218,6 +227,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--load-steps", type=int, default=None, help="initial load increments")
     c.add_argument("--axial-points", type=int, default=None)
     c.add_argument("--section-points", type=int, nargs=2, default=None, metavar=("NY", "NZ"))
+    c.add_argument("--rotation", choices=list(ROTATIONS), default="euler_xyz",
+                   help="rotation parameters of CRBF nodes")
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.add_argument("--vtk", default=None, metavar="FILE.vtu", help="write the deformed beam")
     c.add_argument("--png", default=None, metavar="FILE.png", help="render the deformed beam")
@@ -246,7 +257,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--dt-out", type=float, default=0.01, help="output interval (s)")
     d.add_argument("--gravity-axis", choices=["y", "z"], default="y")
     d.add_argument("--model", choices=list(MODELS), default=None, help="elastic model (preset's default)")
-    d.add_argument("--rotation", default="euler_xyz", help="rotation parameters of CRBF nodes")
+    d.add_argument("--rotation", choices=list(ROTATIONS), default="euler_xyz",
+                   help="rotation parameters of CRBF nodes")
     d.add_argument("--h", type=float, default=2e-3, help="generalized-alpha step (s)")
     d.add_argument("--rho-inf", type=float, default=0.8, help="generalized-alpha spectral radius")
     d.add_argument("--rtol", type=float, default=1e-6, help="Adams relative tolerance")
@@ -275,6 +287,12 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--out", required=True)
     u.set_defaults(func=cmd_cpu_times)
 
+    b = sub.add_parser("stability", help="where methods fail: -Z pendulum, stable steps, drift, locking")
+    b.add_argument("--out", required=True)
+    b.add_argument("--parts", nargs="+", choices=["a", "b", "c", "d"], default=["a", "b", "c", "d"])
+    b.add_argument("--quick", action="store_true", help="coarser meshes and shorter runs")
+    b.set_defaults(func=cmd_stability)
+
     s = sub.add_parser("solid-cantilever", help="3D solid cross-check (scikit-fem quadratic hexahedra)")
     s.add_argument("--load", type=float, default=6.25e4)
     s.add_argument("--mesh", type=int, nargs=3, default=[16, 4, 2], metavar=("NX", "NY", "NZ"))
@@ -284,7 +302,13 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    return f"skfem-crbf: warning: {message}\n"
+
+
 def main(argv=None) -> int:
+    import warnings
+    warnings.formatwarning = _one_line_warning
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

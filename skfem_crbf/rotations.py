@@ -42,6 +42,8 @@ class EulerXYZ:
     name = "euler_xyz"
     size = 3
     axes = (0, 1, 2)
+    #: |cos theta| below which a solver stops (G is then nearly singular)
+    singularity_threshold = 0.05
 
     def _factors(self, theta):
         R = [_axis_rotation(ax, theta[:, n]) for n, ax in enumerate(self.axes)]
@@ -105,11 +107,127 @@ class EulerXYZ:
         return np.column_stack([phi, th, psi])
 
 
-ROTATIONS = {"euler_xyz": EulerXYZ}
+def _series_coefficients(nterms: int = 14):
+    # sin(phi/2)/phi = sum_k a_k phi^(2k),  a_k = (-1)^k / (2^(2k+1) (2k+1)!)
+    from math import factorial
+    return np.array([(-1) ** k / (2 ** (2 * k + 1) * factorial(2 * k + 1)) for k in range(nterms)])
+
+
+_A = _series_coefficients()
+_K2 = np.arange(_A.size)
+#: series of s = sin(phi/2)/phi, u = s'/phi and w = u'/phi in powers of phi^2
+_S_SER = _A
+_U_SER = (2 * _K2 * _A)[1:]
+_W_SER = (2 * _K2 * (2 * _K2 - 2) * _A)[2:]
+
+
+def _poly(coeffs, x):
+    return np.polynomial.polynomial.polyval(x, coeffs)
+
+
+def _s_u_w(phi):
+    """s = sin(phi/2)/phi, u = s'(phi)/phi, w = u'(phi)/phi; series below 1 (cancellation)."""
+    phi2 = phi * phi
+    small = phi < 1.0
+    s, u, w = _poly(_S_SER, phi2), _poly(_U_SER, phi2), _poly(_W_SER, phi2)
+    if not np.all(small):
+        f = phi[~small]
+        sn, cs = np.sin(f / 2), np.cos(f / 2)
+        g = f / 2 * cs - sn
+        s[~small] = sn / f
+        u[~small] = g / f**3
+        w[~small] = -sn / (4 * f**3) - 3 * g / f**5
+    return s, u, w
+
+
+# A(q) = sum_ab q_a q_b C_ab for a unit quaternion q = [q0, qv]:
+# A = (q0^2 - qv.qv) I + 2 qv qv^T + 2 q0 skew(qv)
+_C = np.zeros((4, 4, 3, 3))
+_C[0, 0] = np.eye(3)
+for _k in range(3):
+    _C[_k + 1, _k + 1] = -np.eye(3)
+    _C[0, _k + 1] = _C[_k + 1, 0] = _K[_k]
+    for _l in range(3):
+        _C[_k + 1, _l + 1, _k, _l] += 1.0
+        _C[_k + 1, _l + 1, _l, _k] += 1.0
+
+
+class RotationVector:
+    """Rotation vector ``psi`` (exponential map): A = exp(skew(psi)), relative to the reference.
+
+    Regular for ``|psi| < 2 pi``, i.e. for every orientation up to a full
+    turn away from the parameters' origin: unlike Euler angles it has no
+    singular orientation within that range, so a frame may turn through
+    any axis and angle below 360 degrees.  It is evaluated through the unit
+    quaternion ``q = [cos(|psi|/2), sin(|psi|/2) psi/|psi|]``, in which A
+    is quadratic, with series expansions near ``psi = 0``.  At ``|psi| > pi``
+    the same rotation is also given by ``psi (1 - 2 pi/|psi|)``
+    (re-parametrisation rule); the solvers do not switch automatically
+    but stop with a clear error when a node gets within
+    :attr:`singularity_threshold` of ``|psi| = 2 pi``.
+    """
+
+    name = "rotation_vector"
+    size = 3
+    singularity_threshold = 0.05
+
+    def quaternion(self, psi: np.ndarray):
+        """q (m, 4), dq/dpsi (m, 4, 3), d2q/dpsi2 (m, 4, 3, 3)."""
+        psi = np.atleast_2d(psi)
+        m = psi.shape[0]
+        phi = np.linalg.norm(psi, axis=1)
+        s, u, w = _s_u_w(phi)
+        q = np.empty((m, 4))
+        q[:, 0] = np.cos(phi / 2)
+        q[:, 1:] = s[:, None] * psi
+        dq = np.empty((m, 4, 3))
+        dq[:, 0] = -0.5 * s[:, None] * psi
+        eye = np.eye(3)
+        pp = psi[:, :, None] * psi[:, None, :]
+        dq[:, 1:] = s[:, None, None] * eye + u[:, None, None] * pp
+        ddq = np.empty((m, 4, 3, 3))
+        ddq[:, 0] = -0.5 * (s[:, None, None] * eye + u[:, None, None] * pp)
+        # d2 qv_k / dpsi_i dpsi_j = u (d_ki psi_j + d_kj psi_i + d_ij psi_k) + w psi_i psi_j psi_k
+        t = (np.einsum("ki,mj->mkij", eye, psi) + np.einsum("kj,mi->mkij", eye, psi)
+             + np.einsum("ij,mk->mkij", eye, psi))
+        ddq[:, 1:] = u[:, None, None, None] * t + w[:, None, None, None] * np.einsum("mi,mj,mk->mkij", psi, psi, psi)
+        return q, dq, ddq
+
+    def matrix(self, psi: np.ndarray) -> np.ndarray:
+        q = self.quaternion(psi)[0]
+        return np.einsum("ma,mb,abij->mij", q, q, _C)
+
+    def derivatives(self, psi: np.ndarray):
+        """A, dA/dpsi (m, 3, 3, 3) and d2A/dpsi2 (m, 3, 3, 3, 3), by the chain rule through q."""
+        q, dq, ddq = self.quaternion(psi)
+        A = np.einsum("ma,mb,abij->mij", q, q, _C)
+        dAdq = 2.0 * np.einsum("mb,abij->mija", q, _C)  # (m, 3, 3, 4)
+        dA = np.einsum("mija,man->mijn", dAdq, dq)
+        ddA = (2.0 * np.einsum("abij,man,mbp->mijnp", _C, dq, dq)
+               + np.einsum("mija,manp->mijnp", dAdq, ddq))
+        return A, dA, ddA
+
+    def G(self, psi: np.ndarray) -> np.ndarray:
+        """``omega = G psi'`` (global frame), from ``skew(omega) = A' A^T``."""
+        A, dA, _ = self.derivatives(psi)
+        W = np.einsum("mijn,mkj->mikn", dA, A)
+        return np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1)
+
+    def singularity_measure(self, psi: np.ndarray) -> np.ndarray:
+        """``1 - |psi| / (2 pi)``: the parametrisation degenerates where it vanishes."""
+        return 1.0 - np.linalg.norm(np.atleast_2d(psi), axis=1) / (2 * np.pi)
+
+    def from_matrix(self, A: np.ndarray) -> np.ndarray:
+        """Rotation vectors of rotation matrices (m, 3, 3), |psi| <= pi."""
+        from scipy.spatial.transform import Rotation
+        return Rotation.from_matrix(np.asarray(A).reshape(-1, 3, 3)).as_rotvec()
+
+
+ROTATIONS = {"euler_xyz": EulerXYZ, "rotation_vector": RotationVector}
 
 
 def get_rotation(name: str):
-    """Rotation parametrisation by name (``'euler_xyz'``)."""
+    """Rotation parametrisation by name (``'euler_xyz'``, ``'rotation_vector'``)."""
     try:
         return ROTATIONS[name]()
     except KeyError:

@@ -111,6 +111,11 @@ class BeamSystem:
             model.iteration_rules(tangent_points[0], tangent_points[1:])
         self.force_evaluations = 0
         self.tangent_evaluations = 0
+        # rotation parameters per map group, for the singularity monitor
+        self._rotations = [(m.rotation, nodes, pidx[:, m.slices["theta"]])
+                           for m, nodes, pidx, _ in layout.groups if m.rotation is not None]
+        self._warned = set()
+        self.max_element_rotation_deg = 30.0
 
     # ------------------------------------------------------------ kinematics
     def full(self, q: np.ndarray, v: np.ndarray | None = None):
@@ -141,6 +146,8 @@ class BeamSystem:
         v = np.zeros(self.n) if v0 is None else np.asarray(v0, dtype=float)
         if v.shape != (self.n,):
             raise ValueError(f"initial velocity must have {self.n} entries (free coordinates), got {v.shape}")
+        if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(v))):
+            raise ValueError("initial state contains NaN or inf")
         return q0, v
 
     def _kinematics(self, q, v):
@@ -240,6 +247,51 @@ class BeamSystem:
             for k, (nodes, elems) in enumerate(self._owner):
                 S[elems, k * s:(k + 1) * s, k * s:(k + 1) * s] += G[nodes]
         return r, self.assembler.band(S)
+
+    # ------------------------------------------------------------ monitors
+    def check(self, q: np.ndarray, t: float) -> None:
+        """Stop near a rotation singularity; warn where one element turns by more than 30 degrees.
+
+        Raises :class:`~skfem_crbf.solvers.genalpha.RotationSingularityError`
+        naming the node, the time and the remedy.
+        """
+        if not np.all(np.isfinite(q)):
+            from .solvers.genalpha import StepFailure
+            raise StepFailure(f"non-finite state at t = {t:.6g} s")
+        p = self.full(q)
+        for rot, nodes, idx in self._rotations:
+            measure = rot.singularity_measure(p[idx])
+            k = int(np.argmin(measure))
+            if measure[k] < rot.singularity_threshold:
+                from .solvers.genalpha import RotationSingularityError
+                raise RotationSingularityError(
+                    f"node {int(nodes[k])}: the {rot.name} rotation parameters are close to their "
+                    f"singularity at t = {t:.6g} s (measure {measure[k]:.3g} < {rot.singularity_threshold}); "
+                    "rerun with rotation='rotation_vector' (CLI: --rotation rotation_vector) or an ANCF element")
+        self._check_element_rotation(p, t)
+
+    def _check_element_rotation(self, p, t):
+        # the linear interpolation of nodal unit vectors (paper section 2.1) degrades
+        # when neighbouring nodal frames differ by more than about 30 degrees
+        e = p if self.identity else self.layout.to_ancf(p)
+        names = self.model.elem.dofnames
+        nk = e.size // self.layout.nnodes // 3
+        E = e.reshape(self.layout.nnodes, nk, 3)
+        a2, a3 = E[:, names.index("r_y")], E[:, names.index("r_z")]
+        a2 = a2 / np.linalg.norm(a2, axis=1)[:, None]
+        a3 = a3 - np.einsum("ki,ki->k", a3, a2)[:, None] * a2
+        a3 = a3 / np.linalg.norm(a3, axis=1)[:, None]
+        A = np.stack([np.cross(a2, a3), a2, a3], axis=2)
+        t0, t1 = self._t
+        c = (np.einsum("kij,kij->k", A[t0], A[t1]) - 1.0) / 2.0
+        ang = np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
+        for el in np.nonzero(ang > self.max_element_rotation_deg)[0]:
+            if el not in self._warned:
+                import warnings
+                self._warned.add(int(el))
+                warnings.warn(f"element {int(el)} turns its cross-section by {ang[el]:.0f} degrees between its "
+                              f"nodes at t = {t:.4g} s (> {self.max_element_rotation_deg:.0f}): the interpolated "
+                              "section vectors lose accuracy, refine the mesh", RuntimeWarning, stacklevel=3)
 
     # ------------------------------------------------------------ outputs
     def energies(self, q: np.ndarray, v: np.ndarray) -> dict:

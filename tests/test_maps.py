@@ -32,9 +32,10 @@ def test_euler_B_blocks_are_paper_formula(rng):
         np.testing.assert_allclose(dA[:, :, j, :], -skew(A[:, :, j]) @ G, atol=1e-14)
 
 
+@pytest.mark.parametrize("rotation", ["euler_xyz", "rotation_vector"])
 @pytest.mark.parametrize("element", CRBF)
-def test_B_and_second_derivatives_against_finite_differences(element, rng):
-    m = element_map(element)
+def test_B_and_second_derivatives_against_finite_differences(element, rotation, rng):
+    m = element_map(element, rotation)
     P = rng.standard_normal((4, m.size))
     e, B, H = m.evaluate(P)
     h = 1e-6
@@ -126,3 +127,12 @@ def test_kinetic_energy_of_spinning_beam(element, rng):
     np.testing.assert_allclose(0.5 * pdot @ Mp @ pdot, 0.5 * omega @ I @ omega, rtol=1e-12)
     np.testing.assert_allclose(Mp, Mp.T, atol=1e-14 * np.abs(Mp).max())
     assert np.linalg.eigvalsh(Mp).min() > 0
+
+
+@pytest.mark.parametrize("element", CRBF)
+def test_rotation_parametrisation_does_not_change_the_static_answer(element):
+    # same element, same physics: the large-load cantilever must not depend on how rotations are parametrised
+    from skfem_crbf.scenes import LARGE_LOAD, solve_cantilever
+    a = solve_cantilever(element, 6, LARGE_LOAD, "gcm")["tip_displacement"]
+    b = solve_cantilever(element, 6, LARGE_LOAD, "gcm", rotation="rotation_vector")["tip_displacement"]
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)

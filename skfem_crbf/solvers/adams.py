@@ -38,19 +38,23 @@ class Adams:
         Largest step (0: unbounded).
     max_steps
         Internal steps allowed between two output samples before giving up.
+    min_step
+        Smallest step VODE may take (0: none); forcing it above the stable
+        step of the mesh makes the run fail (reported) instead of crawling.
     """
 
     name = "adams"
 
     def __init__(self, system, q0, v0, rtol: float = 1e-6, atol: float = 1e-8, max_step: float = 0.0,
-                 max_steps: int = 2_000_000):
+                 max_steps: int = 2_000_000, min_step: float = 0.0):
         if not (rtol > 0 and atol > 0):
             raise ValueError("tolerances must be positive")
         self.system = system
         self.n = q0.size
         self._error = None
+        self._error_type = StepFailure
         self._ode = ode(self._rhs).set_integrator("vode", method="adams", with_jacobian=False,
-                                                  rtol=rtol, atol=atol, max_step=max_step,
+                                                  rtol=rtol, atol=atol, max_step=max_step, min_step=min_step,
                                                   nsteps=int(max_steps))
         self._ode.set_initial_value(np.concatenate([q0, v0]), 0.0)
         self.t = 0.0
@@ -64,6 +68,12 @@ class Adams:
         if self._error is not None:
             return np.zeros_like(y)
         q, v = y[:self.n], y[self.n:]
+        try:
+            self.system.check(q, t)
+        except StepFailure as exc:
+            self._error = str(exc)
+            self._error_type = type(exc)
+            return np.zeros_like(y)
         try:
             a = self.system.acceleration(q, v)
         except np.linalg.LinAlgError as exc:
@@ -86,7 +96,7 @@ class Adams:
             warnings.simplefilter("ignore", UserWarning)
             y = self._ode.integrate(t_target)
         if self._error is not None:
-            raise StepFailure(f"adams: {self._error}")
+            raise self._error_type(f"adams: {self._error}")
         if not self._ode.successful():
             code = self._ode.get_return_code()
             raise StepFailure(f"adams: VODE stopped at t = {self._ode.t:.6g} s: "

@@ -134,10 +134,13 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
                              stats, wall, completed, message, states)
 
     t0 = time.perf_counter()
-    record(0.0, integ.q, integ.v)
     try:
+        system.check(integ.q, 0.0)
+        record(0.0, integ.q, integ.v)
         for t in times[1:]:
             integ.advance(t)
+            if not (np.all(np.isfinite(integ.q)) and np.all(np.isfinite(integ.v))):
+                raise StepFailure(f"{integrator}: non-finite state at t = {t:.6g} s")
             if np.max(np.abs(integ.q)) > limit:
                 raise StepFailure(f"{integrator}: solution blew up at t = {t:.6g} s "
                                   f"(a coordinate exceeds {limit:g})")

@@ -30,6 +30,10 @@ class StepFailure(RuntimeError):
     """A step could not be completed; the integrator state is the last accepted one."""
 
 
+class RotationSingularityError(StepFailure):
+    """Rotation parameters reached (the neighbourhood of) their singularity."""
+
+
 def genalpha_coefficients(rho_inf: float):
     """(alpha_m, alpha_f, beta, gamma) of the Chung-Hulbert method."""
     if not 0.0 <= rho_inf <= 1.0:
@@ -109,6 +113,7 @@ class GeneralizedAlpha:
             h = min(self.h, t_target - self.t)
             if self._step(h):
                 self.t = t_target if abs(t_target - self.t - h) <= 1e-9 * self.h_nominal else self.t + h
+                self.system.check(self.q, self.t)
                 self.steps += 1
                 self._good += 1
                 if self.h < self.h_nominal and self._good >= 4:
@@ -153,7 +158,10 @@ class GeneralizedAlpha:
             except SingularMatrixError:
                 break
             if not np.all(np.isfinite(r)):
-                break
+                # St. Venant-Kirchhoff forces are polynomial: a finite state never
+                # gives NaN, so this is corrupted input, not a step that is too long
+                raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + h:.6g} s "
+                                  "from a finite state (NaN or inf in the model data or loads)")
             d = self._lu.solve(-r)
             qdd = qdd + d
             dq = bp * float(np.max(np.abs(d)))

@@ -1,0 +1,230 @@
+"""Stability study: where methods fail, and what a user should pick instead.
+
+(a) the pendulum swinging in the X-Z plane (gravity along -Z), which turns
+    nodal frames about Y through 90 degrees, for every element and rotation
+    parametrisation: which finish, which stop, and their tip error;
+(b) the stable step and force evaluations of explicit Adams against
+    implicit generalized-alpha versus the number of elements;
+(c) long (20 s) runs: energy drift per integrator and element;
+(d) locking: GCM against ECM tip deflection versus elements and slenderness.
+
+``python -m skfem_crbf.studies.stability --out DIR [--parts a b c d] [--quick]``
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from ..maps import ELEMENTS
+from .cases import nrmse, run_case
+from .dynamics import REFERENCE, _bar, _plt, _write_csv
+
+Z_COUNTS = {"ancf24": 25, "crbf18": 25, "crbf14": 25, "linbeam18": 95, "crbf12": 95}
+
+
+def z_pendulum(out: Path, counts: dict = Z_COUNTS, rotations=("euler_xyz", "rotation_vector")) -> list[dict]:
+    """(a) thin pendulum under gravity along -Z."""
+    cache = out / "cases"
+    ref = run_case({**REFERENCE, "preset": "thin", "gravity_axis": "z"}, cache)
+    rows = []
+    cases = [(el, n, rot) for el, n in counts.items()
+             for rot in (rotations if el.startswith("crbf") else ("none",))]
+    bar = _bar(len(cases), "-Z pendulum")
+    for el, n, rot in cases:
+        r = run_case({"preset": "thin", "element": el, "elements": n, "gravity_axis": "z",
+                      "rotation": "euler_xyz" if rot == "none" else rot}, cache)
+        rows.append({"element": el, "elements": n, "rotation": rot, "completed": r["completed"],
+                     "t_reached": float(r["times"][-1]), "wall_time_s": r["wall_time_s"],
+                     "nrmse_tip_x": nrmse(r["history"]["tip_x"], ref["history"]["tip_x"]) if r["completed"]
+                     else float("nan"), "message": r["message"]})
+        bar.update(1)
+    bar.close()
+    _write_csv(out / "stability_z_pendulum.csv", rows)
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    labels = [f"{ELEMENTS[r['element']][0]}\n{r['rotation'] if r['rotation'] != 'none' else ''}" for r in rows]
+    colors = ["tab:green" if r["completed"] else "tab:red" for r in rows]
+    ax.bar(range(len(rows)), [r["t_reached"] for r in rows], color=colors)
+    for i, r in enumerate(rows):
+        txt = f"{r['nrmse_tip_x']:.1e}" if r["completed"] else "stopped"
+        ax.text(i, r["t_reached"] + 0.03, txt, ha="center", fontsize=7)
+    ax.set_xticks(range(len(rows)), labels, fontsize=7)
+    ax.set(ylabel="simulated time reached (s)", ylim=(0, 2.3),
+           title="thin pendulum in the X-Z plane: green finished (label: tip-X NRMSE), red stopped")
+    fig.tight_layout()
+    fig.savefig(out / "stability_z_pendulum.png", dpi=120)
+    plt.close(fig)
+    return rows
+
+
+def stable_steps(out: Path, counts=(1, 5, 15, 25, 55), presets=("thin", "thick"), t_end: float = 0.2,
+                 elements=("ancf24", "crbf18", "linbeam18", "crbf12")) -> list[dict]:
+    """(b) mean stable step of Adams and largest cut-back-free generalized-alpha step."""
+    cache = out / "cases"
+    rows = []
+    cases = [(p, el, n) for p in presets for el in elements for n in counts]
+    bar = _bar(len(cases), "stable steps")
+    for preset, el, n in cases:
+        base = {"preset": preset, "element": el, "elements": n, "t_end": t_end, "dt_out": t_end / 20}
+        ad = run_case({**base, "integrator": "adams"}, cache)
+        best = None
+        for h in (1e-2, 5e-3, 2e-3, 1e-3, 5e-4):
+            ga = run_case({**base, "integrator": "genalpha", "options": {"h": min(h, base["dt_out"])}}, cache)
+            if ga["completed"] and ga["stats"]["rejected_steps"] == 0:
+                best = (min(h, base["dt_out"]), ga)
+                break
+        rows.append({"preset": preset, "element": el, "elements": n,
+                     "adams_mean_step_s": t_end / max(ad["stats"]["steps"], 1) if ad["completed"] else float("nan"),
+                     "adams_force_evaluations_per_s": ad["stats"]["force_evaluations"] / t_end,
+                     "genalpha_step_s": best[0] if best else float("nan"),
+                     "genalpha_force_evaluations_per_s":
+                         (best[1]["stats"]["force_evaluations"] + best[1]["stats"]["tangent_evaluations"]) / t_end
+                         if best else float("nan")})
+        bar.update(1)
+    bar.close()
+    _write_csv(out / "stability_steps.csv", rows)
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for preset, ls in zip(presets, ("-", "--")):
+        for el in elements:
+            sel = [r for r in rows if r["preset"] == preset and r["element"] == el]
+            n = [r["elements"] for r in sel]
+            axes[0].loglog(n, [r["adams_mean_step_s"] for r in sel], "o" + ls, label=f"adams {el} {preset}")
+            axes[0].loglog(n, [r["genalpha_step_s"] for r in sel], "s" + ls, alpha=0.6,
+                           label=f"genalpha {el} {preset}")
+            axes[1].loglog(n, [r["adams_force_evaluations_per_s"] for r in sel], "o" + ls, label=f"adams {el} {preset}")
+            axes[1].loglog(n, [r["genalpha_force_evaluations_per_s"] for r in sel], "s" + ls, alpha=0.6,
+                           label=f"genalpha {el} {preset}")
+    axes[0].set(xlabel="elements", ylabel="step (s)", title="Adams mean (stable) step vs generalized-alpha step")
+    axes[1].set(xlabel="elements", ylabel="force + tangent evaluations per simulated s")
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+    axes[1].legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out / "stability_steps.png", dpi=120)
+    plt.close(fig)
+    return rows
+
+
+def energy_drift(out: Path, t_end: float = 20.0, elements=("ancf24", "crbf18", "crbf12"), n: int = 5) -> list[dict]:
+    """(c) thick pendulum over ``t_end``: total energy change relative to the gravitational swing."""
+    cache = out / "cases"
+    integrators = [("adams", {"rtol": 1e-7, "atol": 1e-9}), ("genalpha", {"rho_inf": 1.0}),
+                   ("genalpha", {"rho_inf": 0.8})]
+    rows, curves = [], []
+    bar = _bar(len(elements) * len(integrators), "long runs")
+    for el in elements:
+        for integ, opts in integrators:
+            r = run_case({"preset": "thick", "element": el, "elements": n, "integrator": integ,
+                          "t_end": t_end, "dt_out": 0.05, "options": opts}, cache)
+            E, Vg = r["history"]["energy_total"], r["history"]["energy_gravity"]
+            scale = float(np.ptp(Vg))
+            drift = (E - E[0]) / scale
+            label = f"{el} {integ}" + (f" rho_inf={opts['rho_inf']}" if "rho_inf" in opts else "")
+            rows.append({"element": el, "elements": n, "integrator": label, "completed": r["completed"],
+                         "final_drift": float(drift[-1]), "max_abs_drift": float(np.abs(drift).max()),
+                         "wall_time_s": r["wall_time_s"]})
+            curves.append((label, r["times"], drift))
+            bar.update(1)
+    bar.close()
+    _write_csv(out / "stability_energy.csv", rows)
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for label, t, d in curves:
+        ax.plot(t, d, label=label, lw=1)
+    ax.set(xlabel="time (s)", ylabel="(E - E0) / gravitational energy swing",
+           title=f"thick pendulum, {n} elements: energy drift")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "stability_energy.png", dpi=120)
+    plt.close(fig)
+    return rows
+
+
+def locking(out: Path, slenderness=(4, 10, 30, 100, 300, 1000), counts=(1, 2, 4, 8, 16),
+            elements=("ancf24", "linbeam18")) -> list[dict]:
+    """(d) small-load cantilever tip deflection / Timoshenko's, GCM against ECM."""
+    from ..geometry import straight_beam
+    from ..loads import point_load
+    from ..material import Material
+    from ..model import BeamModel
+    from ..solvers.static import solve_static
+    E, nu, H = 2.07e11, 0.3, 0.1
+    mat = Material(E, nu)
+    rows = []
+    bar = _bar(len(slenderness) * len(counts) * len(elements) * 2, "locking")
+    for s in slenderness:
+        L = s * H
+        I, A, G = H**4 / 12, H * H, E / (2 * (1 + nu))
+        P = 1e-5 * L * 3 * E * I / L**3  # tip deflection ~ 1e-5 L: linear range
+        exact = P * L**3 / (3 * E * I) + P * L / (5 / 6 * G * A)
+        for el in elements:
+            for model in ("gcm", "ecm"):
+                for n in counts:
+                    m = BeamModel(straight_beam(L, n, H, H), el, mat, model)
+                    tip = m.beam.nnodes - 1
+                    res = solve_static(m, point_load(m, tip, [0.0, -P, 0.0]),
+                                       m.clamp(lambda x: np.isclose(x[0], 0.0)))
+                    uy = -(m.node_position(res.e, tip) - m.node_position(m.e0, tip))[1]
+                    rows.append({"slenderness": s, "element": el, "model": model, "elements": n,
+                                 "ratio_to_timoshenko": uy / exact})
+                    bar.update(1)
+    bar.close()
+    _write_csv(out / "stability_locking.csv", rows)
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(elements), figsize=(5.5 * len(elements), 4), squeeze=False)
+    for ax, el in zip(axes[0], elements):
+        for s in slenderness:
+            for model, ls in (("gcm", "--"), ("ecm", "-")):
+                sel = [r for r in rows if r["slenderness"] == s and r["element"] == el and r["model"] == model]
+                ax.semilogx([r["elements"] for r in sel], [r["ratio_to_timoshenko"] for r in sel], "o" + ls,
+                            label=f"L/H={s} {model.upper()}")
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.set(xlabel="elements", ylabel="tip deflection / Timoshenko", ylim=(0, 1.2),
+               title=f"{ELEMENTS[el][0]}: locking (dashed GCM, solid ECM)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out / "stability_locking.png", dpi=120)
+    plt.close(fig)
+    return rows
+
+
+PARTS = {"a": z_pendulum, "b": stable_steps, "c": energy_drift, "d": locking}
+
+
+def run_stability_study(out, parts=("a", "b", "c", "d"), quick: bool = False) -> dict:
+    """Run the chosen parts into ``out``; ``quick`` uses coarser meshes and shorter runs."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = {}
+    for p in parts:
+        if p not in PARTS:
+            raise ValueError(f"unknown stability part {p!r}; choose from {', '.join(PARTS)}")
+        if quick:
+            kw = {"a": {"counts": {"ancf24": 10, "crbf18": 10, "crbf12": 20}},
+                  "b": {"counts": (1, 5, 15), "presets": ("thin",)},
+                  "c": {"t_end": 5.0, "elements": ("ancf24", "crbf18")},
+                  "d": {"slenderness": (4, 100, 1000), "counts": (1, 4, 16)}}[p]
+        else:
+            kw = {}
+        results[p] = PARTS[p](out, **kw)
+    return results
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="Stability study (issue: where methods fail)")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--parts", nargs="+", default=list(PARTS), choices=list(PARTS))
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args(argv)
+    run_stability_study(args.out, args.parts, args.quick)
+    print(f"wrote the stability study into {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

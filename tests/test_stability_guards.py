@@ -1,0 +1,106 @@
+"""Guards where methods fail: rotation singularities, coarse-mesh rotation, divergence, NaN."""
+import warnings
+
+import numpy as np
+import pytest
+
+from skfem_crbf import BeamModel, Material, straight_beam, point_load, solve_static, StaticSolveError
+from skfem_crbf.rotations import RotationVector
+from skfem_crbf.scenes import pendulum_system
+from skfem_crbf.solvers.dynamic import IntegrationError, simulate
+from skfem_crbf.solvers.genalpha import RotationSingularityError
+
+
+def test_rotation_vector_derivatives_and_series_branch(rng):
+    rot = RotationVector()
+    # both sides of the series / closed-form switch at |psi| = 1 and near zero
+    for norm in (0.0, 1e-6, 1.0 - 1e-9, 1.0 + 1e-9, 2.5, 5.5):
+        d = rng.standard_normal(3)
+        psi = norm * d / np.linalg.norm(d)
+        A, dA, ddA = rot.derivatives(psi)
+        from scipy.spatial.transform import Rotation
+        np.testing.assert_allclose(A[0], Rotation.from_rotvec(psi).as_matrix(), atol=1e-14)
+        h = 1e-6
+        for n in range(3):
+            e = np.zeros(3)
+            e[n] = h
+            Ap, dAp, _ = rot.derivatives(psi + e)
+            Am, dAm, _ = rot.derivatives(psi - e)
+            np.testing.assert_allclose(dA[..., n], (Ap - Am) / (2 * h), atol=1e-8)
+            np.testing.assert_allclose(ddA[..., n], (dAp - dAm) / (2 * h), atol=1e-7)
+
+
+def test_euler_angles_stop_at_the_singularity_and_keep_results():
+    # gravity along -Z turns the nodal frames about Y through 90 degrees: theta -> pi/2
+    s = pendulum_system("crbf12", 4, "thin", gravity_axis="z")
+    with pytest.raises(IntegrationError) as info, warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        simulate(s, 1.0, 0.01, "genalpha")
+    msg = str(info.value)
+    assert "node" in msg and "rotation_vector" in msg and "t = " in msg
+    res = info.value.result
+    assert not res.completed and 0.1 < res.times[-1] < 1.0
+    assert np.all(np.isfinite(res.history["tip_x"]))
+
+
+@pytest.mark.parametrize("element", ["crbf18", "crbf12"])
+def test_rotation_vector_swings_through_where_euler_angles_fail(element):
+    # square section, isotropic: the X-Z swing is the X-Y swing turned 90 degrees about X,
+    # so its tip-X history must equal the X-Y one (computed with Euler angles)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        z = simulate(pendulum_system(element, 4, "thin", "z", rotation="rotation_vector"), 1.0, 0.01)
+        y = simulate(pendulum_system(element, 4, "thin", "y"), 1.0, 0.01)
+    assert z.completed
+    x_ref = y.history["tip_x"]
+    # equal up to the Newton tolerance (1e-9 L per step), which the motion amplifies
+    assert np.sqrt(np.mean((z.history["tip_x"] - x_ref) ** 2)) / np.ptp(x_ref) < 2e-4
+    np.testing.assert_allclose(z.history["tip_z"], y.history["tip_y"], atol=2e-4 * np.ptp(y.history["tip_y"]))
+
+
+def test_coarse_mesh_rotation_warns_with_element_and_angle():
+    # 4 elements cannot follow the whipping thin beam: a section turns > 30 degrees near t = 1 s
+    s = pendulum_system("ancf24", 4, "thin")
+    with pytest.warns(RuntimeWarning, match=r"element \d turns its cross-section by \d+ degrees"):
+        simulate(s, 1.3, 0.01)
+
+
+def test_static_divergence_cuts_back_then_fails_clearly():
+    m = BeamModel(straight_beam(2.0, 4, 0.1, 0.1), "crbf12", Material(2e7, 0.3), "gcm")
+    fixed = m.clamp(lambda x: np.isclose(x[0], 0.0))
+    with pytest.raises(StaticSolveError) as info:
+        # an absurd compressive tip load with too few iterations cannot converge
+        solve_static(m, point_load(m, m.beam.nnodes - 1, [-1e9, 1e7, 0.0]), fixed, max_iter=3,
+                     min_increment=0.05)
+    assert info.value.load_factor < 1.0 and info.value.p is not None
+    assert "increment" in str(info.value) or "converge" in str(info.value)
+
+
+def test_explicit_adams_forced_past_its_stable_step_is_reported():
+    s = pendulum_system("ancf24", 10, "thin")
+    with pytest.raises(IntegrationError) as info, warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        simulate(s, 0.5, 0.01, "adams", min_step=2e-3)
+    assert "adams" in str(info.value)
+    assert info.value.result.times[0] == 0.0
+
+
+def test_nan_stops_at_once_and_keeps_results(monkeypatch):
+    s = pendulum_system("ancf24", 3, "thick")
+    calls = {"n": 0}
+    original = s._elastic
+
+    def poisoned(e, tangent):
+        calls["n"] += 1
+        out = original(e, tangent)
+        if calls["n"] > 200:
+            out = (out[0] * np.nan, out[1]) if tangent else out * np.nan
+        return out
+
+    monkeypatch.setattr(s, "_elastic", poisoned)
+    with pytest.raises(IntegrationError, match="non-finite") as info:
+        simulate(s, 1.0, 0.01, "genalpha")
+    assert info.value.result.times.size > 1
+    assert calls["n"] < 210  # stopped at once, no cut-back cascade
+    with pytest.raises(ValueError, match="NaN"):
+        simulate(pendulum_system("ancf24", 3, "thick"), 0.1, 0.01, v0=np.full(s.n, np.nan))
