@@ -76,7 +76,9 @@ def forces_and_tangent(E, g, w, D, f, K):
     B = np.empty((6, n))
     DB = np.empty((6, n))
     Sg = np.empty((nsh, 3))
+    Kl = np.empty((n, n))
     for e in range(nel):
+        Kl[:, :] = 0.0
         for q in range(nq):
             _point_state(E, g, e, q, D, F, eps, s, S)
             wq = w[e, q]
@@ -93,24 +95,29 @@ def forces_and_tangent(E, g, w, D, f, K):
                 for j in range(3):
                     Sg[a, j] = (S[j, 0] * g[e, q, a, 0] + S[j, 1] * g[e, q, a, 1]
                                 + S[j, 2] * g[e, q, a, 2]) * wq
+            # DB = w D B, skipping the zeros of D (shear rows are diagonal)
             for v in range(6):
                 for m in range(n):
-                    acc = 0.0
-                    for u in range(6):
-                        acc += D[v, u] * B[u, m]
-                    DB[v, m] = acc * wq
-            for m in range(n):
-                for m2 in range(m, n):
-                    acc = 0.0
-                    for v in range(6):
-                        acc += B[v, m] * DB[v, m2]
-                    K[e, m, m2] += acc
+                    DB[v, m] = 0.0
+                for u in range(6):
+                    duv = D[v, u] * wq
+                    if duv != 0.0:
+                        for m in range(n):
+                            DB[v, m] += duv * B[u, m]
+            # Kl += B^T DB, row by row with a contiguous inner loop (SIMD)
+            for v in range(6):
+                for m in range(n):
+                    bvm = B[v, m]
+                    for m2 in range(m, n):
+                        Kl[m, m2] += bvm * DB[v, m2]
             for a in range(nsh):
                 for b in range(a, nsh):
                     kg = g[e, q, a, 0] * Sg[b, 0] + g[e, q, a, 1] * Sg[b, 1] + g[e, q, a, 2] * Sg[b, 2]
                     for k in range(3):
-                        K[e, 3 * a + k, 3 * b + k] += kg
-        # only the upper triangle was accumulated: mirror it
+                        Kl[3 * a + k, 3 * b + k] += kg
+        # only the upper triangle was accumulated: add it and its mirror
         for m in range(n):
+            K[e, m, m] += Kl[m, m]
             for m2 in range(m + 1, n):
-                K[e, m2, m] = K[e, m, m2]
+                K[e, m, m2] += Kl[m, m2]
+                K[e, m2, m] += Kl[m, m2]

@@ -12,6 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import CellBasis, ElementVector
 
+from .assembly import Assembler
 from .elements import PARENTS
 from .geometry import Beam
 from .kernels import internal_forces, strain_energy, consistent_mass, body_force
@@ -98,9 +99,7 @@ class BeamModel:
 
         self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule = self.rules[0]
-        n = self.element_dofs.shape[0]
-        self._rows = np.broadcast_to(self.element_dofs.T[:, :, None], (beam.mesh.nelements, n, n)).ravel()
-        self._cols = np.broadcast_to(self.element_dofs.T[:, None, :], (beam.mesh.nelements, n, n)).ravel()
+        self._assembler = Assembler(self.element_dofs.T, self.n_e)
         self._mass = None
 
     def _build_rules(self, E0, axial_points, section_points, centerline_points):
@@ -138,10 +137,10 @@ class BeamModel:
 
     # ------------------------------------------------------------ assembly
     def _assemble_vector(self, fe: np.ndarray) -> np.ndarray:
-        return np.bincount(self.element_dofs.T.ravel(), weights=fe.ravel(), minlength=self.n_e)
+        return self._assembler.vector(fe)
 
     def _assemble_matrix(self, Ke: np.ndarray) -> sp.csr_matrix:
-        return sp.csr_matrix((Ke.ravel(), (self._rows, self._cols)), shape=(self.n_e, self.n_e))
+        return self._assembler.csr(Ke)
 
     def element_coordinates(self, e: np.ndarray) -> np.ndarray:
         """Per-element nodal matrices (nel, 3, nsh) of an ANCF vector."""

@@ -51,3 +51,14 @@ def band_to_dense(ab: np.ndarray, kl: int, ku: int) -> np.ndarray:
         j = np.arange(max(0, d), min(n, n + d))
         A[j - d, j] = ab[kl + ku - d, j]
     return A
+
+
+def banded_lu_of(A) -> BandedLU:
+    """Banded LU of a sparse matrix (any format), bandwidths read off its pattern."""
+    C = A.tocoo()
+    kl = int(np.max(C.row - C.col, initial=0))
+    ku = int(np.max(C.col - C.row, initial=0))
+    n = A.shape[0]
+    ab = np.zeros((2 * kl + ku + 1, n))
+    np.add.at(ab, (kl + ku + C.row - C.col, C.col), C.data)
+    return BandedLU(ab, kl, ku)

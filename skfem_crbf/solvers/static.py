@@ -12,7 +12,8 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse.linalg as spla
+
+from .linalg import banded_lu_of
 
 
 class StaticSolveError(RuntimeError):
@@ -137,10 +138,10 @@ def _newton(model, loads, p, free, lam, tol, max_iter, fscale):
             return True, it - 1
         if it > 3 and rn > 1e6 * max(r0, tol * fscale):
             return False, it
-        Kf = K[free][:, free].tocsc()
         try:
-            dp = spla.spsolve(Kf, -Rf)
-        except RuntimeError:
+            # reduced coordinates are numbered node by node: K is banded
+            dp = banded_lu_of(K[free][:, free]).solve(-Rf)
+        except np.linalg.LinAlgError:
             return False, it
         if not np.all(np.isfinite(dp)):
             return False, it

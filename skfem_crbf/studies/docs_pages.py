@@ -31,7 +31,7 @@ def validation_page(docs: Path, work: Path) -> Path:
     text = ["# Validation: the static cantilever (Tables 2-5)", "", _stamp(), "",
             "The clamped cantilever of section 7.1 (E = 2.07e11 Pa, nu = 0.3, L = 2 m, 0.5 m along the "
             "load direction y by 0.1 m, tip loads 6.25e4 N and 6.25e7 N along -y), every cell of the "
-            "paper's Tables 2-5, solved with `solve_cantilever` (Newton, 4 load steps for the large load).",
+            "paper's Tables 2-5, solved with `solve_cantilever` (Newton from the reference in one load increment, halved automatically if it fails).",
             "", "Acceptance: small-load cells and the ANCF24/LINBEAM18 large-load cells within 2e-5 of the "
             "paper. The large-load CRBF cells differ from the paper by about c/n (c = 0.04-0.06 m): the "
             "paper's values converge to the same limit (the Richardson limits of both columns agree, "
