@@ -9,13 +9,16 @@ elements this times
   only; force + tangent), i.e. kernel + assembly + the CRBF nodal map
   (``B^T f``, ``B^T K B`` and the geometric term),
 
-and reports the median over repeats divided by the number of elements,
-plus the log-log growth of each time from 5 to 400 elements (1.0 is
-linear).  The numba JIT is warmed up first.
+and reports the time per call divided by the number of elements, plus the
+log-log growth of each time from 5 to 400 elements (1.0 is linear).  The
+numba JIT is warmed up first.  Each case is timed in three sweeps over all
+cases (median of >= 15 calls per sweep); the smallest of the three
+medians is reported, which keeps load from other processes out of the
+table (all sweeps' medians are in the JSON file).
 
 Run from the repository root::
 
-    python -m benchmarks.kernels [--json FILE] [--quick]
+    python -m benchmarks.kernels [--json FILE] [--quick] [--elements 5 55 400] [--rounds 3]
 
 This module also holds the small helpers the other benchmarks share
 (machine information, timing, tables, the JSON file).
@@ -26,6 +29,7 @@ import argparse
 import json
 import os
 import platform
+import subprocess
 import sys
 import time
 
@@ -67,6 +71,17 @@ def machine_info() -> dict:
         "blas_threads_env": {k: os.environ[k] for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
                                                         "MKL_NUM_THREADS") if k in os.environ},
     }
+
+
+def git_state() -> dict:
+    """Commit of the checkout and whether the working tree had uncommitted changes."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    try:
+        run = lambda *a: subprocess.run(["git", *a], cwd=root, capture_output=True, text=True,
+                                        check=True).stdout.strip()
+        return {"commit": run("rev-parse", "HEAD"), "dirty": bool(run("status", "--porcelain"))}
+    except (OSError, subprocess.CalledProcessError):
+        return {"commit": None, "dirty": None}
 
 
 def command_line() -> str:
@@ -123,7 +138,7 @@ def write_json(path, payload: dict) -> None:
     """Write ``payload`` with the machine information and command line to ``path``."""
     if not path:
         return
-    payload = {"command": command_line(), "machine": machine_info(), **payload}
+    payload = {"command": command_line(), "machine": machine_info(), "git": git_state(), **payload}
     with open(path, "w") as f:
         json.dump(payload, f, indent=1)
     print(f"\nwrote {path}")
@@ -145,8 +160,11 @@ def deformed_state(model, scale: float = 1e-2, seed: int = 0) -> np.ndarray:
 
 
 # -------------------------------------------------------------- benchmark
-def time_element(element: str, model_name: str, n: int, repeats: int, backend: str = "numba") -> dict:
-    """Seconds per call of the four evaluations for one element type, model and mesh size."""
+COLUMNS = ("kernel_force", "kernel_tangent", "mapped_force", "mapped_tangent")
+
+
+def element_case(element: str, model_name: str, n: int, backend: str = "numba"):
+    """Description and the four timed calls of one element type, model and mesh size."""
     from skfem_crbf.kernels import internal_forces
     from skfem_crbf.scenes import cantilever_model
     m = cantilever_model(element, n, model_name)
@@ -159,17 +177,9 @@ def time_element(element: str, model_name: str, n: int, repeats: int, backend: s
         "mapped_force": lambda: m.reduced_residual(p, fext, tangent=False),
         "mapped_tangent": lambda: m.reduced_residual(p, fext, tangent=True),
     }
-    out = {"element": element, "model": model_name, "elements": n, "n_p": m.n_p,
-           "points_per_element": int(sum(r.w.shape[1] for r in m.rules))}
-    for name, fn in calls.items():
-        t = median_time(fn, repeats=repeats)
-        out[name + "_s"] = t["median"]
-        out[name + "_min_s"] = t["min"]
-        out[name + "_us_per_element"] = t["median"] / n * 1e6
-    return out
-
-
-COLUMNS = ("kernel_force", "kernel_tangent", "mapped_force", "mapped_tangent")
+    info = {"element": element, "model": model_name, "elements": n, "n_p": m.n_p,
+            "points_per_element": int(sum(r.w.shape[1] for r in m.rules))}
+    return info, calls
 
 
 def main(argv=None):
@@ -178,18 +188,33 @@ def main(argv=None):
                         help="mesh sizes (default 5 55 400)")
     parser.add_argument("--backend", default="numba", choices=("numba", "numpy"),
                         help="kernel backend of the raw-kernel columns")
+    parser.add_argument("--rounds", type=int, default=None,
+                        help="sweeps over all cases (default 3, --quick 1); each reported time is the "
+                             "smallest of the sweeps' medians, which filters out load from other processes")
     args = parser.parse_args(argv)
     repeats = 3 if args.quick else 15
+    rounds = args.rounds or (1 if args.quick else 3)
     warm_up_jit()
-    rows = []
-    for element in ELEMENTS:
-        for model_name in MODELS:
-            for n in args.elements:
-                rows.append(time_element(element, model_name, n, repeats, args.backend))
-                print(".", end="", flush=True, file=sys.stderr)
+    cases = [element_case(element, model_name, n, args.backend)
+             for element in ELEMENTS for model_name in MODELS for n in args.elements]
+    medians = [{c: [] for c in COLUMNS} for _ in cases]
+    for _ in range(rounds):
+        for (info, calls), med in zip(cases, medians):
+            for c, fn in calls.items():
+                med[c].append(median_time(fn, repeats=repeats)["median"])
+            print(".", end="", flush=True, file=sys.stderr)
     print(file=sys.stderr)
+    rows = []
+    for (info, _), med in zip(cases, medians):
+        row = dict(info)
+        for c in COLUMNS:
+            row[c + "_s"] = min(med[c])
+            row[c + "_round_medians_s"] = med[c]
+            row[c + "_us_per_element"] = min(med[c]) / info["elements"] * 1e6
+        rows.append(row)
     headers = ["element", "model", "n", "points/el", "kernel f", "kernel f+K", "mapped R", "mapped R+K"]
-    print("us per element (median), raw kernel and mapped reduced residual incl. assembly:\n")
+    print(f"us per element (best of {rounds} sweeps' medians of >= {repeats} calls), raw kernel and "
+          "mapped reduced residual incl. assembly:\n")
     print(format_table(headers, [[r["element"], r["model"], r["elements"], r["points_per_element"]]
                                  + [r[c + "_us_per_element"] for c in COLUMNS] for r in rows]))
     growths = []
@@ -204,7 +229,8 @@ def main(argv=None):
               "(log-log slope; 1 = linear):\n")
         print(format_table(["element", "model", "kernel f", "kernel f+K", "mapped R", "mapped R+K"],
                            [[g["element"], g["model"]] + [g[c] for c in COLUMNS] for g in growths]))
-    write_json(args.json, {"backend": args.backend, "repeats": repeats, "results": rows, "growth": growths})
+    write_json(args.json, {"backend": args.backend, "repeats": repeats, "rounds": rounds,
+                           "results": rows, "growth": growths})
     return rows
 
 

@@ -73,7 +73,7 @@ def kernel_time(element: str, model: str, rule, repeats: int, n: int = 55) -> fl
 
 def study(element: str, model: str, rule, repeats: int) -> dict:
     from skfem_crbf.scenes import LARGE_LOAD, SMALL_LOAD, solve_cantilever
-    rules, small_table, large_table, ns = PARENTS[ELEMENT_PARENT[element]]
+    _, small_table, large_table, ns = PARENTS[ELEMENT_PARENT[element]]
     opts = rule_options(rule)
     cells = []
     for table, load in ((small_table, SMALL_LOAD), (large_table, LARGE_LOAD)):

@@ -1,10 +1,12 @@
 """Wall time of the large-load cantilever (section 7.1, 62.5 MN) at 10 and 40 elements.
 
-For all five elements and GCM/ECM: the median wall time of
+For all five elements and GCM/ECM: the median (and smallest) wall time of
 ``solve_cantilever`` (model set-up + Newton with load stepping, what a
 user waits for), its split into set-up and solve, the Newton iteration
 count, and the tip deflection beside the paper's Table 4/5 value where the
-paper has that cell.
+paper has that cell.  The timed solves run in sweeps over all cells (one
+solve per cell and sweep, after a warm-up sweep), so that load from other
+processes spreads over the cells instead of spoiling one.
 
 Run from the repository root::
 
@@ -33,11 +35,22 @@ def large_load_table(element: str) -> str:
     return "table4" if MAPS[element][1] == "ancf24" else "table5"
 
 
-def time_cantilever(element: str, model: str, n: int, load: float, repeats: int, **options) -> dict:
-    """Median timings of ``repeats`` solves (after one warm-up solve) of one cantilever."""
+def cantilever_samples(cells, load: float, rounds: int, **options) -> list:
+    """``rounds`` sweeps of one solve per cell (after a warm-up sweep); the solves of each cell."""
     from skfem_crbf.scenes import solve_cantilever
-    solve_cantilever(element, n, load, model, **options)
-    runs = [solve_cantilever(element, n, load, model, **options) for _ in range(repeats)]
+    runs = [[] for _ in cells]
+    for r in range(rounds + 1):
+        for (element, model, n), out in zip(cells, runs):
+            res = solve_cantilever(element, n, load, model, **options)
+            if r:
+                out.append(res)
+            print(".", end="", flush=True, file=sys.stderr)
+    print(file=sys.stderr)
+    return runs
+
+
+def summarise(element: str, model: str, n: int, load: float, runs: list) -> dict:
+    """Median (and smallest) timings of the solves of one cell."""
     r = runs[0]
     walls = [x["wall_time_s"] for x in runs]
     return {
@@ -46,7 +59,7 @@ def time_cantilever(element: str, model: str, n: int, load: float, repeats: int,
         "setup_time_s": float(np.median([x["setup_time_s"] for x in runs])),
         "solve_time_s": float(np.median([x["solve_time_s"] for x in runs])),
         "newton_iterations": r["newton_iterations"], "load_steps": r["load_steps"],
-        "tip_uy": r["tip_displacement"][1], "repeats": repeats,
+        "tip_uy": r["tip_displacement"][1], "repeats": len(runs),
     }
 
 
@@ -54,25 +67,24 @@ def main(argv=None):
     from skfem_crbf.scenes import LARGE_LOAD
     parser = common_arguments(__doc__.splitlines()[0])
     parser.add_argument("--elements", type=int, nargs="+", default=[10, 40])
-    parser.add_argument("--repeats", type=int, default=None, help="solves per cell (default 7, --quick 2)")
+    parser.add_argument("--repeats", type=int, default=None, help="timed solves per cell (default 7, --quick 2)")
     args = parser.parse_args(argv)
     repeats = args.repeats or (2 if args.quick else 7)
     warm_up_jit()
+    cells = [(element, model, n) for element in ELEMENTS for model in MODELS for n in args.elements]
     rows = []
-    for element in ELEMENTS:
-        for model in MODELS:
-            for n in args.elements:
-                r = time_cantilever(element, model, n, LARGE_LOAD, repeats)
-                table = large_load_table(element)
-                r["paper_table"], r["paper_tip_uy"] = table, paper_value(table, element, model, n)
-                rows.append(r)
-                print(".", end="", flush=True, file=sys.stderr)
-    print(file=sys.stderr)
-    headers = ["element", "model", "n", "wall [ms]", "setup [ms]", "solve [ms]", "Newton it.",
+    for (element, model, n), runs in zip(cells, cantilever_samples(cells, LARGE_LOAD, repeats)):
+        r = summarise(element, model, n, LARGE_LOAD, runs)
+        table = large_load_table(element)
+        r["paper_table"], r["paper_tip_uy"] = table, paper_value(table, element, model, n)
+        rows.append(r)
+    headers = ["element", "model", "n", "wall [ms]", "best [ms]", "setup [ms]", "solve [ms]", "Newton it.",
                "ms / it.", "tip u_y [m]", "paper [m]"]
-    print(f"large cantilever ({LARGE_LOAD:g} N), median of {repeats} solves:\n")
+    print(f"large cantilever ({LARGE_LOAD:g} N), median and best of {repeats} solves (one per sweep "
+          "over all cells, so that load from other processes spreads over the cells):\n")
     print(format_table(headers, [
-        [r["element"], r["model"], r["elements"], 1e3 * r["wall_time_s"], 1e3 * r["setup_time_s"],
+        [r["element"], r["model"], r["elements"], 1e3 * r["wall_time_s"], 1e3 * r["wall_time_min_s"],
+         1e3 * r["setup_time_s"],
          1e3 * r["solve_time_s"], r["newton_iterations"], 1e3 * r["solve_time_s"] / r["newton_iterations"],
          f"{r['tip_uy']:.6f}", "-" if r["paper_tip_uy"] is None else f"{r['paper_tip_uy']:.6f}"]
         for r in rows]))

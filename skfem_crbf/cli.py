@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .maps import ELEMENTS
 from .material import MODELS
+from .output.fields import FIELDS
 from .rotations import ROTATIONS
 
 
@@ -51,7 +52,7 @@ def cmd_cantilever(args) -> int:
             write_beam_vtu(args.vtk, r["_model"], r["_result"].e)
         if args.png:
             from .output.render import render_static_png
-            render_static_png(args.png, r["_model"], r["_result"].e, field=args.field)
+            render_static_png(args.png, r["_model"], r["_result"].e, field=args.field, warp=args.warp)
     if args.json:
         print(json.dumps(_public(r)))
     else:
@@ -94,7 +95,10 @@ def cmd_paper(args) -> int:
 
 def cmd_solid(args) -> int:
     from .solid import solid_cantilever
-    r = solid_cantilever(args.load, mesh=tuple(args.mesh), grading=args.grading)
+    if args.load_steps < 1 or args.intorder < 1:
+        raise _CliError("--load-steps and --intorder must be positive integers")
+    r = solid_cantilever(args.load, mesh=tuple(args.mesh), grading=args.grading, load_steps=args.load_steps,
+                         intorder=args.intorder, poisson=args.poisson)
     if args.json:
         print(json.dumps(r))
     else:
@@ -232,7 +236,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.add_argument("--vtk", default=None, metavar="FILE.vtu", help="write the deformed beam")
     c.add_argument("--png", default=None, metavar="FILE.png", help="render the deformed beam")
-    c.add_argument("--field", default="eps_xx", help="field to colour the render with")
+    c.add_argument("--field", choices=list(FIELDS), default="eps_xx", help="field to colour the render with")
+    c.add_argument("--warp", type=float, default=1.0, help="displacement magnification of the render")
     c.set_defaults(func=cmd_cantilever)
 
     t = sub.add_parser("tables", help="Tables 2-5 beside the paper's values")
@@ -267,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--no-vtk", action="store_true", help="do not write VTK frames")
     d.add_argument("--frame-every", type=int, default=5, help="write every n-th sample as a frame")
     d.add_argument("--gif", action="store_true", help="render pendulum.gif of the frames")
-    d.add_argument("--field", default="eps_xx", help="field to colour renders with")
+    d.add_argument("--field", choices=list(FIELDS), default="eps_xx", help="field to colour renders with")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=cmd_pendulum)
 
@@ -296,7 +301,11 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("solid-cantilever", help="3D solid cross-check (scikit-fem quadratic hexahedra)")
     s.add_argument("--load", type=float, default=6.25e4)
     s.add_argument("--mesh", type=int, nargs=3, default=[16, 4, 2], metavar=("NX", "NY", "NZ"))
-    s.add_argument("--grading", type=float, default=1.0)
+    s.add_argument("--grading", type=float, default=4.0,
+                   help="element size ratio free end / clamp (the docs' study uses 4)")
+    s.add_argument("--load-steps", type=int, default=5)
+    s.add_argument("--intorder", type=int, default=4)
+    s.add_argument("--poisson", type=float, default=0.3)
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=cmd_solid)
     return p

@@ -3,7 +3,7 @@
 Same mathematics and array layout as :mod:`skfem_crbf.kernels` (which is
 the readable reference and is used to test these); one pass per element
 and quadrature point, accumulating the element force and tangent without
-temporaries.  The tangent is built from its upper triangle.
+temporaries; the tangent's material part is one BLAS product per element.
 """
 from __future__ import annotations
 
@@ -65,7 +65,13 @@ def forces(E, g, w, D, f):
 
 @njit(cache=True)
 def forces_and_tangent(E, g, w, D, f, K):
-    """Internal force as :func:`forces` and tangent K[e] += B^T D B + geometric part."""
+    """Internal force as :func:`forces` and tangent K[e] += B^T D B + geometric part.
+
+    The strain operators B (6 x n) of all quadrature points of an element
+    are stacked into one (6 nq x n) matrix, so that the material part
+    ``sum_q w B^T D B`` is a single BLAS product ``Bs^T (D Bs)`` per
+    element, and the geometric part ``sum_q w g_a . S g_b`` another.
+    """
     nel, nq, nsh = g.shape[0], g.shape[1], g.shape[2]
     n = 3 * nsh
     F = np.empty((3, 3))
@@ -73,51 +79,45 @@ def forces_and_tangent(E, g, w, D, f, K):
     s = np.empty(6)
     S = np.empty((3, 3))
     P = np.empty((3, 3))
-    B = np.empty((6, n))
-    DB = np.empty((6, n))
-    Sg = np.empty((nsh, 3))
-    Kl = np.empty((n, n))
+    Bs = np.empty((6 * nq, n))
+    DBs = np.empty((6 * nq, n))
+    G = np.empty((3 * nq, nsh))
+    SG = np.empty((3 * nq, nsh))
     for e in range(nel):
-        Kl[:, :] = 0.0
         for q in range(nq):
             _point_state(E, g, e, q, D, F, eps, s, S)
             wq = w[e, q]
             _add_force(F, S, wq, g, e, q, P, f)
+            r = 6 * q
             for a in range(nsh):
+                g0, g1, g2 = g[e, q, a, 0], g[e, q, a, 1], g[e, q, a, 2]
                 for k in range(3):
                     # strain operator d eps_v / d e_ak (engineering shear)
-                    for v in range(6):
-                        i, j = _PAIRS[v, 0], _PAIRS[v, 1]
-                        if v < 3:
-                            B[v, 3 * a + k] = F[k, i] * g[e, q, a, i]
-                        else:
-                            B[v, 3 * a + k] = F[k, i] * g[e, q, a, j] + F[k, j] * g[e, q, a, i]
+                    c = 3 * a + k
+                    Bs[r, c] = F[k, 0] * g0
+                    Bs[r + 1, c] = F[k, 1] * g1
+                    Bs[r + 2, c] = F[k, 2] * g2
+                    Bs[r + 3, c] = F[k, 0] * g1 + F[k, 1] * g0
+                    Bs[r + 4, c] = F[k, 0] * g2 + F[k, 2] * g0
+                    Bs[r + 5, c] = F[k, 1] * g2 + F[k, 2] * g1
                 for j in range(3):
-                    Sg[a, j] = (S[j, 0] * g[e, q, a, 0] + S[j, 1] * g[e, q, a, 1]
-                                + S[j, 2] * g[e, q, a, 2]) * wq
-            # DB = w D B, skipping the zeros of D (shear rows are diagonal)
+                    G[3 * q + j, a] = g[e, q, a, j]
+                    SG[3 * q + j, a] = (S[j, 0] * g0 + S[j, 1] * g1 + S[j, 2] * g2) * wq
+            # w D B, skipping the zeros of D (shear rows are diagonal)
             for v in range(6):
                 for m in range(n):
-                    DB[v, m] = 0.0
+                    DBs[r + v, m] = 0.0
                 for u in range(6):
                     duv = D[v, u] * wq
                     if duv != 0.0:
                         for m in range(n):
-                            DB[v, m] += duv * B[u, m]
-            # Kl += B^T DB, row by row with a contiguous inner loop (SIMD)
-            for v in range(6):
-                for m in range(n):
-                    bvm = B[v, m]
-                    for m2 in range(m, n):
-                        Kl[m, m2] += bvm * DB[v, m2]
-            for a in range(nsh):
-                for b in range(a, nsh):
-                    kg = g[e, q, a, 0] * Sg[b, 0] + g[e, q, a, 1] * Sg[b, 1] + g[e, q, a, 2] * Sg[b, 2]
-                    for k in range(3):
-                        Kl[3 * a + k, 3 * b + k] += kg
-        # only the upper triangle was accumulated: add it and its mirror
+                            DBs[r + v, m] += duv * Bs[r + u, m]
+        Km = np.dot(Bs.T, DBs)
+        Kg = np.dot(G.T, SG)
         for m in range(n):
-            K[e, m, m] += Kl[m, m]
-            for m2 in range(m + 1, n):
-                K[e, m, m2] += Kl[m, m2]
-                K[e, m2, m] += Kl[m, m2]
+            for m2 in range(n):
+                K[e, m, m2] += Km[m, m2]
+        for a in range(nsh):
+            for b in range(nsh):
+                for k in range(3):
+                    K[e, 3 * a + k, 3 * b + k] += Kg[a, b]

@@ -91,14 +91,20 @@ def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "t
     angles into their singularity).
     """
     from .system import BeamSystem
-    if preset not in PENDULUM:
+    if isinstance(preset, dict):  # a user scene: the keys of a PENDULUM entry
+        missing = set(PENDULUM["thin"]) - set(preset)
+        if missing:
+            raise ValueError(f"pendulum scene lacks {sorted(missing)}")
+        c = preset
+    elif preset not in PENDULUM:
         raise ValueError(f"unknown pendulum preset {preset!r}; choose from {', '.join(PENDULUM)}")
+    else:
+        c = PENDULUM[preset]
     axes = {"y": 1, "z": 2}
     if gravity_axis not in axes:
         raise ValueError(f"gravity axis must be 'y' or 'z', got {gravity_axis!r}")
     if isinstance(elements, bool) or int(elements) != elements or elements < 1:
         raise ValueError(f"number of elements must be a positive integer, got {elements!r}")
-    c = PENDULUM[preset]
     beam = straight_beam(c["length"], int(elements), c["width"], c["height"])
     m = BeamModel(beam, element, Material(c["E"], c["nu"], c["rho"]), model or c["model"],
                   rotation=rotation, **model_options)

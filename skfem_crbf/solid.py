@@ -8,7 +8,8 @@ so the linear problem is ordinary linear elasticity and the nonlinear one is
 the total-Lagrangian large-deflection problem.
 
 The finite element space is ``ElementVector(ElementHex2())`` on
-``MeshHex.init_tensor`` (27-node hexahedra, 3x3x3 Gauss rule, ``intorder=4``).
+``MeshHex.init_tensor`` (27-node hexahedra; default ``intorder=4``, the
+3x3x3 Gauss rule, exact for the linear stiffness of these box elements).
 The vector DOF numbering of skfem is ``3 * scalar_dof + component``, so the
 operators are built from the *scalar* ``ElementHex2`` basis: its gradients
 are evaluated once and the element matrices are formed component block by
@@ -91,18 +92,18 @@ def graded_nodes(n: int, length: float, grading: float) -> np.ndarray:
 class _SolidModel:
     """Discretised clamped block; DOF vectors hold the free DOFs only."""
 
-    def __init__(self, mesh: tuple[int, int, int], grading: float,
-                 chunk_entries: int = 20_000_000):
+    def __init__(self, mesh: tuple[int, int, int], grading: float, intorder: int = 4,
+                 poisson: float = POISSON, chunk_entries: int = 20_000_000):
         nx, ny, nz = mesh
         self.mesh = MeshHex.init_tensor(
             graded_nodes(nx, LENGTH, grading),
             np.linspace(-HEIGHT / 2, HEIGHT / 2, ny + 1),
             np.linspace(-WIDTH / 2, WIDTH / 2, nz + 1),
         )
-        self.lam = YOUNG * POISSON / ((1 + POISSON) * (1 - 2 * POISSON))
-        self.mu = YOUNG / (2 * (1 + POISSON))
+        self.lam = YOUNG * poisson / ((1 + poisson) * (1 - 2 * poisson))
+        self.mu = YOUNG / (2 * (1 + poisson))
 
-        self.sbasis = Basis(self.mesh, ElementHex2(), intorder=4)
+        self.sbasis = Basis(self.mesh, ElementHex2(), intorder=intorder)
         nsc = self.sbasis.N
         self.ndofs = 3 * nsc
         edofs = self.sbasis.element_dofs                       # (27, nel)
@@ -129,7 +130,7 @@ class _SolidModel:
 
         # Unit dead traction (resultant 1 N in -y) on the end face.
         end = self.mesh.facets_satisfying(lambda x: np.isclose(x[0], LENGTH))
-        fb = FacetBasis(self.mesh, ElementHex2(), facets=end, intorder=4)
+        fb = FacetBasis(self.mesh, ElementHex2(), facets=end, intorder=intorder)
         fy = LinearForm(lambda v, w: -v / (HEIGHT * WIDTH)).assemble(fb)
         fext = np.zeros(self.ndofs)
         fext[1::3] = fy
@@ -324,7 +325,8 @@ def _newton(model: _SolidModel, u0: np.ndarray, load: float, fnorm: float,
 def solid_cantilever(load: float, mesh: tuple[int, int, int] = (16, 4, 2),
                      grading: float = 1.0, load_steps: int = 5, tol: float = 1e-9,
                      max_iter: int = 30, nonlinear: bool | None = None,
-                     min_increment: float = 1e-3) -> dict:
+                     min_increment: float = 1e-3, intorder: int = 4,
+                     poisson: float = POISSON) -> dict:
     """Solve the clamped block under an end shear load.
 
     Parameters
@@ -348,13 +350,19 @@ def solid_cantilever(load: float, mesh: tuple[int, int, int] = (16, 4, 2),
         elasticity if False; None means linear iff ``|load| <= 1e6``.
     min_increment : float
         Smallest load-factor increment the cut-back may use before giving up.
+    intorder : int
+        scikit-fem integration order of the cell and face rules (4: 3x3x3
+        Gauss points; 6: 4x4x4).
+    poisson : float
+        Poisson's ratio (default the paper's 0.3; ``0`` separates the Poisson
+        effects in the comparison with the beams, see docs/solid.md).
 
     Returns
     -------
     dict
-        ``load``, ``mesh`` (list), ``grading``, ``nonlinear``, ``dofs`` (all
-        DOFs incl. clamped), ``tip_displacement`` ([ux, uy, uz] at the
-        end-face centroid (L, 0, 0)), ``newton_iterations`` (total, including
+        ``load``, ``mesh`` (list), ``grading``, ``intorder``, ``poisson``,
+        ``nonlinear``, ``dofs`` (all DOFs incl. clamped), ``tip_displacement``
+        ([ux, uy, uz] at the end-face centroid (L, 0, 0)), ``newton_iterations`` (total, including
         rejected attempts), ``load_steps_taken`` (accepted increments),
         ``wall_time_s``, plus ``relative_residual`` and ``cutbacks``.
 
@@ -387,7 +395,11 @@ def solid_cantilever(load: float, mesh: tuple[int, int, int] = (16, 4, 2),
     if nonlinear is None:
         nonlinear = abs(load) > LINEAR_LOAD_LIMIT
 
-    model = _SolidModel(mesh_t, float(grading))
+    if int(intorder) != intorder or intorder < 2:
+        raise ValueError(f"intorder must be an integer >= 2, got {intorder!r}")
+    if not -1.0 < poisson < 0.5:
+        raise ValueError(f"poisson must lie in (-1, 0.5), got {poisson!r}")
+    model = _SolidModel(mesh_t, float(grading), int(intorder), float(poisson))
     tip_point = np.array([LENGTH, 0.0, 0.0])
     iters = steps = cutbacks = 0
 
@@ -443,6 +455,8 @@ def solid_cantilever(load: float, mesh: tuple[int, int, int] = (16, 4, 2),
         "load": float(load),
         "mesh": list(mesh_t),
         "grading": float(grading),
+        "intorder": int(intorder),
+        "poisson": float(poisson),
         "nonlinear": bool(nonlinear),
         "dofs": int(model.ndofs),
         "tip_displacement": [float(v) for v in tip],

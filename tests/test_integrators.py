@@ -110,4 +110,6 @@ def test_short_pendulum_matches_the_stored_reference():
         assert old["case"] == new["case"]
         for k in KEYS:
             a, b = np.array(old[k]), np.array(new[k])
+            # round-off (e.g. a reordered BLAS sum) moves the iterate only within the
+            # Newton tolerance (1e-9 L per step) on this stable scene
             assert np.abs(a - b).max() <= 1e-6 * max(np.ptp(a), 1e-12), (old["case"]["element"], k)

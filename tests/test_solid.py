@@ -105,7 +105,67 @@ def test_large_load_coarse_mesh_against_table4():
 
 @pytest.mark.parametrize("kwargs", [dict(load=float("nan")), dict(load=1.0, mesh=(0, 1, 1)),
                                     dict(load=1.0, mesh=(2, 1)), dict(load=1.0, grading=-1.0),
-                                    dict(load=1.0, load_steps=0)])
+                                    dict(load=1.0, load_steps=0), dict(load=1.0, poisson=0.5),
+                                    dict(load=1.0, intorder=1)])
 def test_bad_input(kwargs):
     with pytest.raises(ValueError):
         solid_cantilever(**kwargs)
+
+
+def test_linear_beam_theory_against_eq27():
+    """Eq. 27 = Euler-Bernoulli + the shear term P (4 + 5 nu) W^2 L / (24 E I)."""
+    from skfem_crbf.studies.solid_study import linear_beam_theory
+    E, nu, L, W, H, P = YOUNG, POISSON, LENGTH, 0.5, 0.1, SMALL_LOAD
+    EI = E * H * W**3 / 12
+    eq27 = -P / (6 * EI) * ((4 + 5 * nu) * W**2 * L / 4 + 2 * L**3)
+    assert abs(eq27 / ANALYTIC_SMALL_TIP - 1) < 1e-5          # the paper prints 6 digits
+    t = linear_beam_theory(P)
+    assert abs(t["euler_bernoulli"] / (-P * L**3 / (3 * EI)) - 1) < 1e-14
+    assert abs((t["timoshenko"] - t["euler_bernoulli"]) / (-P * L * 2.6 * 6 / (5 * E * W * H)) - 1) < 1e-14
+
+
+def test_solid_study_files_and_richardson(tmp_path):
+    import csv
+    from skfem_crbf.studies.solid_study import run_solid_study
+    meshes = ((2, 1, 1), (4, 2, 2), (8, 4, 4))
+    res = run_solid_study(tmp_path, meshes=meshes, loads=(SMALL_LOAD,), progress=False)
+    rows = list(csv.DictReader(res["csv"].open()))
+    solids = [float(r["uy_m"]) for r in rows if r["kind"] == "solid"]
+    assert [r["mesh"] for r in rows if r["kind"] == "solid"] == ["2x1x1", "4x2x2", "8x4x4"]
+    # Richardson by hand: observed order from the three meshes, refinement ratio 2
+    u1, u2, u3 = solids
+    p = np.log2((u2 - u1) / (u3 - u2))
+    limit = u3 + (u3 - u2) / (2**p - 1)
+    s = res["summary"][SMALL_LOAD]
+    assert abs(s["limit"] / limit - 1) < 1e-9 and abs(s["order"] - p) < 1e-6
+    assert abs(float(next(r["uy_m"] for r in rows if r["kind"] == "analytic")) / ANALYTIC_SMALL_TIP - 1) < 1e-15
+    assert "Acceptance" in res["markdown"].read_text()
+    # the Poisson check repeats the middle mesh: the nu = 0.3 solve is the same one
+    check = {r["poisson"]: r for r in res["poisson"]}
+    assert abs(check[0.3]["solid_uy_m"] / u2 - 1) < 1e-12
+    # its nu = 0.3 beam is Table 2's ANCF24 ECM 40-element cell (5 digits printed)
+    paper = next(c[-1] for c in static_cells("table2") if c[1:4] == ("ancf24", "ecm", 40))
+    assert abs(check[0.3]["beam_uy_m"] / paper - 1) < 5e-5
+    # nu = 0: the ECM beam is the Timoshenko beam with k = 5/6, G = E / 2 (0.03 % measured)
+    EI = YOUNG * 0.1 * 0.5**3 / 12
+    timoshenko = -SMALL_LOAD * (LENGTH**3 / (3 * EI) + LENGTH / (5 / 6 * YOUNG / 2 * 0.05))
+    assert abs(check[0.0]["beam_uy_m"] / timoshenko - 1) < 1e-3
+
+
+@pytest.mark.parametrize("argv, code", [(["--meshes", "2x1"], 2), (["--meshes", "2x1x1", "4x2x1", "8x4x4"], 1),
+                                        (["--grading", "nan"], 1)])
+def test_solid_study_bad_input_is_one_line(argv, code, tmp_path):
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "skfem_crbf.studies.solid_study", "--out", str(tmp_path), *argv],
+                       capture_output=True, text=True)
+    assert r.returncode == code
+    assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def test_three_point_rule_is_exact_for_the_linear_solid():
+    """Box elements have a constant Jacobian: the linear stiffness is a polynomial of
+    degree <= 4 per direction, which 3 Gauss points integrate exactly (intorder 4 = 6)."""
+    a, b = (solid_cantilever(SMALL_LOAD, (4, 2, 1), grading=4.0, intorder=k)["tip_displacement"][1]
+            for k in (4, 6))
+    assert abs(a / b - 1) < 1e-10  # round-off of two sparse LU solves

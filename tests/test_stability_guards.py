@@ -43,19 +43,22 @@ def test_euler_angles_stop_at_the_singularity_and_keep_results():
     assert np.all(np.isfinite(res.history["tip_x"]))
 
 
-@pytest.mark.parametrize("element", ["crbf18", "crbf12"])
+@pytest.mark.parametrize("element", ["crbf18", "crbf14", "crbf12"])
 def test_rotation_vector_swings_through_where_euler_angles_fail(element):
-    # square section, isotropic: the X-Z swing is the X-Y swing turned 90 degrees about X,
-    # so its tip-X history must equal the X-Y one (computed with Euler angles)
+    # square section, isotropic: the X-Z swing is the X-Y swing turned 90 degrees about X.
+    # For planar motion both parametrisations are linear in the swing angle, so the
+    # discrete trajectories coincide to round-off.  (The coarse *thin* beam is locally
+    # unstable - perturbations grow ~3x per step while it whips - so it is not used here.)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        z = simulate(pendulum_system(element, 4, "thin", "z", rotation="rotation_vector"), 1.0, 0.01)
-        y = simulate(pendulum_system(element, 4, "thin", "y"), 1.0, 0.01)
+        z = simulate(pendulum_system(element, 4, "thick", "z", rotation="rotation_vector"), 1.0, 0.01)
+        y = simulate(pendulum_system(element, 4, "thick", "y"), 1.0, 0.01)
     assert z.completed
-    x_ref = y.history["tip_x"]
-    # equal up to the Newton tolerance (1e-9 L per step), which the motion amplifies
-    assert np.sqrt(np.mean((z.history["tip_x"] - x_ref) ** 2)) / np.ptp(x_ref) < 2e-4
-    np.testing.assert_allclose(z.history["tip_z"], y.history["tip_y"], atol=2e-4 * np.ptp(y.history["tip_y"]))
+    np.testing.assert_allclose(z.history["tip_x"], y.history["tip_x"], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(z.history["tip_z"], y.history["tip_y"], rtol=0, atol=1e-10)
+    # and the thin X-Z pendulum, where Euler angles stop, runs to the end
+    thin = simulate(pendulum_system(element, 4, "thin", "z", rotation="rotation_vector"), 1.0, 0.02)
+    assert thin.completed and thin.times[-1] == pytest.approx(1.0)
 
 
 def test_coarse_mesh_rotation_warns_with_element_and_angle():

@@ -35,7 +35,8 @@ def case_key(case: dict) -> str:
     c = normalize(case)
     blob = json.dumps(c, sort_keys=True, default=str)
     digest = hashlib.sha1(blob.encode()).hexdigest()[:10]
-    return f"{c['preset']}-{c['element']}-n{c['elements']}-{c['integrator']}-{digest}"
+    name = c["preset"] if isinstance(c["preset"], str) else "scene"
+    return f"{name}-{c['element']}-n{c['elements']}-{c['integrator']}-{digest}"
 
 
 def run_case(case: dict, cache_dir=None, progress: bool = False) -> dict:

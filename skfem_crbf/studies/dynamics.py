@@ -32,6 +32,16 @@ def _plt():
     return plt
 
 
+def _save(fig, ax, path, legend_size: int = 8) -> Path:
+    """Grid, legend, tight layout, write and close: the end of every chart."""
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=legend_size)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    _plt().close(fig)
+    return Path(path)
+
+
 def _bar(total, desc):
     from tqdm import tqdm
     return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
@@ -156,12 +166,7 @@ def speed_accuracy_chart(path, rows: list[dict], preset: str, quantity: str = "t
     ax.axvline(0.01, color="grey", lw=0.8, ls="--")
     ax.set(xlabel=f"NRMSE of {quantity} against the converged ANCF24", ylabel="wall time (s)",
            title=f"{preset} pendulum, 2 s: speed against accuracy (labels: elements)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, ax, path)
 
 
 def cpu_time_study(out, presets=("thick", "thin"), counts=PAPER_COUNTS, integrator: str = "genalpha",

@@ -2,8 +2,10 @@
 
     python -m skfem_crbf.studies.reference_data --out tests/data/pendulum_reference.json
 
-Each element runs the thin pendulum with 3 elements for 0.3 s
-(generalized-alpha, 2 ms).  The test reruns the same cases and compares;
+Each element runs the thick pendulum with 3 elements for 0.5 s
+(generalized-alpha, 2 ms).  The thick beam, not the thin one: a coarse thin
+beam is locally unstable while it whips (perturbations grow about 3x per
+step for a while), so round-off from a reordered sum would move it.  The test reruns the same cases and compares;
 regenerate only after a change that is *meant* to alter results, and say
 so in the commit.
 """
@@ -15,7 +17,7 @@ from pathlib import Path
 
 from ..maps import ELEMENTS
 
-CASES = [{"preset": "thin", "element": el, "elements": 3, "integrator": "genalpha", "t_end": 0.3,
+CASES = [{"preset": "thick", "element": el, "elements": 3, "integrator": "genalpha", "t_end": 0.5,
           "dt_out": 0.02, "options": {"h": 2e-3}} for el in ELEMENTS]
 KEYS = ("tip_x", "tip_y", "eps_xx", "eps_xy", "energy_total")
 

@@ -10,6 +10,8 @@ commercial beam values and our ANCF24 ECM beam with 40 elements.
 Run as ``python -m skfem_crbf.studies.solid_study --out DIR``; writes
 ``DIR/solid_convergence.csv`` (rewritten after every solve, so an
 interrupted run keeps the finished ones) and ``DIR/solid_convergence.md``.
+A last table repeats the middle mesh with Poisson's ratio 0 beside the beam
+with nu = 0, which isolates the Poisson effects (docs/solid.md).
 """
 from __future__ import annotations
 
@@ -19,9 +21,17 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
-from ..scenes import ANALYTIC_SMALL_TIP, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD, solve_cantilever
+from ..geometry import straight_beam
+from ..loads import point_load
+from ..material import Material
+from ..model import BeamModel
+from ..solvers.static import solve_static
+
+from ..scenes import (ANALYTIC_SMALL_TIP, CANTILEVER, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD,
+                      solve_cantilever)
 from ..solid import solid_cantilever
 from .static_tables import richardson_limit
 
@@ -50,6 +60,50 @@ def _check_meshes(meshes) -> list[tuple[int, int, int]]:
                              "the same refinement factor in x, y and z)")
         base = m
     return meshes
+
+
+def linear_beam_theory(load: float, shear_factor: float = 5 / 6) -> dict:
+    """Tip deflections of linear beam theory for the paper's cantilever (m, along -y).
+
+    Returns ``euler_bernoulli`` = ``-P L^3 / (3 E I)`` and ``timoshenko`` =
+    that plus ``-P L / (k G A)``, the shear term with the shear correction
+    factor ``k`` that the ECM beams use (``I = H W^3 / 12``, ``A = W H``,
+    W = 0.5 m along the load).
+    """
+    E, nu, L, W, H = (CANTILEVER[k] for k in ("E", "nu", "length", "width", "height"))
+    G = E / (2 * (1 + nu))
+    bending = -load * L**3 / (3 * E * H * W**3 / 12)
+    return {"euler_bernoulli": bending, "timoshenko": bending - load * L / (shear_factor * G * W * H)}
+
+
+def beam_tip_deflection(load: float, poisson: float, elements: int = BEAM_ELEMENTS) -> float:
+    """Tip u_y of the ANCF24 ECM cantilever with Poisson's ratio ``poisson``.
+
+    :func:`~skfem_crbf.scenes.solve_cantilever` fixes the paper's nu = 0.3;
+    the Poisson check needs the beam with other values.
+    """
+    E, L, W, H = (CANTILEVER[k] for k in ("E", "length", "width", "height"))
+    beam = straight_beam(L, elements, W, H)
+    model = BeamModel(beam, "ancf24", Material(E, poisson), "ecm")
+    tip = beam.nnodes - 1
+    result = solve_static(model, point_load(model, tip, (0.0, -load, 0.0)),
+                          model.clamp(lambda x: np.isclose(x[0], 0.0)), load_steps=1 if load <= 1e6 else 4)
+    return float(model.node_position(result.e, tip)[1] - beam.X[tip, 1])
+
+
+def poisson_check(loads, mesh, grading: float, poissons=(0.3, 0.0)) -> list[dict]:
+    """Solid against the ANCF24 ECM beam for several Poisson's ratios on one mesh.
+
+    Returns rows ``load_N, poisson, mesh, solid_uy_m, beam_uy_m, rel_diff``.
+    """
+    rows = []
+    for load in loads:
+        for nu in poissons:
+            solid = solid_cantilever(load, mesh, grading=grading, poisson=nu)["tip_displacement"][1]
+            beam = beam_tip_deflection(load, nu)
+            rows.append(dict(load_N=load, poisson=nu, mesh="x".join(map(str, mesh)), solid_uy_m=solid,
+                             beam_uy_m=beam, rel_diff=solid / beam - 1.0))
+    return rows
 
 
 def _target(load: float, beam_uy: float) -> tuple[str, float]:
@@ -100,6 +154,8 @@ def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRA
         ``csv`` and ``markdown`` paths and ``wall_time_s``.
     """
     meshes = _check_meshes(meshes)
+    if not grading > 0 or grading == float("inf"):  # also catches NaN, before any solve
+        raise ValueError(f"grading must be a finite ratio > 0, got {grading!r}")
     loads = [float(p) for p in loads]
     if not loads or any(p not in COMMERCIAL_TIP for p in loads):
         raise ValueError(f"loads must be among {sorted(COMMERCIAL_TIP)} (the paper's), got {loads}")
@@ -108,7 +164,7 @@ def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRA
     csv_path, md_path = out / "solid_convergence.csv", out / "solid_convergence.md"
     t0 = time.perf_counter()
     rows, summary = [], {}
-    with tqdm(total=len(loads) * (len(meshes) + 1), desc="solid cross-check", file=sys.stderr,
+    with tqdm(total=len(loads) * (len(meshes) + 2), desc="solid cross-check", file=sys.stderr,
               disable=not progress) as bar:
         for load in loads:
             beam = solve_cantilever("ancf24", BEAM_ELEMENTS, load, "ecm")
@@ -131,21 +187,29 @@ def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRA
             rows.append(_row(load, "commercial", "commercial beam (paper)", COMMERCIAL_TIP[load], target))
             if load == SMALL_LOAD:
                 rows.append(_row(load, "analytic", "analytic Eq. 27 (paper)", ANALYTIC_SMALL_TIP, target))
+                theory = linear_beam_theory(load)
+                rows.append(_row(load, "theory", "Euler-Bernoulli P L^3/(3EI)", theory["euler_bernoulli"], target))
+                rows.append(_row(load, "theory", "Timoshenko beam, k = 5/6", theory["timoshenko"], target))
             rel = limit / target - 1.0
             summary[load] = dict(limit=limit, order=order, target=target, target_label=label,
                                  rel_diff=rel, finest_rel_diff=solids[-1]["tip_displacement"][1] / target - 1,
                                  passed=abs(rel) <= TOLERANCE)
             _write_csv(rows, csv_path)
+        # the middle mesh: converged enough to show the trend, fast enough to solve twice more
+        poisson = poisson_check(loads, meshes[1], grading)
+        bar.update(len(loads))
     wall = time.perf_counter() - t0
-    md_path.write_text(solid_markdown(rows, summary, meshes, grading, wall))
-    return dict(rows=rows, summary=summary, csv=csv_path, markdown=md_path, wall_time_s=wall)
+    md_path.write_text(solid_markdown(rows, summary, meshes, grading, wall, poisson))
+    return dict(rows=rows, summary=summary, poisson=poisson, csv=csv_path, markdown=md_path,
+                wall_time_s=wall)
 
 
 def _fmt(value, spec):
     return "" if value == "" else format(value, spec)
 
 
-def solid_markdown(rows: list[dict], summary: dict, meshes, grading: float, wall_time_s: float) -> str:
+def solid_markdown(rows: list[dict], summary: dict, meshes, grading: float, wall_time_s: float,
+                   poisson: list[dict] = ()) -> str:
     """Markdown tables of a :func:`run_solid_study` result."""
     args = " ".join("x".join(map(str, m)) for m in meshes)
     lines = [f"Generated by `python -m skfem_crbf.studies.solid_study --out DIR --meshes {args} "
@@ -164,6 +228,14 @@ def solid_markdown(rows: list[dict], summary: dict, meshes, grading: float, wall
         lines += ["", f"Acceptance: Richardson limit {s['limit']:.6e} m is {100 * s['rel_diff']:+.3f} % "
                   f"from the target (finest mesh {100 * s['finest_rel_diff']:+.3f} %); "
                   f"tolerance {100 * TOLERANCE:.1f} %: **{verdict}**.", ""]
+    if poisson:
+        lines += [f"#### Poisson's ratio check: solid ({poisson[0]['mesh']}) against ANCF24 ECM "
+                  f"{BEAM_ELEMENTS} el. with the same nu", "",
+                  "| P (N) | nu | solid u_y (m) | beam u_y (m) | solid / beam - 1 |",
+                  "|---:|---:|---:|---:|---:|"]
+        lines += [f"| {r['load_N']:g} | {r['poisson']:g} | {r['solid_uy_m']:.6e} | {r['beam_uy_m']:.6e} | "
+                  f"{100 * r['rel_diff']:+.3f} % |" for r in poisson]
+        lines.append("")
     return "\n".join(lines)
 
 

@@ -1,0 +1,246 @@
+"""Model no more than a scene needs: recommend element type, mesh and integrator for a tolerance.
+
+The paper's finding (section 7.3) is that no element wins everywhere.
+:func:`advise` measures instead of guessing:
+
+1. *Probes*: every element type on three coarse meshes (``n, 2n, 3n``), timed one at a time.
+2. *Error model*: each element type's limit is extrapolated from its
+   three probes (Richardson: observed order p from the three meshes, then
+   ``u_inf = u_3 + (u_3 - u_2)/((n_3/n_2)^p - 1)``; for a time history the
+   same formula is applied sample by sample with p from the norms of the
+   differences between successive probes).  The predicted error of n
+   elements is ``floor + err_3 (n_3/n)^p``: ``err_3`` the finest probe's
+   distance to its own limit, ``floor`` the distance of that limit to the
+   ANCF24 limit (the CRBF elements converge to a slightly different
+   answer: their cross-sections are rigid at the nodes).
+3. *Cost model*: ``time(n) = a + b n`` fitted to each type's probe timings
+   (per-step cost is linear in the mesh, see the benchmarks).
+4. The cheapest (element, n) whose predicted error is below ``tol`` (with
+   a safety factor) wins; the best configuration of another element type
+   is the runner-up.
+
+Tip quantity: the tip deflection (cantilever) or the tip-X history
+(pendulum); strain: eps_xx at mid-span (top fibre for the cantilever,
+centroid for the pendulum).  Static errors are relative, dynamic ones NRMSE.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .maps import ELEMENTS
+
+SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thick")
+PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
+          "linbeam18": (12, 24, 36), "crbf12": (12, 24, 36)}
+STATIC_PROBES = {"ancf24": (4, 8, 16), "crbf18": (4, 8, 16), "crbf14": (4, 8, 16),
+                       "linbeam18": (8, 16, 32), "crbf12": (8, 16, 32)}
+SAFETY = 0.7  # aim below the tolerance: the error model is an estimate
+
+
+@dataclass
+class Advice:
+    """A recommendation and the evidence behind it."""
+
+    scene: str
+    quantity: str
+    tol: float
+    element: str
+    elements: int
+    integrator: str
+    predicted_error: float
+    predicted_time_s: float
+    probe_time_s: float
+    runner_up: dict
+    probes: list = field(default_factory=list)
+    verified_error: float | None = None
+    verified_time_s: float | None = None
+
+    def as_dict(self) -> dict:
+        d = {k: getattr(self, k) for k in ("scene", "quantity", "tol", "element", "elements", "integrator",
+                                           "predicted_error", "predicted_time_s", "probe_time_s", "runner_up")}
+        if self.verified_error is not None:
+            d.update(verified_error=self.verified_error, verified_time_s=self.verified_time_s)
+        return d
+
+
+# ------------------------------------------------------------------ scenes
+def _scene(scene):
+    """(kind, parameters) of a named scene or a JSON scene file."""
+    if scene in ("cantilever-small", "cantilever-large"):
+        from .scenes import LARGE_LOAD, SMALL_LOAD
+        return "static", {"load": SMALL_LOAD if scene.endswith("small") else LARGE_LOAD, "model": "gcm"}
+    if scene in ("pendulum-thin", "pendulum-thick"):
+        return "dynamic", {"preset": scene.split("-")[1]}
+    path = Path(scene)
+    if not path.is_file():
+        raise ValueError(f"unknown scene {scene!r}: choose from {', '.join(SCENES)} or give a JSON scene file")
+    try:
+        spec = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"scene file {scene}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    kind = spec.pop("kind", "pendulum")
+    if kind != "pendulum":
+        raise ValueError(f"scene file {scene}: only kind 'pendulum' is supported, got {kind!r}")
+    return "dynamic", {"preset": spec}
+
+
+def _evaluate(kind, params, element, n, quantity, cache):
+    """(value, wall time) of one configuration: a float (static) or a history (dynamic)."""
+    if kind == "static":
+        from .probes import StrainProbe
+        from .scenes import solve_cantilever
+        t0 = time.perf_counter()
+        r = solve_cantilever(element, n, params["load"], params["model"])
+        wall = time.perf_counter() - t0
+        if quantity == "tip":
+            return r["tip_displacement"][1], wall
+        m = r["_model"]
+        eps = StrainProbe(m, 0.5 * float(np.ptp(m.beam.mesh.p[0])), y=m.beam.width / 2).strain(r["_result"].e)[0]
+        return eps, wall
+    from .studies.cases import run_case
+    r = run_case({"preset": params["preset"], "element": element, "elements": n}, cache)
+    if not r["completed"]:
+        return None, r["wall_time_s"]
+    return r["history"]["tip_x" if quantity == "tip" else "eps_xx"], r["wall_time_s"]
+
+
+def _error(kind, value, ref):
+    if value is None:
+        return float("inf")
+    if kind == "static":
+        return abs(value - ref) / abs(ref)
+    from .studies.cases import nrmse
+    return nrmse(value, ref)
+
+
+def _extrapolate(kind, ns, values):
+    """Richardson limit of three probe values (scalars or histories)."""
+    n1, n2, n3 = (float(n) for n in ns)
+    v1, v2, v3 = (np.asarray(v, float) for v in values)
+    d1, d2 = np.linalg.norm(v2 - v1), np.linalg.norm(v3 - v2)
+    ratio = d1 / d2 if d2 > 0 else np.inf
+    p = 2.0
+    if np.isfinite(ratio) and ratio > 1.0:
+        lo, hi = 0.3, 8.0
+        g = lambda q: (n1**-q - n2**-q) / (n2**-q - n3**-q) - ratio  # noqa: E731
+        if g(lo) * g(hi) < 0:
+            for _ in range(100):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if g(lo) * g(mid) > 0 else (lo, mid)
+            p = 0.5 * (lo + hi)
+    return v3 + (v3 - v2) / ((n3 / n2) ** p - 1.0), p
+
+
+# ------------------------------------------------------------------ advice
+def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = False,
+           cache_dir=None, max_elements: int = 200, chart=None) -> Advice:
+    """Recommend the cheapest element type, element count and integrator for ``tol``.
+
+    Parameters
+    ----------
+    scene
+        ``'cantilever-small'``, ``'cantilever-large'``, ``'pendulum-thin'``,
+        ``'pendulum-thick'`` or a JSON scene file (pendulum parameters E,
+        nu, rho, length, width, height, model).
+    quantity
+        ``'tip'`` or ``'strain'``.
+    tol
+        Target error (relative for statics, NRMSE for dynamics).
+    verify
+        Run the recommendation against a fine ANCF24 reference.
+    cache_dir
+        Folder for dynamic run results (default: a temporary folder).
+    chart
+        Optional PNG path for the speed-against-accuracy chart of the probes.
+    """
+    if quantity not in ("tip", "strain"):
+        raise ValueError(f"quantity must be 'tip' or 'strain', got {quantity!r}")
+    if not (isinstance(tol, (int, float)) and 0 < tol < 1):
+        raise ValueError(f"tolerance must lie in (0, 1), got {tol!r}")
+    kind, params = _scene(scene)
+    if cache_dir is None:
+        import tempfile
+        cache_dir = tempfile.mkdtemp(prefix="skfem-crbf-advise-")
+    cache = Path(cache_dir)
+    probes_n = STATIC_PROBES if kind == "static" else PROBES
+    t_start = time.perf_counter()
+    probes = {}
+    for el in ELEMENTS:
+        probes[el] = [(n, *_evaluate(kind, params, el, n, quantity, cache)) for n in probes_n[el]]
+    probe_time = time.perf_counter() - t_start
+
+    a = probes["ancf24"]
+    ref, _ = _extrapolate(kind, [x[0] for x in a], [x[1] for x in a])
+    candidates = []
+    for el, pr in probes.items():
+        if any(x[1] is None for x in pr):
+            continue  # a probe failed: this element type is not advised
+        ns = [x[0] for x in pr]
+        own, q = _extrapolate(kind, ns, [x[1] for x in pr])
+        # error = model difference to the ANCF24 limit (a floor: e.g. the CRBF
+        # elements' rigid nodal sections) + own discretisation error ~ n^-q
+        floor = 0.0 if el == "ancf24" else _error(kind, own, ref)
+        e3 = _error(kind, pr[-1][1], own)
+        times = np.array([x[2] for x in pr])
+        b, a0 = np.polyfit(np.array(ns, float), times, 1)
+        b, a0 = max(b, 1e-6), max(a0, 0.0)
+        budget = SAFETY * tol - floor
+        if budget <= 0 or not np.isfinite(e3):
+            continue
+        q = max(q, 0.5)
+        n_need = max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q)))) if e3 > budget else \
+            max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q))))
+        if n_need > max_elements:
+            continue
+        err_n = floor + e3 * (ns[-1] / n_need) ** q
+        candidates.append({"element": el, "elements": n_need, "integrator": "genalpha",
+                           "predicted_error": float(err_n), "predicted_time_s": float(a0 + b * n_need),
+                           "order": float(q), "model_floor": float(floor)})
+    if not candidates:
+        raise RuntimeError(f"no element type reaches {tol:g} within {max_elements} elements on the probes' trend")
+    candidates.sort(key=lambda c: c["predicted_time_s"])
+    best = candidates[0]
+    runner = next((c for c in candidates[1:] if c["element"] != best["element"]), {})
+    probe_rows = [{"element": el, "elements": n, "error": _error(kind, v, ref), "time_s": t}
+                  for el, pr in probes.items() for n, v, t in pr]
+    adv = Advice(scene, quantity, tol, best["element"], best["elements"], best["integrator"],
+                 best["predicted_error"], best["predicted_time_s"], probe_time, runner, probe_rows)
+    if chart is not None:
+        _chart(chart, adv, candidates)
+    if verify:
+        value, wall = _evaluate(kind, params, adv.element, adv.elements, quantity, cache)
+        adv.verified_error = _error(kind, value, reference_value(kind, params, quantity, cache))
+        adv.verified_time_s = wall
+    return adv
+
+
+def reference_value(kind, params, quantity, cache):
+    """Fine ANCF24 reference: 80 elements (static), 55 elements with 2 ms steps (dynamic)."""
+    if kind == "static":
+        return _evaluate(kind, params, "ancf24", 80, quantity, cache)[0]
+    from .studies.cases import run_case
+    from .studies.dynamics import REFERENCE
+    r = run_case({**REFERENCE, "preset": params["preset"]}, cache)
+    return r["history"]["tip_x" if quantity == "tip" else "eps_xx"]
+
+
+def _chart(path, adv, candidates):
+    from .studies.dynamics import _plt, _save
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for el in ELEMENTS:
+        pts = sorted((r["error"], r["time_s"]) for r in adv.probes if r["element"] == el and np.isfinite(r["error"]))
+        if pts:
+            ax.loglog(*zip(*pts), "o-", label=f"{ELEMENTS[el][0]} probes")
+    for c in candidates:
+        ax.loglog(c["predicted_error"], c["predicted_time_s"], "x", color="k")
+    ax.loglog(adv.predicted_error, adv.predicted_time_s, "*", ms=14, color="tab:red", label="recommended")
+    ax.axvline(adv.tol, color="grey", ls="--", lw=0.8)
+    ax.set(xlabel=f"estimated error of {adv.quantity}", ylabel="wall time (s)",
+           title=f"{adv.scene}: probes and predictions (x) for tol {adv.tol:g}")
+    _save(fig, ax, path, legend_size=7)
