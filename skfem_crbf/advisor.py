@@ -168,6 +168,10 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
         cache_dir = tempfile.mkdtemp(prefix="skfem-crbf-advise-")
     cache = Path(cache_dir)
     probes_n = STATIC_PROBES if kind == "static" else PROBES
+    integrator = "newton" if kind == "static" else "genalpha"
+    if kind == "static":  # first-call costs (imports, compiled kernels) would bias the cost model
+        for el in ELEMENTS:
+            _evaluate(kind, params, el, 2, quantity, cache)
     t_start = time.perf_counter()
     probes = {}
     for el in ELEMENTS:
@@ -198,7 +202,7 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
         if n_need > max_elements:
             continue
         err_n = floor + e3 * (ns[-1] / n_need) ** q
-        candidates.append({"element": el, "elements": n_need, "integrator": "genalpha",
+        candidates.append({"element": el, "elements": n_need, "integrator": integrator,
                            "predicted_error": float(err_n), "predicted_time_s": float(a0 + b * n_need),
                            "order": float(q), "model_floor": float(floor)})
     if not candidates:

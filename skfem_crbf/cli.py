@@ -218,6 +218,47 @@ def cmd_stability(args) -> int:
     return 0
 
 
+def cmd_advise(args) -> int:
+    from .advisor import advise
+    chart = None
+    if args.chart:
+        chart = Path(args.chart)
+        _writable_dir(str(chart.parent if str(chart.parent) else "."))
+    adv = advise(args.scene, args.quantity, args.tol, verify=args.verify, cache_dir=args.cache, chart=chart)
+    if args.json:
+        print(json.dumps(adv.as_dict()))
+        return 0
+    unit = "relative error" if args.scene.startswith("cantilever") else "NRMSE"
+    print(f"{args.scene}, {args.quantity} within {args.tol:g} ({unit}):")
+    print(f"  use {ELEMENTS[adv.element][0]} with {adv.elements} elements ({adv.integrator}): predicted "
+          f"error {adv.predicted_error:.2e}, predicted time {adv.predicted_time_s:.2f} s")
+    if adv.runner_up:
+        r = adv.runner_up
+        print(f"  runner-up: {ELEMENTS[r['element']][0]} with {r['elements']} elements: "
+              f"{r['predicted_error']:.2e}, {r['predicted_time_s']:.2f} s")
+    print(f"  probes took {adv.probe_time_s:.1f} s" + (f"; chart {chart}" if chart else ""))
+    if adv.verified_error is not None:
+        print(f"  verified against fine ANCF24: error {adv.verified_error:.2e} in {adv.verified_time_s:.2f} s")
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    from .studies.sweep import run_sweep
+    from .studies.cases import DEFAULTS
+    try:
+        cases = json.loads(Path(args.cases).read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise _CliError(f"cannot read cases file {args.cases!r}: {exc}") from None
+    if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
+        raise _CliError(f"{args.cases}: expected a JSON list of case objects with keys from {sorted(DEFAULTS)}")
+    out = _writable_dir(args.out)
+    results = run_sweep(cases, out, workers=args.workers, timed=args.timed, dask=args.dask)
+    done = sum(r["completed"] for r in results)
+    print(f"{len(results)} cases ({done} completed) in {out}"
+          + (" (timed: one case at a time, no two timed runs share a core)" if args.timed else ""))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="skfem-crbf", description="Spatial ANCF and ANCF/CRBF beam elements "
                 "(Kulkarni & Shabana) on scikit-fem.")
@@ -297,6 +338,25 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--parts", nargs="+", choices=["a", "b", "c", "d"], default=["a", "b", "c", "d"])
     b.add_argument("--quick", action="store_true", help="coarser meshes and shorter runs")
     b.set_defaults(func=cmd_stability)
+
+    a = sub.add_parser("advise", help="recommend element, mesh and integrator for a tolerance")
+    a.add_argument("--scene", required=True,
+                   help="cantilever-small, cantilever-large, pendulum-thin, pendulum-thick or a JSON scene file")
+    a.add_argument("--quantity", choices=["tip", "strain"], default="tip")
+    a.add_argument("--tol", type=float, default=0.01)
+    a.add_argument("--verify", action="store_true", help="run the recommendation against a fine ANCF24")
+    a.add_argument("--cache", default=None, help="folder for the probe runs (reused when given again)")
+    a.add_argument("--chart", default=None, metavar="FILE.png", help="speed-against-accuracy chart of the probes")
+    a.add_argument("--json", action="store_true")
+    a.set_defaults(func=cmd_advise)
+
+    w = sub.add_parser("sweep", help="run a list of pendulum cases (resumable; local processes or Dask)")
+    w.add_argument("--cases", required=True, help="JSON list of case objects")
+    w.add_argument("--out", required=True, help="result folder: one file per finished case")
+    w.add_argument("--workers", type=int, default=2)
+    w.add_argument("--timed", action="store_true", help="one case at a time (comparable wall times)")
+    w.add_argument("--dask", default=None, metavar="ADDRESS", help="Dask scheduler address, or 'local'")
+    w.set_defaults(func=cmd_sweep)
 
     s = sub.add_parser("solid-cantilever", help="3D solid cross-check (scikit-fem quadratic hexahedra)")
     s.add_argument("--load", type=float, default=6.25e4)

@@ -108,7 +108,73 @@ def dynamics_page(docs: Path, work: Path) -> Path:
     return path
 
 
-PAGES = {"validation": validation_page, "dynamics": dynamics_page}
+def _md_table(rows, cols, fmt=None) -> list[str]:
+    fmt = fmt or {}
+    out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        out.append("| " + " | ".join(fmt.get(c, "{}").format(r[c]) for c in cols) + " |")
+    return out
+
+
+def stability_page(docs: Path, work: Path) -> Path:
+    from .stability import run_stability_study
+    res = run_stability_study(work)
+    img = docs / "img"
+    img.mkdir(parents=True, exist_ok=True)
+    for name in ("stability_z_pendulum.png", "stability_steps.png", "stability_energy.png", "stability_locking.png"):
+        shutil.copy(work / name, img / name)
+    z = [{**r, "message": (r["message"][:90] + "...") if len(r["message"]) > 90 else r["message"]} for r in res["a"]]
+    locking = [r for r in res["d"] if r["elements"] in (1, 16)]
+    text = ["# Stability: where methods fail", "", _stamp(), "",
+            "Command: `skfem-crbf stability --out DIR` (parts a-d; `--quick` for a smaller version).", "",
+            "## (a) The pendulum swinging in the X-Z plane", "",
+            "Gravity along -Z turns every nodal frame about Y through 90 degrees, where the paper's Euler "
+            "angles (X, Y, Z) are singular (cos theta = 0). The solver monitors |cos theta| at every node and "
+            "stops below 0.05 with an error naming the node, the time and the remedy; the rotation-vector "
+            "parametrisation (`rotation='rotation_vector'`, regular up to a full turn) runs through. "
+            "NRMSE of tip X against ANCF24 with 55 elements.", ""]
+    text += _md_table(z, ["element", "elements", "rotation", "completed", "t_reached", "nrmse_tip_x", "message"],
+                      {"t_reached": "{:.3f}", "nrmse_tip_x": "{:.2e}"})
+    text += ["", "![X-Z pendulum](img/stability_z_pendulum.png)", "",
+             "## (b) Stable step and work: explicit Adams against generalized-alpha", "",
+             "Adams' mean step over 0.2 s is its stability limit (set by the stiffest axial and "
+             "cross-section modes: it shrinks with the mesh and is 10-20 times smaller for the thin, stiffer "
+             "beam); generalized-alpha's step is the largest of 10, 5, 2, 1, 0.5 ms that runs without a "
+             "cut-back. Evaluations count force and tangent calls per simulated second.", ""]
+    text += _md_table(res["b"], ["preset", "element", "elements", "adams_mean_step_s", "adams_force_evaluations_per_s",
+                                 "genalpha_step_s", "genalpha_force_evaluations_per_s"],
+                      {"adams_mean_step_s": "{:.2e}", "adams_force_evaluations_per_s": "{:.0f}",
+                       "genalpha_step_s": "{:.3g}", "genalpha_force_evaluations_per_s": "{:.0f}"})
+    text += ["", "![steps](img/stability_steps.png)", "",
+             "## (c) Energy drift over 20 s (thick pendulum, 5 elements)", "",
+             "Drift = (E(t) - E(0)) / (swing of the gravitational energy).", ""]
+    text += _md_table(res["c"], ["integrator", "completed", "final_drift", "max_abs_drift", "wall_time_s"],
+                      {"final_drift": "{:.2e}", "max_abs_drift": "{:.2e}", "wall_time_s": "{:.1f}"})
+    text += ["", "![energy](img/stability_energy.png)", "",
+             "## (d) Locking: tip deflection over Timoshenko's, GCM against ECM", "",
+             "Small-load cantilever with a square section (H = 0.1 m) and L/H from 4 to 1000; ratio of the "
+             "tip deflection to PL^3/(3EI) + PL/(kGA), k = 5/6.", ""]
+    text += _md_table(locking, ["slenderness", "element", "model", "elements", "ratio_to_timoshenko"],
+                      {"ratio_to_timoshenko": "{:.4f}"})
+    text += ["", "![locking](img/stability_locking.png)", "",
+             "## What to use when", "",
+             "* Rotations that may pass 90 degrees about the second Euler axis (any 3D motion): CRBF elements "
+             "with `rotation='rotation_vector'`, or the ANCF elements, which have no rotation parameters.",
+             "* Explicit Adams only for short runs on coarse, soft meshes: its stable step falls with the mesh "
+             "and the stiffness, so its cost grows much faster than generalized-alpha's (part b). It conserves "
+             "energy best at tight tolerances (part c).",
+             "* Generalized-alpha for everything else; rho_inf = 0.8 damps the unresolved high-frequency modes "
+             "and with them some of the energy of coarse, whipping meshes (part c); use rho_inf = 1 when the "
+             "energy balance matters, with a smaller step.",
+             "* Bending-dominated statics: ECM, not GCM, for the gradient-based ANCF24 (GCM's Poisson locking "
+             "keeps it about 25 % too stiff at any slenderness); the linear elements lock in shear as the "
+             "beam gets slender and need many elements (part d).", ""]
+    path = docs / "stability.md"
+    path.write_text("\n".join(text) + "\n")
+    return path
+
+
+PAGES = {"validation": validation_page, "dynamics": dynamics_page, "stability": stability_page}
 
 
 def main(argv=None) -> int:

@@ -117,8 +117,11 @@ def energy_drift(out: Path, t_end: float = 20.0, elements=("ancf24", "crbf18", "
     bar = _bar(len(elements) * len(integrators), "long runs")
     for el in elements:
         for integ, opts in integrators:
+            # rotation vectors: over 20 s round-off grows into out-of-plane motion
+            # that would walk Euler angles into their singularity
             r = run_case({"preset": "thick", "element": el, "elements": n, "integrator": integ,
-                          "t_end": t_end, "dt_out": 0.05, "options": opts}, cache)
+                          "t_end": t_end, "dt_out": 0.05, "options": opts,
+                          "rotation": "rotation_vector" if el.startswith("crbf") else "euler_xyz"}, cache)
             E, Vg = r["history"]["energy_total"], r["history"]["energy_gravity"]
             scale = float(np.ptp(Vg))
             drift = (E - E[0]) / scale
