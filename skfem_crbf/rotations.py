@@ -57,7 +57,7 @@ class EulerXYZ:
         return R[0] @ R[1] @ R[2]
 
     def derivatives(self, theta: np.ndarray):
-        """A, dA/dtheta and d2A/dtheta2.
+        """A, dA/dtheta and d2A/dtheta2 (compiled; :meth:`derivatives_numpy` is the reference).
 
         Returns
         -------
@@ -65,6 +65,11 @@ class EulerXYZ:
         dA : (m, 3, 3, size), ``dA[..., n] = dA/dtheta_n``
         ddA : (m, 3, 3, size, size)
         """
+        from .rotations_numba import euler_xyz_derivatives
+        return euler_xyz_derivatives(np.ascontiguousarray(np.atleast_2d(theta), dtype=float))
+
+    def derivatives_numpy(self, theta: np.ndarray):
+        """NumPy version of :meth:`derivatives` (readable reference, used by the tests)."""
         theta = np.atleast_2d(theta)
         R, dR, ddR = self._factors(theta)
         m = theta.shape[0]
@@ -198,7 +203,13 @@ class RotationVector:
         return np.einsum("ma,mb,abij->mij", q, q, _C)
 
     def derivatives(self, psi: np.ndarray):
-        """A, dA/dpsi (m, 3, 3, 3) and d2A/dpsi2 (m, 3, 3, 3, 3), by the chain rule through q."""
+        """A, dA/dpsi (m, 3, 3, 3) and d2A/dpsi2 (m, 3, 3, 3, 3), by the chain rule through q (compiled)."""
+        from .rotations_numba import rotation_vector_derivatives
+        return rotation_vector_derivatives(np.ascontiguousarray(np.atleast_2d(psi), dtype=float),
+                                           _C, _S_SER, _U_SER, _W_SER)
+
+    def derivatives_numpy(self, psi: np.ndarray):
+        """NumPy version of :meth:`derivatives` (readable reference, used by the tests)."""
         q, dq, ddq = self.quaternion(psi)
         A = np.einsum("ma,mb,abij->mij", q, q, _C)
         dAdq = 2.0 * np.einsum("mb,abij->mija", q, _C)  # (m, 3, 3, 4)

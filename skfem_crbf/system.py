@@ -249,8 +249,12 @@ class BeamSystem:
         return r, self.assembler.band(S)
 
     # ------------------------------------------------------------ monitors
-    def check(self, q: np.ndarray, t: float) -> None:
+    def check(self, q: np.ndarray, t: float, element_rotation: bool = True) -> None:
         """Stop near a rotation singularity; warn where one element turns by more than 30 degrees.
+
+        Integrators call it after every step with ``element_rotation=False``
+        (the cheap singularity monitor); the driver adds the element-rotation
+        warning at every output sample.
 
         Raises :class:`~skfem_crbf.solvers.genalpha.RotationSingularityError`
         naming the node, the time and the remedy.
@@ -268,7 +272,8 @@ class BeamSystem:
                     f"node {int(nodes[k])}: the {rot.name} rotation parameters are close to their "
                     f"singularity at t = {t:.6g} s (measure {measure[k]:.3g} < {rot.singularity_threshold}); "
                     "rerun with rotation='rotation_vector' (CLI: --rotation rotation_vector) or an ANCF element")
-        self._check_element_rotation(p, t)
+        if element_rotation:
+            self._check_element_rotation(p, t)
 
     def _check_element_rotation(self, p, t):
         # the linear interpolation of nodal unit vectors (paper section 2.1) degrades

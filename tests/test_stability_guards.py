@@ -107,3 +107,14 @@ def test_nan_stops_at_once_and_keeps_results(monkeypatch):
     assert calls["n"] < 210  # stopped at once, no cut-back cascade
     with pytest.raises(ValueError, match="NaN"):
         simulate(pendulum_system("ancf24", 3, "thick"), 0.1, 0.01, v0=np.full(s.n, np.nan))
+
+
+@pytest.mark.parametrize("name", ["euler_xyz", "rotation_vector"])
+def test_compiled_rotation_derivatives_match_numpy(name, rng):
+    from skfem_crbf.rotations import get_rotation
+    rot = get_rotation(name)
+    for norm in (1e-7, 0.5, 1.0 - 1e-9, 1.0 + 1e-9, 3.0):
+        th = rng.standard_normal((7, 3))
+        th *= norm / np.linalg.norm(th, axis=1)[:, None]
+        for a, b in zip(rot.derivatives(th), rot.derivatives_numpy(th)):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-14)

@@ -69,7 +69,7 @@ class Adams:
             return np.zeros_like(y)
         q, v = y[:self.n], y[self.n:]
         try:
-            self.system.check(q, t)
+            self.system.check(q, t, element_rotation=False)
         except StepFailure as exc:
             self._error = str(exc)
             self._error_type = type(exc)

@@ -144,6 +144,7 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
             if np.max(np.abs(integ.q)) > limit:
                 raise StepFailure(f"{integrator}: solution blew up at t = {t:.6g} s "
                                   f"(a coordinate exceeds {limit:g})")
+            system.check(integ.q, t)
             record(t, integ.q, integ.v)
             if bar is not None:
                 bar.update(1)

@@ -113,7 +113,7 @@ class GeneralizedAlpha:
             h = min(self.h, t_target - self.t)
             if self._step(h):
                 self.t = t_target if abs(t_target - self.t - h) <= 1e-9 * self.h_nominal else self.t + h
-                self.system.check(self.q, self.t)
+                self.system.check(self.q, self.t, element_rotation=False)
                 self.steps += 1
                 self._good += 1
                 if self.h < self.h_nominal and self._good >= 4:
