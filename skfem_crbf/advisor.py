@@ -38,7 +38,7 @@ SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thi
 PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
           "linbeam18": (12, 24, 36), "crbf12": (12, 24, 36)}
 STATIC_PROBES = {"ancf24": (4, 8, 16), "crbf18": (4, 8, 16), "crbf14": (4, 8, 16),
-                       "linbeam18": (8, 16, 32), "crbf12": (8, 16, 32)}
+                 "linbeam18": (4, 8, 16), "crbf12": (4, 8, 16)}
 SAFETY = 0.7  # aim below the tolerance: the error model is an estimate
 
 

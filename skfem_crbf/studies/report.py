@@ -67,7 +67,31 @@ def _part_cpu_times(out: Path, full: bool) -> str:
             + "\n![thin](dynamics/cpu_times_thin.png) ![thick](dynamics/cpu_times_thick.png)\n")
 
 
-PARTS = [("static", _part_static), ("convergence", _part_convergence), ("cpu_times", _part_cpu_times)]
+def _part_solid(out: Path, full: bool) -> str:
+    from .solid_study import DEFAULT_MESHES, run_solid_study
+    meshes = DEFAULT_MESHES if full else ((4, 1, 1), (8, 2, 2), (16, 4, 4))
+    res = run_solid_study(out / "solid", meshes=meshes)
+    return ("## 3D solid cross-check (scikit-fem quadratic hexahedra)\n\n"
+            "End-face centroid displacement of the clamped block, St. Venant-Kirchhoff, against the "
+            "analytic small-load value and the ANCF24 ECM beam (see docs/solid.md).\n\n"
+            + Path(res["markdown"]).read_text() + "\n")
+
+
+def _part_stability(out: Path, full: bool) -> str:
+    from .stability import run_stability_study
+    res = run_stability_study(out / "stability", quick=not full)
+    lines = ["## Stability: where methods fail", "",
+             "The X-Z pendulum (gravity along -Z) for every element and rotation parametrisation:", "",
+             "| element | elements | rotation | finished | t reached (s) | NRMSE tip_x |", "|---|---:|---|---|---:|---:|"]
+    lines += [f"| {r['element']} | {r['elements']} | {r['rotation']} | {r['completed']} | {r['t_reached']:.3f} | "
+              f"{r['nrmse_tip_x']:.2e} |" for r in res["a"]]
+    lines += ["", "![X-Z pendulum](stability/stability_z_pendulum.png) ![steps](stability/stability_steps.png)",
+              "![energy](stability/stability_energy.png) ![locking](stability/stability_locking.png)", ""]
+    return "\n".join(lines)
+
+
+PARTS = [("static", _part_static), ("convergence", _part_convergence), ("cpu_times", _part_cpu_times),
+         ("solid", _part_solid), ("stability", _part_stability)]
 
 
 def write_report(out: Path, full: bool = False) -> Path:
