@@ -5,7 +5,9 @@ The paper's finding (section 7.3) is that no element wins everywhere.
 
 1. *Probes*: every element type on three coarse meshes (``n, 2n, 3n``), timed one at a time.
 2. *Error model*: each element type's limit is extrapolated from its
-   three probes (Richardson: observed order p from the three meshes, then
+   three probes (Richardson: observed order p from the three meshes, at
+   least 2 - coarse probes are pre-asymptotic and understate it, which
+   would send the advice to needlessly fine meshes - then
    ``u_inf = u_3 + (u_3 - u_2)/((n_3/n_2)^p - 1)``; for a time history the
    same formula is applied sample by sample with p from the norms of the
    differences between successive probes).  The predicted error of n
@@ -40,6 +42,7 @@ PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
 STATIC_PROBES = {"ancf24": (4, 8, 16), "crbf18": (4, 8, 16), "crbf14": (4, 8, 16),
                  "linbeam18": (4, 8, 16), "crbf12": (4, 8, 16)}
 SAFETY = 0.7  # aim below the tolerance: the error model is an estimate
+Q_MIN = 2.0  # coarse probes are pre-asymptotic and understate the order (both parents converge at >= 2)
 
 
 @dataclass
@@ -133,6 +136,7 @@ def _extrapolate(kind, ns, values):
                 mid = 0.5 * (lo + hi)
                 lo, hi = (mid, hi) if g(lo) * g(mid) > 0 else (lo, mid)
             p = 0.5 * (lo + hi)
+    p = max(p, Q_MIN)
     return v3 + (v3 - v2) / ((n3 / n2) ** p - 1.0), p
 
 
@@ -196,7 +200,7 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
         budget = SAFETY * tol - floor
         if budget <= 0 or not np.isfinite(e3):
             continue
-        q = max(q, 0.5)
+        q = max(q, Q_MIN)
         n_need = max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q)))) if e3 > budget else \
             max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q))))
         if n_need > max_elements:

@@ -129,11 +129,13 @@ def static_tables_markdown(rows) -> str:
         lines.append("")
     summ = column_summary(rows)
     lines += ["### Column summary: worst cell and Richardson-extrapolated limits", "",
-              "| table | element | model | worst rel. diff | limit ours | limit paper | limits rel. diff |",
-              "|---|---|---|---:|---:|---:|---:|"]
+              "| table | element | model | worst rel. diff | limit ours | limit paper | limits rel. diff "
+              "| (paper - ours) x n (m), per mesh |",
+              "|---|---|---|---:|---:|---:|---:|---|"]
     for s in summ:
+        dn = ", ".join(f"{v:.3g}" for v in s["diff_times_n"])
         lines.append(f"| {s['table']} | {disp[s['element']]} | {s['model'].upper()} | "
                      f"{s['max_rel_diff']:.2e} | {s['limit_ours']:.7g} | {s['limit_paper']:.7g} | "
-                     f"{s['limit_rel_diff']:.1e} |")
+                     f"{s['limit_rel_diff']:.1e} | {dn} |")
     lines.append("")
     return "\n".join(lines)
