@@ -37,7 +37,7 @@ def validation_page(docs: Path, work: Path) -> Path:
             "paper's values converge to the same limit (the Richardson limits of both columns agree, "
             "see the summary) but from a different pre-asymptotic branch; our values are the converged "
             "solution of the formulation as written (Eq. 6-26) and pass the finite-difference and "
-            "objectivity checks of the test suite.", "",
+            "objectivity checks of the test suite. For the small load, whose cells agree to the five digits the paper prints, the Richardson limits of the paper's columns are not meaningful: the rounding of the printed values dominates the differences between meshes.", "",
             static_tables_markdown(rows)]
     path = docs / "validation.md"
     path.write_text("\n".join(text) + "\n")
