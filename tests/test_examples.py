@@ -97,3 +97,16 @@ def test_output_snippet(tmp_path, monkeypatch):
     # the last frame is the large load: ANCF24 ECM, 10 elements, Table 4
     tip = ns["model"].node_position(ns["states"][-1], 10)[1]
     assert abs(tip / _paper("table4", "ancf24", 10) - 1) < 1e-6
+
+
+def test_pendulum_example(tmp_path):
+    import csv
+    out = _run("pendulum.py", "crbf18", 5, 0.6, tmp_path / "p", cwd=tmp_path)
+    assert "tip crosses the vertical" in out
+    t_cross = float(re.search(r"vertical at t = (\S+) s", out).group(1))
+    rigid = float(re.search(r"rigid bar: (\S+) s", out).group(1))
+    # a flexible beam whips ahead of the rigid bar but not by much in the first quarter swing
+    assert 0.8 * rigid < t_cross < rigid
+    with open(tmp_path / "p" / "history.csv") as fh:
+        assert len(list(csv.reader(fh))) == 62
+    assert (tmp_path / "p" / "frames.pvd").exists()
