@@ -46,8 +46,17 @@ def voigt_to_tensor(s: np.ndarray) -> np.ndarray:
     return S
 
 
-def strain_energy(E: np.ndarray, rules) -> np.ndarray:
+def strain_energy(E: np.ndarray, rules, backend: str = "numba") -> np.ndarray:
     """Elastic energy per element, U = 1/2 sum w eps^T D eps (Eq. 25/26), (nel,)."""
+    if backend == "numba":
+        from . import kernels_numba as nb
+        U = np.zeros(E.shape[0])
+        E = np.ascontiguousarray(E)
+        for rule in rules:
+            nb.energy(E, rule.g, rule.w, rule.D, U)
+        return U
+    if backend != "numpy":
+        raise ValueError(f"unknown kernel backend {backend!r}")
     U = 0.0
     for rule in rules:
         eps = green_lagrange(deformation_gradient(E, rule.g))

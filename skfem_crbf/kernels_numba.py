@@ -121,3 +121,20 @@ def forces_and_tangent(E, g, w, D, f, K):
             for b in range(nsh):
                 for k in range(3):
                     K[e, 3 * a + k, 3 * b + k] += Kg[a, b]
+
+
+@njit(cache=True)
+def energy(E, g, w, D, U):
+    """Accumulate U[e] += sum_q w 1/2 eps^T D eps (elastic energy per element)."""
+    nel, nq = g.shape[0], g.shape[1]
+    F = np.empty((3, 3))
+    eps = np.empty(6)
+    s = np.empty(6)
+    S = np.empty((3, 3))
+    for e in range(nel):
+        for q in range(nq):
+            _point_state(E, g, e, q, D, F, eps, s, S)
+            acc = 0.0
+            for v in range(6):
+                acc += eps[v] * s[v]
+            U[e] += 0.5 * w[e, q] * acc

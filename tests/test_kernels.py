@@ -63,3 +63,6 @@ def test_compiled_kernels_match_numpy_reference(element, model_name, rng):
     np.testing.assert_allclose(K_nb, K_np, rtol=0, atol=1e-12 * np.abs(K_np).max())
     np.testing.assert_allclose(internal_forces(E, model.rules, tangent=False, backend="numba"),
                                f_np, rtol=0, atol=1e-12 * np.abs(f_np).max())
+    from skfem_crbf.kernels import strain_energy
+    U_np = strain_energy(E, model.rules, backend="numpy")
+    np.testing.assert_allclose(strain_energy(E, model.rules), U_np, rtol=1e-12, atol=0)
