@@ -40,8 +40,19 @@ MODELS = ("gcm", "ecm")
 
 
 # ----------------------------------------------------------------- helpers
+def load_average():
+    try:
+        return os.getloadavg()
+    except OSError:
+        return None
+
+
 def machine_info() -> dict:
-    """CPU model, core count, Python / numpy / numba / scipy / scikit-fem versions, BLAS threads."""
+    """CPU model, core count, Python / numpy / numba / scipy / scikit-fem versions, BLAS threads.
+
+    The load average is the one recorded when the benchmark started
+    (:func:`common_arguments`), or now if it was not recorded.
+    """
     import numba
     import scipy
     import skfem
@@ -54,14 +65,11 @@ def machine_info() -> dict:
                     break
     except OSError:
         pass
-    try:
-        load = os.getloadavg()
-    except OSError:
-        load = None
     return {
         "cpu": cpu,
         "cores": os.cpu_count(),
-        "load_average_at_start": load,
+        "load_average_at_start": _START.get("load", load_average()),
+        "load_average_at_end": load_average(),
         "platform": platform.platform(),
         "python": platform.python_version(),
         "numpy": np.__version__,
@@ -127,7 +135,13 @@ def format_table(headers, rows) -> str:
                      + [line(r) for r in text])
 
 
+#: git state and load average when the benchmark started (the tree can change while it runs)
+_START: dict = {}
+
+
 def common_arguments(description: str) -> argparse.ArgumentParser:
+    """The ``--json`` and ``--quick`` options; also records the git state and load at the start."""
+    _START.update(git=git_state(), load=load_average())
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--json", metavar="FILE", help="write the results to this JSON file")
     parser.add_argument("--quick", action="store_true", help="fewer repeats (a smoke run)")
@@ -138,7 +152,8 @@ def write_json(path, payload: dict) -> None:
     """Write ``payload`` with the machine information and command line to ``path``."""
     if not path:
         return
-    payload = {"command": command_line(), "machine": machine_info(), "git": git_state(), **payload}
+    payload = {"command": command_line(), "machine": machine_info(),
+               "git": _START.get("git") or git_state(), **payload}
     with open(path, "w") as f:
         json.dump(payload, f, indent=1)
     print(f"\nwrote {path}")

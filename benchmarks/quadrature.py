@@ -4,9 +4,10 @@ For each element, elastic model and quadrature rule (axial points x
 section points [+ ECM centreline points]) this reports
 
 * the raw force + tangent kernel time per element at 55 elements and its
-  speed-up against the default rule,
+  speed-up against the default rule (smallest of the timing sweeps'
+  medians),
 * the median wall time of the large-load cantilever at the largest mesh and
-  its speed-up,
+  its speed-up (median of one solve per sweep),
 * the tip deflection u_y of the Table 2/3 (62.5 kN) and Table 4/5
   (62.5 MN) cells: relative change against the default rule and relative
   difference to the paper's value.
@@ -17,7 +18,7 @@ LINBEAM18 parent (LINBEAM18, CRBF12) 3 x 3 x 3 (+3 centreline).  See
 
 Run from the repository root::
 
-    python -m benchmarks.quadrature [--json FILE] [--quick] [--element ancf24 ...]
+    python -m benchmarks.quadrature [--json FILE] [--quick] [--element ancf24 ...] [--sweeps 5]
 """
 from __future__ import annotations
 
@@ -62,16 +63,17 @@ def rule_options(rule) -> dict:
     return opts
 
 
-def kernel_time(element: str, model: str, rule, repeats: int, n: int = 55) -> float:
-    """Force + tangent kernel seconds per element at ``n`` elements."""
+def kernel_call(element: str, model: str, rule, n: int = 55):
+    """The force + tangent kernel call at ``n`` elements (a generic state), for timing."""
     from skfem_crbf.kernels import internal_forces
     from skfem_crbf.scenes import cantilever_model
     m = cantilever_model(element, n, model, **rule_options(rule))
     E = m.element_coordinates(m.to_ancf(deformed_state(m)))
-    return median_time(lambda: internal_forces(E, m.rules, tangent=True), repeats=repeats)["median"] / n
+    return lambda: internal_forces(E, m.rules, tangent=True)
 
 
-def study(element: str, model: str, rule, repeats: int) -> dict:
+def study(element: str, model: str, rule) -> dict:
+    """The Table 2-5 tip deflections of one element, model and rule."""
     from skfem_crbf.scenes import LARGE_LOAD, SMALL_LOAD, solve_cantilever
     _, small_table, large_table, ns = PARENTS[ELEMENT_PARENT[element]]
     opts = rule_options(rule)
@@ -82,14 +84,32 @@ def study(element: str, model: str, rule, repeats: int) -> dict:
             cells.append({"table": table, "elements": n, "load": load, "tip_uy": r["tip_displacement"][1],
                           "paper_tip_uy": paper_value(table, element, model, n),
                           "newton_iterations": r["newton_iterations"]})
-    walls = [solve_cantilever(element, ns[-1], LARGE_LOAD, model, **opts)["wall_time_s"]
-             for _ in range(repeats)]
     return {"element": element, "model": model, "rule": rule_name(model, rule),
             "axial_points": rule[0], "section_points": list(rule[1]),
             "centerline_points": rule[2] if model == "ecm" else None,
-            "kernel_tangent_us_per_element": 1e6 * kernel_time(element, model, rule, 15 if repeats > 1 else 3),
-            "large_cantilever_elements": ns[-1], "large_cantilever_wall_s": float(np.median(walls)),
-            "cells": cells}
+            "large_cantilever_elements": ns[-1], "cells": cells, "_rule": rule}
+
+
+def time_rules(rows, sweeps: int, repeats: int, n_kernel: int = 55) -> None:
+    """Kernel time (smallest of the sweeps' medians) and cantilever wall time (median of one solve per sweep).
+
+    One kernel timing and one solve per rule and sweep, so that load from
+    other processes spreads over the rules instead of spoiling one.
+    """
+    from skfem_crbf.scenes import LARGE_LOAD, solve_cantilever
+    calls = [kernel_call(r["element"], r["model"], r["_rule"], n_kernel) for r in rows]
+    kernel = [[] for _ in rows]
+    walls = [[] for _ in rows]
+    for _ in range(sweeps):
+        for r, call, k, w in zip(rows, calls, kernel, walls):
+            k.append(median_time(call, repeats=repeats)["median"] / n_kernel)
+            w.append(solve_cantilever(r["element"], r["large_cantilever_elements"], LARGE_LOAD, r["model"],
+                                      **rule_options(r["_rule"]))["wall_time_s"])
+        print(".", end="", flush=True, file=sys.stderr)
+    for r, k, w in zip(rows, kernel, walls):
+        r.pop("_rule")
+        r.update(kernel_tangent_us_per_element=1e6 * min(k), kernel_sweep_medians_s=k,
+                 large_cantilever_wall_s=float(np.median(w)), large_cantilever_walls_s=w)
 
 
 def relative(a, b):
@@ -99,26 +119,29 @@ def relative(a, b):
 def main(argv=None):
     parser = common_arguments(__doc__.splitlines()[0])
     parser.add_argument("--element", nargs="+", default=list(ELEMENT_PARENT), choices=list(ELEMENT_PARENT))
+    parser.add_argument("--sweeps", type=int, default=None,
+                        help="timing sweeps over all rules (default 5, --quick 1): the kernel time is the "
+                             "smallest sweep median, the cantilever time the median over the sweeps")
     args = parser.parse_args(argv)
-    repeats = 1 if args.quick else 3
+    sweeps = args.sweeps or (1 if args.quick else 5)
+    repeats = 3 if args.quick else 15
     warm_up_jit()
-    rows = []
-    for element in args.element:
-        rules = PARENTS[ELEMENT_PARENT[element]][0]
-        for model in MODELS:
-            ref = None
-            for rule in rules[model]:
-                r = study(element, model, rule, repeats)
-                ref = ref or r
-                r["default_rule"] = ref["rule"]
-                r["kernel_speedup"] = ref["kernel_tangent_us_per_element"] / r["kernel_tangent_us_per_element"]
-                r["cantilever_speedup"] = ref["large_cantilever_wall_s"] / r["large_cantilever_wall_s"]
-                for c, c0 in zip(r["cells"], ref["cells"]):
-                    c["change_vs_default"] = relative(c["tip_uy"], c0["tip_uy"])
-                    c["diff_vs_paper"] = relative(c["tip_uy"], c["paper_tip_uy"])
-                rows.append(r)
-                print(".", end="", flush=True, file=sys.stderr)
+    rows = [study(element, model, rule) for element in args.element for model in MODELS
+            for rule in PARENTS[ELEMENT_PARENT[element]][0][model]]
+    time_rules(rows, sweeps, repeats)
     print(file=sys.stderr)
+    groups = {}
+    for r in rows:
+        groups.setdefault((r["element"], r["model"]), []).append(r)
+    for group in groups.values():
+        ref = group[0]  # the default rule comes first
+        for r in group:
+            r["default_rule"] = ref["rule"]
+            r["kernel_speedup"] = ref["kernel_tangent_us_per_element"] / r["kernel_tangent_us_per_element"]
+            r["cantilever_speedup"] = ref["large_cantilever_wall_s"] / r["large_cantilever_wall_s"]
+            for c, c0 in zip(r["cells"], ref["cells"]):
+                c["change_vs_default"] = relative(c["tip_uy"], c0["tip_uy"])
+                c["diff_vs_paper"] = relative(c["tip_uy"], c["paper_tip_uy"])
 
     def rel(v):
         return "-" if v is None else f"{v:+.2e}"
@@ -145,7 +168,7 @@ def main(argv=None):
                             + [f"{rel(c['change_vs_default'])} / {rel(c['diff_vs_paper'])}" for c in r["cells"]]
                             for r in rs]))
         print()
-    write_json(args.json, {"repeats": repeats, "results": rows})
+    write_json(args.json, {"repeats": repeats, "sweeps": sweeps, "results": rows})
     return rows
 
 

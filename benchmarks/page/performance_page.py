@@ -1,0 +1,162 @@
+"""Assemble docs/performance.md from the template and the benchmark outputs (no number typed by hand).
+
+    bash benchmarks/page/run_all.sh RESULTS_DIR          # runs every benchmark (about 10 min)
+    python -m benchmarks.page.performance_page RESULTS_DIR [--out docs/performance.md]
+"""
+import argparse
+import json
+import re
+from pathlib import Path
+
+_ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+_ap.add_argument("results", help="folder with the benchmarks' .json and .md outputs (run_all.sh)")
+_ap.add_argument("--out", default="docs/performance.md")
+_args = _ap.parse_args()
+B = str(Path(_args.results)) + "/"
+HERE = Path(__file__).resolve().parent
+J = {k: json.load(open(B + k + ".json")) for k in ("kernels", "static", "quadrature", "pendulum",
+                                                     "profile_ancf24", "profile_crbf12")}
+def text(name):
+    return open(B + name + ".md").read().strip()
+def strip_wrote(s):
+    return "\n".join(l for l in s.splitlines() if not l.startswith("wrote ")).strip()
+def section(s, start, end=None):
+    i = s.index(start)
+    j = s.index(end, i) if end else len(s)
+    return s[i:j].strip()
+def rng(vals, fmt="{:.2f}"):
+    lo, hi = min(vals), max(vals)
+    a, b = fmt.format(lo), fmt.format(hi)
+    return a if a == b else f"{a}-{b}"
+
+F = {}
+pend = strip_wrote(text("pendulum"))
+F["pendulum_accuracy"] = section(pend, "reference:", "VODE Adams")
+F["pendulum_adams"] = section(pend, "VODE Adams", "cost per step")
+F["pendulum_scaling"] = section(pend, "cost per step", "issue targets")
+F["pendulum_targets"] = section(pend, "issue targets")
+F["kernels"] = strip_wrote(text("kernels"))
+F["static"] = strip_wrote(text("static"))
+q = strip_wrote(text("quadrature"))
+F["quadrature_cost"] = section(q, "cost:", "tip u_y per cell")
+F["quadrature_cells"] = section(q, "tip u_y per cell")
+F["profile_ancf24"] = strip_wrote(text("profile_ancf24"))
+F["profile_crbf12"] = strip_wrote(text("profile_crbf12"))
+
+# targets
+P = J["pendulum"]
+cells = {(r["preset"], r["element"], r["elements"]): r for r in P["time_to_accuracy"]}
+t55 = cells[("thin", "ancf24", 55)]
+F["t_thin55"] = f"{t55['wall_time_s']:.2f} s (median) at h = {t55['h_ms']:g} ms, NRMSE {100 * t55['nrmse_tip_x']:.3f} %"
+F["thin55_runs"] = ", ".join(f"{x:.2f}" for x in t55["wall_time_runs_s"])
+thin55 = [r for r in P["time_to_accuracy"] if r["preset"] == "thin" and r["elements"] == 55]
+worst = max(thin55, key=lambda r: r["wall_time_s"])
+F["t_all55"] = (f"slowest {worst['element'].upper()} {worst['wall_time_s']:.2f} s; "
+                + ", ".join(f"{r['element'].upper()} {r['wall_time_s']:.2f} s" for r in thin55 if r is not worst))
+sl = P["slopes"]
+ws = max(sl, key=lambda s: s["slope_per_step"])
+F["t_slope"] = f"largest {ws['element'].upper()} {ws['slope_per_step']:.3f} (all: " + ", ".join(
+    f"{s['element'].upper()} {s['slope_per_step']:.3f}" for s in sl) + ")"
+F["slope_range"] = rng([s["slope_per_step"] for s in sl], "{:.3f}")
+F["slope_it_range"] = rng([s["slope_per_iteration"] for s in sl], "{:.3f}")
+F["slope_diff"] = rng([s["slope_per_step"] - s["slope_per_iteration"] for s in sl], "{:.2f}")
+sc = {(r["element"], r["elements"]): r for r in P["scaling"]}
+ns = sorted({r["elements"] for r in P["scaling"]})
+F["its_growth"] = "; ".join(f"{e.upper()} {sc[(e, ns[0])]['iterations_per_step']:.2f} -> {sc[(e, ns[-1])]['iterations_per_step']:.2f}"
+                            for e in ("ancf24", "crbf18", "linbeam18", "crbf12"))
+F["fact_growth"] = "; ".join(f"{e.upper()} {sc[(e, ns[0])]['stats']['factorizations']} -> {sc[(e, ns[-1])]['stats']['factorizations']}"
+                             for e in ("ancf24", "crbf18", "linbeam18", "crbf12"))
+S = J["static"]
+srow = {(r["element"], r["model"], r["elements"]): r for r in S["results"]}
+c = srow[("ancf24", "ecm", 40)]
+F["t_cantilever"] = f"{1e3 * c['wall_time_s']:.1f} ms median, {1e3 * c['wall_time_min_s']:.1f} ms best of {c['repeats']}"
+el = [r for r in S["results"] if "element_level" in r]
+sp = lambda r: r["solve_time_s"] / r["element_level"]["solve_time_s"]
+F["el_speedup40"] = rng([sp(r) for r in el if r["elements"] == 40])
+F["el_speedup10"] = rng([sp(r) for r in el if r["elements"] == 10])
+F["el_tipdiff"] = f"{max(abs(r['element_level']['tip_uy'] / r['tip_uy'] - 1) for r in el):.0e}"
+# kernels
+K = J["kernels"]["results"]
+kr = {(r["element"], r["model"], r["elements"]): r for r in K}
+anc = [r for r in K if r["element"] in ("ancf24", "crbf18", "crbf14")]
+lin = [r for r in K if r["element"] in ("linbeam18", "crbf12")]
+F["k_f_ancf"] = rng([r["kernel_force_us_per_element"] for r in anc], "{:.1f}")
+F["k_f_lin"] = rng([r["kernel_force_us_per_element"] for r in lin], "{:.1f}")
+F["k_fk_ancf"] = rng([r["kernel_tangent_us_per_element"] for r in anc], "{:.1f}")
+F["k_fk_lin"] = rng([r["kernel_tangent_us_per_element"] for r in lin], "{:.1f}")
+F["k_ratio"] = rng([r["kernel_tangent_s"] / r["kernel_force_s"] for r in K if r["elements"] == 55], "{:.1f}")
+G = J["kernels"]["growth"]
+F["k_slope_range"] = rng([g[c] for g in G for c in ("kernel_force", "kernel_tangent")], "{:.3f}")
+ident = [r for r in K if r["element"] in ("ancf24", "linbeam18") and r["elements"] >= 55]
+F["k_ident_extra"] = rng([100 * (r["mapped_tangent_s"] / r["kernel_tangent_s"] - 1) for r in ident], "{:.0f}")
+crbf = [r for r in K if r["element"].startswith("crbf")]
+F["k_map_extra"] = rng([r["mapped_tangent_us_per_element"] - r["kernel_tangent_us_per_element"]
+                        for r in crbf if r["elements"] == 55], "{:.0f}")
+F["k_map_ratio5"] = rng([r["mapped_tangent_s"] / r["kernel_tangent_s"] for r in crbf if r["elements"] == 5], "{:.1f}")
+# quadrature
+Q = J["quadrature"]["results"]
+qr = {(r["element"], r["model"], r["rule"]): r for r in Q}
+F["q_322_kernel"] = f"{qr[('ancf24', 'ecm', '3x2x2+3')]['kernel_speedup']:.1f}"
+F["q_322_solve"] = f"{qr[('ancf24', 'ecm', '3x2x2+3')]['cantilever_speedup']:.2f}"
+q433 = [r for r in Q if r["rule"] in ("4x3x3", "4x3x3+4")]
+F["q_433_kernel"] = rng([r["kernel_speedup"] for r in q433])
+F["q_433_solve"] = rng([r["cantilever_speedup"] for r in q433])
+F["q_small_max"] = f"{max(abs(c['change_vs_default']) for r in Q for c in r['cells'] if c['table'] in ('table2', 'table3')):.1e}"
+# pendulum prose
+cand = lambda key, h: next(c for c in cells[key]["candidates"] if c["h_ms"] == h)
+F["ref_dt_thin"] = f"{100 * cand(('thin', 'ancf24', 55), 1.0)['nrmse_tip_x']:.3f}"
+F["ref_dt_thick"] = f"{100 * cand(('thick', 'ancf24', 55), 1.0)['nrmse_tip_x']:.3f}"
+F["ref_dx_thin"] = f"{100 * cand(('thin', 'ancf24', 25), 2.0)['nrmse_tip_x']:.3f}"
+F["ref_dx_thick"] = f"{100 * cand(('thick', 'ancf24', 25), 2.0)['nrmse_tip_x']:.3f}"
+F["lin55_best"] = " / ".join(f"{100 * cells[('thin', e, 55)]['best_nrmse_tip_x']:.2f} %" for e in ("linbeam18", "crbf12"))
+h10 = cand(("thin", "ancf24", 55), 10.0)["stats"]
+h5 = cand(("thin", "ancf24", 55), 5.0)["stats"]
+F["h10_stats"] = (f"{h10['newton_iterations'] / h10['steps']:.1f} Newton iterations per step against "
+                  f"{h5['newton_iterations'] / h5['steps']:.1f}, and {h10['rejected_steps']} rejected (halved) steps")
+A = P["adams"]
+ad = {(r["preset"], r["element"]): r for r in A}
+ratio = lambda pr: [ad[(pr, e)]["wall_time_s"] / cells[(pr, e, 5)]["wall_time_s"] for e in {e for _, e in ad}]
+F["adams_thin"] = rng(ratio("thin"), "{:.1f}")
+F["adams_thick"] = rng(ratio("thick"), "{:.1f}")
+F["adams_steps_thin"] = rng([r["stats"]["steps"] for r in A if r["preset"] == "thin"], "{:d}")
+# profile
+def prof(name):
+    fs = J[name]["profile"]["functions"]
+    tot = J[name]["profile"]["wall_time_s"]
+    return {f["function"]: f for f in fs}, fs
+pa, fa = prof("profile_ancf24")
+share = lambda fs, key: 100 * sum(f["own_s"] for f in fs if key in f["function"]) / sum(
+    f["own_s"] for f in fs) if False else None
+def pct(name, keys):
+    # own-time percentage as printed by the profile table (own / total own time of the run)
+    table = text(name)
+    out = 0.0
+    for line in table.splitlines():
+        cells_ = [x.strip() for x in line.strip("|").split("|")]
+        if len(cells_) == 5 and any(k in cells_[0] for k in keys):
+            out += float(cells_[3])
+    return f"{out:.0f}"
+F["pa_forces"] = pct("profile_ancf24", ["(forces)"])
+F["pa_tangent"] = pct("profile_ancf24", ["(forces_and_tangent)"])
+F["pa_lu"] = pct("profile_ancf24", ["linalg.py"])
+F["pa_energy"] = pct("profile_ancf24", ["(energy)"])
+st = J["profile_ancf24"]["profile"]["stats"]
+F["pa_its"] = f"{st['newton_iterations'] / st['steps']:.1f}"
+F["pa_tans"] = f"{st['tangent_evaluations'] / st['steps']:.2f}"
+fo = next(f for f in fa if "(forces)" in f["function"])
+F["pa_force_ms"] = f"{1e3 * fo['own_s'] / fo['calls']:.2f}"
+F["pa_force_us_el"] = f"{1e6 * fo['own_s'] / fo['calls'] / 55:.1f}"
+F["pc_forces"] = pct("profile_crbf12", ["(forces)"])
+F["pc_rot"] = pct("profile_crbf12", ["euler_xyz_derivatives"])
+F["pc_map"] = pct("profile_crbf12", ["c_einsum", "maps.py", "layout.py", "numpy.zeros"])
+F["energy_out"] = "\n    ".join(text("energy").splitlines())
+F["energy_snippet"] = "\n".join("    " + l for l in open(HERE / "energy_cmd.py").read().rstrip().splitlines())
+
+tpl = open(HERE / "performance_template.md").read()
+missing = set(re.findall(r"{{(\w+)}}", tpl)) - set(F)
+assert not missing, missing
+out = re.sub(r"{{(\w+)}}", lambda m: F[m.group(1)], tpl)
+open(_args.out, "w").write(out)
+for k in sorted(F):
+    if "\n" not in F[k]:
+        print(k, "=", F[k])
