@@ -3,7 +3,8 @@
 The paper's finding (section 7.3) is that no element wins everywhere.
 :func:`advise` measures instead of guessing:
 
-1. *Probes*: every element type on three coarse meshes (``n, 2n, 3n``), timed one at a time.
+1. *Probes*: every element type on three coarse meshes (``n, 2n, 3n``), timed one at a time
+   (pendulum probes with 5 ms steps, half the cost; the recommendation runs at 2 ms).
 2. *Error model*: each element type's limit is extrapolated from its
    three probes (Richardson: observed order p from the three meshes, at
    least 2 - coarse probes are pre-asymptotic and understate it, which
@@ -41,6 +42,7 @@ PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
           "linbeam18": (12, 24, 36), "crbf12": (12, 24, 36)}
 STATIC_PROBES = {"ancf24": (4, 8, 16), "crbf18": (4, 8, 16), "crbf14": (4, 8, 16),
                  "linbeam18": (4, 8, 16), "crbf12": (4, 8, 16)}
+PROBE_STEP = 5e-3
 SAFETY = 0.7  # aim below the tolerance: the error model is an estimate
 Q_MIN = 2.0  # coarse probes are pre-asymptotic and understate the order (both parents converge at >= 2)
 
@@ -92,7 +94,7 @@ def _scene(scene):
     return "dynamic", {"preset": spec}
 
 
-def _evaluate(kind, params, element, n, quantity, cache):
+def _evaluate(kind, params, element, n, quantity, cache, options=None):
     """(value, wall time) of one configuration: a float (static) or a history (dynamic)."""
     if kind == "static":
         from .probes import StrainProbe
@@ -106,7 +108,7 @@ def _evaluate(kind, params, element, n, quantity, cache):
         eps = StrainProbe(m, 0.5 * float(np.ptp(m.beam.mesh.p[0])), y=m.beam.width / 2).strain(r["_result"].e)[0]
         return eps, wall
     from .studies.cases import run_case
-    r = run_case({"preset": params["preset"], "element": element, "elements": n}, cache)
+    r = run_case({"preset": params["preset"], "element": element, "elements": n, "options": options or {}}, cache)
     if not r["completed"]:
         return None, r["wall_time_s"]
     return r["history"]["tip_x" if quantity == "tip" else "eps_xx"], r["wall_time_s"]
@@ -173,13 +175,18 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
     cache = Path(cache_dir)
     probes_n = STATIC_PROBES if kind == "static" else PROBES
     integrator = "newton" if kind == "static" else "genalpha"
+    # Dynamic probes run with 5 ms steps: their time error (about 0.2 % NRMSE on the
+    # thin pendulum) largely cancels in the differences between probes that drive the
+    # error model, and they cost half as much; the recommendation runs at 2 ms.
+    probe_options = None if kind == "static" else {"h": PROBE_STEP}
     if kind == "static":  # first-call costs (imports, compiled kernels) would bias the cost model
         for el in ELEMENTS:
             _evaluate(kind, params, el, 2, quantity, cache)
     t_start = time.perf_counter()
     probes = {}
     for el in ELEMENTS:
-        probes[el] = [(n, *_evaluate(kind, params, el, n, quantity, cache)) for n in probes_n[el]]
+        probes[el] = [(n, *_evaluate(kind, params, el, n, quantity, cache, probe_options))
+                      for n in probes_n[el]]
     probe_time = time.perf_counter() - t_start
 
     a = probes["ancf24"]
