@@ -164,6 +164,10 @@ def cmd_pendulum(args) -> int:
     if args.gif and gif_states:
         from .output.render import render_animation
         render_animation(out / "pendulum.gif", system.model, gif_states, gif_times, field=args.field)
+    if args.png:
+        from .output.render import render_static_png
+        render_static_png(out / "pendulum.png", system.model, system.ancf(result.q), field=args.field,
+                          title=f"{ELEMENTS[args.element][0]}, t = {summary['t_reached']:.3g} s")
     if failure is not None:
         print(f"skfem-crbf: error: {failure}; results up to t = {summary['t_reached']:.4g} s are in {out}",
               file=sys.stderr)
@@ -313,6 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--no-vtk", action="store_true", help="do not write VTK frames")
     d.add_argument("--frame-every", type=int, default=5, help="write every n-th sample as a frame")
     d.add_argument("--gif", action="store_true", help="render pendulum.gif of the frames")
+    d.add_argument("--png", action="store_true", help="render pendulum.png of the last state")
     d.add_argument("--field", choices=list(FIELDS), default="eps_xx", help="field to colour renders with")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=cmd_pendulum)

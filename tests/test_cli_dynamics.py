@@ -13,7 +13,8 @@ from skfem_crbf.cli import main
 def test_pendulum_writes_history_summary_and_frames(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["pendulum", "--element", "crbf12", "--elements", "3", "--t-end", "0.1",
-                 "--out", str(out), "--quiet", "--frame-every", "2"]) == 0
+                 "--out", str(out), "--quiet", "--frame-every", "2", "--png"]) == 0
+    assert (out / "pendulum.png").stat().st_size > 10_000
     with open(out / "history.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == 11 and float(rows[-1]["t"]) == pytest.approx(0.1)
