@@ -3,12 +3,13 @@
 The paper's finding (section 7.3) is that no element wins everywhere.
 :func:`advise` measures instead of guessing:
 
-1. *Probes*: every element type on three coarse meshes (``n, 2n, 3n``), timed one at a time
-   (pendulum probes with 5 ms steps, half the cost; the recommendation runs at 2 ms).
+1. *Probes*: every element type on coarse meshes (pendulum ``n, 2n, 3n``;
+   cantilever 8 and 16), timed one at a time (pendulum probes with 5 ms
+   steps, half the cost; the recommendation runs at 2 ms).
 2. *Error model*: each element type's limit is extrapolated from its
-   three probes (Richardson: observed order p from the three meshes, at
-   least 2 - coarse probes are pre-asymptotic and understate it, which
-   would send the advice to needlessly fine meshes - then
+   probes (Richardson: observed order p from three meshes, at least 2 -
+   coarse probes are pre-asymptotic and understate it, which would send
+   the advice to needlessly fine meshes; p = 2 with two probes - then
    ``u_inf = u_3 + (u_3 - u_2)/((n_3/n_2)^p - 1)``; for a time history the
    same formula is applied sample by sample with p from the norms of the
    differences between successive probes).  The predicted error of n
@@ -40,8 +41,8 @@ from .maps import ELEMENTS
 SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thick")
 PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
           "linbeam18": (12, 24, 36), "crbf12": (12, 24, 36)}
-STATIC_PROBES = {"ancf24": (4, 8, 16), "crbf18": (4, 8, 16), "crbf14": (4, 8, 16),
-                 "linbeam18": (4, 8, 16), "crbf12": (4, 8, 16)}
+STATIC_PROBES = {"ancf24": (8, 16), "crbf18": (8, 16), "crbf14": (8, 16),
+                 "linbeam18": (8, 16), "crbf12": (8, 16)}
 PROBE_STEP = 5e-3
 SAFETY = 0.7  # aim below the tolerance: the error model is an estimate
 Q_MIN = 2.0  # coarse probes are pre-asymptotic and understate the order (both parents converge at >= 2)
@@ -124,7 +125,13 @@ def _error(kind, value, ref):
 
 
 def _extrapolate(kind, ns, values):
-    """Richardson limit of three probe values (scalars or histories)."""
+    """Richardson limit of two or three probe values (scalars or histories).
+
+    With two probes the order is taken as :data:`Q_MIN`.
+    """
+    if len(ns) == 2:
+        (n2, n3), (v2, v3) = (float(n) for n in ns), (np.asarray(v, float) for v in values)
+        return v3 + (v3 - v2) / ((n3 / n2) ** Q_MIN - 1.0), Q_MIN
     n1, n2, n3 = (float(n) for n in ns)
     v1, v2, v3 = (np.asarray(v, float) for v in values)
     d1, d2 = np.linalg.norm(v2 - v1), np.linalg.norm(v3 - v2)
