@@ -49,6 +49,8 @@ class BeamSystem:
 
     def __init__(self, model, fixed=(), gravity=(0.0, 0.0, 0.0), loads=None, probe_s: float | None = None,
                  tangent_points="auto"):
+        if not model.material.rho > 0:
+            raise ValueError("dynamics needs a positive density: give Material(..., rho=...)")
         self.model = model
         layout = model.layout
         n_p = model.n_p

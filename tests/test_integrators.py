@@ -98,6 +98,9 @@ def test_bad_input_is_rejected():
         pendulum_system("ancf24", 2, "medium")
     with pytest.raises(ValueError, match="rho_inf"):
         simulate(s, 0.1, 0.01, "genalpha", rho_inf=2.0)
+    massless = BeamModel(straight_beam(1.0, 2, 0.1, 0.1), "ancf24", Material(2e6, 0.3), "gcm")
+    with pytest.raises(ValueError, match="density"):
+        BeamSystem(massless, massless.spherical_joint(0))
 
 
 def test_short_pendulum_matches_the_stored_reference():
