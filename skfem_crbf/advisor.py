@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .maps import ELEMENTS
+from .studies.static_tables import observed_order, richardson_extrapolate
 
 SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thick")
 PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
@@ -130,23 +131,14 @@ def _extrapolate(kind, ns, values):
     With two probes the order is taken as :data:`Q_MIN`.
     """
     if len(ns) == 2:
-        (n2, n3), (v2, v3) = (float(n) for n in ns), (np.asarray(v, float) for v in values)
-        return v3 + (v3 - v2) / ((n3 / n2) ** Q_MIN - 1.0), Q_MIN
-    n1, n2, n3 = (float(n) for n in ns)
+        return richardson_extrapolate(ns[0], ns[1], np.asarray(values[0], float),
+                                      np.asarray(values[1], float), Q_MIN), Q_MIN
     v1, v2, v3 = (np.asarray(v, float) for v in values)
     d1, d2 = np.linalg.norm(v2 - v1), np.linalg.norm(v3 - v2)
     ratio = d1 / d2 if d2 > 0 else np.inf
-    p = 2.0
-    if np.isfinite(ratio) and ratio > 1.0:
-        lo, hi = 0.3, 8.0
-        g = lambda q: (n1**-q - n2**-q) / (n2**-q - n3**-q) - ratio  # noqa: E731
-        if g(lo) * g(hi) < 0:
-            for _ in range(100):
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if g(lo) * g(mid) > 0 else (lo, mid)
-            p = 0.5 * (lo + hi)
+    p = observed_order(ns, ratio, lo=0.3, default=Q_MIN) if np.isfinite(ratio) and ratio > 1.0 else Q_MIN
     p = max(p, Q_MIN)
-    return v3 + (v3 - v2) / ((n3 / n2) ** p - 1.0), p
+    return richardson_extrapolate(ns[1], ns[2], v2, v3, p), p
 
 
 # ------------------------------------------------------------------ advice

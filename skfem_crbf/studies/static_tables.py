@@ -43,13 +43,38 @@ def run_static_tables(tables=("table2", "table3", "table4", "table5"), progress=
     return rows
 
 
+def observed_order(n, ratio: float, lo: float = 0.05, hi: float = 8.0, default: float = 1.0) -> float:
+    """Order p of three meshes ``n1 < n2 < n3`` from ``ratio = d12 / d23`` of successive differences.
+
+    Solves ``(n1^-p - n2^-p)/(n2^-p - n3^-p) = ratio`` by bisection on
+    [lo, hi]; ``default`` if there is no root there.
+    """
+    n1, n2, n3 = (float(x) for x in n)
+
+    def g(p):
+        return (n1**-p - n2**-p) / (n2**-p - n3**-p) - ratio
+
+    if g(lo) * g(hi) > 0:
+        return default
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if g(lo) * g(mid) > 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def richardson_extrapolate(n2: float, n3: float, u2, u3, order: float):
+    """``u3 + (u3 - u2) / ((n3/n2)^order - 1)`` (scalars or arrays)."""
+    return u3 + (u3 - u2) / ((float(n3) / float(n2)) ** order - 1.0)
+
+
 def richardson_limit(n, u, order: float | None = None):
     """Extrapolated limit of ``u(n)`` from its last three (or two) entries.
 
     With three meshes ``n1 < n2 < n3`` the observed order p solves
-    ``(u2 - u1)/(u3 - u2) = (n1^-p - n2^-p)/(n2^-p - n3^-p)`` (bisection);
-    the limit is then ``u3 + (u3 - u2) / ((n3/n2)^p - 1)``.  With ``order``
-    given, only the last two entries are used.
+    ``(u2 - u1)/(u3 - u2) = (n1^-p - n2^-p)/(n2^-p - n3^-p)`` (bisection,
+    :func:`observed_order`); the limit is then
+    ``u3 + (u3 - u2) / ((n3/n2)^p - 1)``.  With ``order`` given, only the
+    last two entries are used.
 
     Returns
     -------
@@ -58,24 +83,9 @@ def richardson_limit(n, u, order: float | None = None):
     n = np.asarray(n, float)
     u = np.asarray(u, float)
     if order is None:
-        n1, n2, n3 = n[-3:]
         u1, u2, u3 = u[-3:]
-        ratio = (u2 - u1) / (u3 - u2)
-
-        def g(p):
-            return (n1**-p - n2**-p) / (n2**-p - n3**-p) - ratio
-
-        lo, hi = 0.05, 8.0
-        if g(lo) * g(hi) > 0:
-            order = 1.0
-        else:
-            for _ in range(200):
-                mid = 0.5 * (lo + hi)
-                lo, hi = (mid, hi) if g(lo) * g(mid) > 0 else (lo, mid)
-            order = 0.5 * (lo + hi)
-    n2, n3 = n[-2:]
-    u2, u3 = u[-2:]
-    return u3 + (u3 - u2) / ((n3 / n2) ** order - 1.0), order
+        order = observed_order(n[-3:], (u2 - u1) / (u3 - u2))
+    return richardson_extrapolate(n[-2], n[-1], u[-2], u[-1], order), order
 
 
 def column_summary(rows):
