@@ -137,7 +137,8 @@ def exudyn_settings(linear_solver: str = "sparse"):
     s.show.statistics = False
     s.show.globalTimers = False
     s.solution.file.write = False
-    s.solution.sensors.writePeriod = DT_OUT
+    # every step (no measurable cost); pendulum histories are put on the 10 ms grid by on_grid
+    s.solution.sensors.writePeriod = 0.0
     s.timeIntegration.verboseMode = 0
     s.staticSolver.verboseMode = 0
     s.linearSolver.solverType = (exu.LinearSolverType.EigenSparse if linear_solver == "sparse"
@@ -187,8 +188,28 @@ def exudyn_pendulum(kind, n, preset, h, newton_tol=None, linear_solver="sparse")
         ok = False
     wall = time.perf_counter() - t0
     data = mbs.GetSensorStoredData(sensor)
+    times, tip_x, resampled = on_grid(data[:, 0], data[:, 1])
     return {"code": "exudyn", "element": kind, "model": None, "elements": n, "h": h, "time_s": wall,
-            "completed": bool(ok), "times": data[:, 0], "tip_x": data[:, 1], **solver_stats(mbs.sys["dynamicSolver"])}
+            "completed": bool(ok), "times": times, "tip_x": tip_x, "resampled": resampled,
+            **solver_stats(mbs.sys["dynamicSolver"])}
+
+
+def on_grid(t: np.ndarray, x: np.ndarray):
+    """Samples of every step -> samples every DT_OUT from 0 (as far as the run got).
+
+    Where Exudyn cut its step (Newton trouble), the grid times are no longer
+    step times; they are then interpolated with a cubic spline through every
+    step (error of order h^4, far below the thresholds).  Returns
+    ``(times, values, resampled)``.
+    """
+    from scipy.interpolate import CubicSpline
+    t, keep = np.unique(np.asarray(t, float), return_index=True)
+    x = np.asarray(x, float)[keep]
+    grid = np.arange(int(np.floor(t[-1] / DT_OUT + 1e-6)) + 1) * DT_OUT
+    k = np.clip(np.searchsorted(t, grid - 1e-9), 0, t.size - 1)
+    if np.allclose(t[k], grid, rtol=0, atol=1e-9):
+        return grid, x[k], False
+    return grid, CubicSpline(t, x)(grid), True
 
 
 def exudyn_cantilever(kind, n, load, linear_solver="sparse") -> dict:

@@ -3,8 +3,10 @@
 For each element type and elastic model (GCM, ECM) and for 5, 55 and 400
 elements this times
 
-* the raw per-element kernel ``skfem_crbf.kernels.internal_forces`` on the
-  compact (nel, 3, nsh) nodal matrices (force only; force + tangent), and
+* the raw per-element kernels on the compact (nel, 3, nsh) nodal matrices
+  (force only; force + tangent): the models' default
+  ``BeamModel.element_forces`` (the Gram form, ``skfem_crbf.gram``) and the
+  point-by-point ``skfem_crbf.kernels.internal_forces`` (``--backend``), and
 * the full mapped reduced residual ``BeamModel.reduced_residual`` (force
   only; force + tangent), i.e. kernel + assembly + the CRBF nodal map
   (``B^T f``, ``B^T K B`` and the geometric term),
@@ -175,7 +177,7 @@ def deformed_state(model, scale: float = 1e-2, seed: int = 0) -> np.ndarray:
 
 
 # -------------------------------------------------------------- benchmark
-COLUMNS = ("kernel_force", "kernel_tangent", "mapped_force", "mapped_tangent")
+COLUMNS = ("kernel_force", "kernel_tangent", "points_force", "points_tangent", "mapped_force", "mapped_tangent")
 
 
 def element_case(element: str, model_name: str, n: int, backend: str = "numba"):
@@ -187,8 +189,10 @@ def element_case(element: str, model_name: str, n: int, backend: str = "numba"):
     E = m.element_coordinates(m.to_ancf(p))
     fext = np.zeros(m.n_e)
     calls = {
-        "kernel_force": lambda: internal_forces(E, m.rules, tangent=False, backend=backend),
-        "kernel_tangent": lambda: internal_forces(E, m.rules, tangent=True, backend=backend),
+        "kernel_force": lambda: m.element_forces(E, tangent=False),
+        "kernel_tangent": lambda: m.element_forces(E, tangent=True),
+        "points_force": lambda: internal_forces(E, m.rules, tangent=False, backend=backend),
+        "points_tangent": lambda: internal_forces(E, m.rules, tangent=True, backend=backend),
         "mapped_force": lambda: m.reduced_residual(p, fext, tangent=False),
         "mapped_tangent": lambda: m.reduced_residual(p, fext, tangent=True),
     }
@@ -202,7 +206,7 @@ def main(argv=None):
     parser.add_argument("--elements", type=int, nargs="+", default=[5, 55, 400],
                         help="mesh sizes (default 5 55 400)")
     parser.add_argument("--backend", default="numba", choices=("numba", "numpy"),
-                        help="kernel backend of the raw-kernel columns")
+                        help="backend of the point-by-point kernel columns")
     parser.add_argument("--rounds", type=int, default=None,
                         help="sweeps over all cases (default 3, --quick 1); each reported time is the "
                              "smallest of the sweeps' medians, which filters out load from other processes")
@@ -227,9 +231,10 @@ def main(argv=None):
             row[c + "_round_medians_s"] = med[c]
             row[c + "_us_per_element"] = min(med[c]) / info["elements"] * 1e6
         rows.append(row)
-    headers = ["element", "model", "n", "points/el", "kernel f", "kernel f+K", "mapped R", "mapped R+K"]
-    print(f"us per element (best of {rounds} sweeps' medians of >= {repeats} calls), raw kernel and "
-          "mapped reduced residual incl. assembly:\n")
+    headers = ["element", "model", "n", "points/el", "kernel f", "kernel f+K", "points f", "points f+K",
+               "mapped R", "mapped R+K"]
+    print(f"us per element (best of {rounds} sweeps' medians of >= {repeats} calls): raw kernel (Gram form, "
+          "the default), point-by-point kernel, mapped reduced residual incl. assembly (default kernel):\n")
     print(format_table(headers, [[r["element"], r["model"], r["elements"], r["points_per_element"]]
                                  + [r[c + "_us_per_element"] for c in COLUMNS] for r in rows]))
     growths = []
@@ -242,7 +247,8 @@ def main(argv=None):
                                 **{c: growth(ns, [sel[k][c + "_s"] for k in ns]) for c in COLUMNS}})
         print(f"\ngrowth of the time per call from {ns[0]} to {ns[-1]} elements "
               "(log-log slope; 1 = linear):\n")
-        print(format_table(["element", "model", "kernel f", "kernel f+K", "mapped R", "mapped R+K"],
+        print(format_table(["element", "model", "kernel f", "kernel f+K", "points f", "points f+K",
+                            "mapped R", "mapped R+K"],
                            [[g["element"], g["model"]] + [g[c] for c in COLUMNS] for g in growths]))
     write_json(args.json, {"backend": args.backend, "repeats": repeats, "rounds": rounds,
                            "results": rows, "growth": growths})

@@ -23,6 +23,7 @@ Run from the repository root::
 from __future__ import annotations
 
 import sys
+import time
 
 import numpy as np
 
@@ -63,13 +64,31 @@ def rule_options(rule) -> dict:
     return opts
 
 
-def kernel_call(element: str, model: str, rule, n: int = 55):
-    """The force + tangent kernel call at ``n`` elements (a generic state), for timing."""
+def kernel_call(element: str, model: str, rule, n: int = 55, kernel: str = "points"):
+    """The force + tangent kernel call at ``n`` elements (a generic state), for timing.
+
+    ``kernel='points'``: point-by-point integration, whose cost grows with
+    the rule; ``'gram'``: the precomputed quadratic form (the models'
+    default), whose cost does not.
+    """
     from skfem_crbf.kernels import internal_forces
     from skfem_crbf.scenes import cantilever_model
     m = cantilever_model(element, n, model, **rule_options(rule))
     E = m.element_coordinates(m.to_ancf(deformed_state(m)))
+    if kernel == "gram":
+        return lambda: m.element_forces(E, tangent=True)
     return lambda: internal_forces(E, m.rules, tangent=True)
+
+
+def gram_setup_time(element: str, model: str, rule, n: int = 55) -> float:
+    """Seconds to integrate the Gram form of ``n`` elements (once per model, before any solve)."""
+    from skfem_crbf import gram
+    from skfem_crbf.scenes import cantilever_model
+    m = cantilever_model(element, n, model, **rule_options(rule))
+    E0 = m.element_coordinates(m.e0)
+    t0 = time.perf_counter()
+    gram.gram_form(m.rules, E0)
+    return time.perf_counter() - t0
 
 
 def study(element: str, model: str, rule) -> dict:
@@ -98,17 +117,21 @@ def time_rules(rows, sweeps: int, repeats: int, n_kernel: int = 55) -> None:
     """
     from skfem_crbf.scenes import LARGE_LOAD, solve_cantilever
     calls = [kernel_call(r["element"], r["model"], r["_rule"], n_kernel) for r in rows]
-    kernel = [[] for _ in rows]
-    walls = [[] for _ in rows]
+    gcalls = [kernel_call(r["element"], r["model"], r["_rule"], n_kernel, "gram") for r in rows]
+    kernel, gk, setup, walls = ([[] for _ in rows] for _ in range(4))
     for _ in range(sweeps):
-        for r, call, k, w in zip(rows, calls, kernel, walls):
+        for r, call, gcall, k, g, su, w in zip(rows, calls, gcalls, kernel, gk, setup, walls):
             k.append(median_time(call, repeats=repeats)["median"] / n_kernel)
+            g.append(median_time(gcall, repeats=repeats)["median"] / n_kernel)
+            su.append(gram_setup_time(r["element"], r["model"], r["_rule"], n_kernel))
             w.append(solve_cantilever(r["element"], r["large_cantilever_elements"], LARGE_LOAD, r["model"],
                                       **rule_options(r["_rule"]))["wall_time_s"])
         print(".", end="", flush=True, file=sys.stderr)
-    for r, k, w in zip(rows, kernel, walls):
+    for r, k, g, su, w in zip(rows, kernel, gk, setup, walls):
         r.pop("_rule")
         r.update(kernel_tangent_us_per_element=1e6 * min(k), kernel_sweep_medians_s=k,
+                 gram_tangent_us_per_element=1e6 * min(g), gram_sweep_medians_s=g,
+                 gram_setup_us_per_element=1e6 * min(su) / n_kernel,
                  large_cantilever_wall_s=float(np.median(w)), large_cantilever_walls_s=w)
 
 
@@ -146,14 +169,15 @@ def main(argv=None):
     def rel(v):
         return "-" if v is None else f"{v:+.2e}"
 
-    print("cost: force+tangent kernel at 55 elements; wall time of the large cantilever at the "
-          "largest mesh (median):\n")
+    print("cost: force+tangent kernel at 55 elements, point by point ('points') and from the Gram form "
+          "(the default kernel; its set-up once per model); wall time of the large cantilever at the "
+          "largest mesh (median, default kernel):\n")
     print(format_table(
-        ["element", "model", "rule", "us/el f+K", "kernel speed-up", "cantilever [ms]", "solve speed-up",
-         "max |change| small", "max |change| large"],
+        ["element", "model", "rule", "us/el f+K points", "points speed-up", "us/el f+K gram",
+         "gram set-up us/el", "cantilever [ms]", "solve speed-up", "max |change| small", "max |change| large"],
         [[r["element"], r["model"], r["rule"] + (" (default)" if r["rule"] == r["default_rule"] else ""),
-          r["kernel_tangent_us_per_element"], r["kernel_speedup"], 1e3 * r["large_cantilever_wall_s"],
-          r["cantilever_speedup"],
+          r["kernel_tangent_us_per_element"], r["kernel_speedup"], r["gram_tangent_us_per_element"],
+          r["gram_setup_us_per_element"], 1e3 * r["large_cantilever_wall_s"], r["cantilever_speedup"],
           f"{max(abs(c['change_vs_default']) for c in r['cells'][:2]):.1e}",
           f"{max(abs(c['change_vs_default']) for c in r['cells'][2:]):.1e}"] for r in rows]))
     print("\ntip u_y per cell: relative change against the default rule / relative difference "

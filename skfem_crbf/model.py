@@ -15,6 +15,7 @@ from skfem import CellBasis, ElementVector
 from .assembly import Assembler
 from .elements import PARENTS
 from .geometry import Beam
+from . import gram
 from .kernels import internal_forces, strain_energy, consistent_mass, body_force
 from .layout import NodalLayout
 from .maps import ELEMENTS, element_map
@@ -54,12 +55,21 @@ class BeamModel:
         Gauss points along x (default 5 for ANCF24, 3 for LINBEAM18), over
         the section (default 3 x 3) and along the ECM centreline (default:
         ``axial_points``).
+    kernel
+        ``'gram'`` (default): forces and tangents from the energy's quadratic
+        form in the Gram matrix of the nodal vectors, integrated once
+        (:mod:`skfem_crbf.gram`; its cost does not depend on the
+        quadrature); ``'points'``: point-by-point integration
+        (:mod:`skfem_crbf.kernels`).  Both give the same numbers to round-off.
     """
 
     def __init__(self, beam: Beam, element: str = "ancf24", material: Material | None = None,
                  model: str = "gcm", maps=None, rotation: str = "euler_xyz",
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
-                 section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None):
+                 section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
+                 kernel: str = "gram"):
+        if kernel not in ("gram", "points"):
+            raise ValueError(f"unknown force kernel {kernel!r}; choose 'gram' or 'points'")
         if element not in ELEMENTS:
             raise ValueError(f"unknown element {element!r}; choose from {', '.join(ELEMENTS)}")
         if model not in MODELS:
@@ -99,7 +109,12 @@ class BeamModel:
 
         self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule = self.rules[0]
+        self.kernel = kernel
+        self.form = gram.gram_form(self.rules, E0) if kernel == "gram" else None
         self._assembler = Assembler(self.element_dofs.T, self.n_e)
+        # e[_gather] is the (nel, 3, nsh) nodal-matrix array, contiguous, in one indexing step
+        nd, nel = self.element_dofs.shape
+        self._gather = np.ascontiguousarray(self.element_dofs.reshape(nd // 3, 3, nel).transpose(2, 1, 0))
         self._mass = None
 
     def _build_rules(self, E0, axial_points, section_points, centerline_points):
@@ -144,11 +159,17 @@ class BeamModel:
 
     def element_coordinates(self, e: np.ndarray) -> np.ndarray:
         """Per-element nodal matrices (nel, 3, nsh) of an ANCF vector."""
-        return _element_coordinates(e, self.element_dofs)
+        return e[self._gather]
+
+    def element_forces(self, E: np.ndarray, tangent: bool = True):
+        """Per-element internal forces (nel, 3 nsh) and tangents of nodal matrices ``E``."""
+        if self.form is not None:
+            return gram.internal_forces(E, self.form, tangent=tangent)
+        return internal_forces(E, self.rules, tangent=tangent)
 
     def internal_force(self, e: np.ndarray, tangent: bool = True):
         """ANCF internal force f = dU/de (= -Q_e) and, optionally, K_e = df/de."""
-        out = internal_forces(self.element_coordinates(e), self.rules, tangent=tangent)
+        out = self.element_forces(self.element_coordinates(e), tangent=tangent)
         if tangent:
             return self._assemble_vector(out[0]), self._assemble_matrix(out[1])
         return self._assemble_vector(out)

@@ -20,7 +20,7 @@ import numpy as np
 from .assembly import Assembler
 from .kernels import consistent_mass, internal_forces
 from .probes import StrainProbe
-from .solvers.linalg import BandedLU
+from .solvers.linalg import BandedLU, CSRProduct
 
 
 class BeamSystem:
@@ -40,11 +40,14 @@ class BeamSystem:
     probe_s
         Arc length of the strain probe (default: mid-length) on the centreline.
     tangent_points
-        ``(axial, ny, nz)`` Gauss points for the iteration-matrix tangent
-        only (residuals always use the model's rules); ``'auto'`` (default)
-        takes (3, 2, 2) on ANCF24 parents and (2, 2, 2) on LINBEAM18 ones,
-        which leaves the Newton iteration counts unchanged on the paper's
-        pendulums at a third of the cost; None: the model's own rules.
+        ``(axial, ny, nz)`` Gauss points for a cheaper, approximate
+        iteration-matrix tangent, integrated point by point (residuals always
+        use the model's rules).  ``'auto'`` (default): the exact tangent with
+        the model's ``'gram'`` kernel, whose cost does not depend on the
+        quadrature; with the ``'points'`` kernel (3, 2, 2) on ANCF24 parents
+        and (2, 2, 2) on LINBEAM18 ones, which leaves the Newton iteration
+        counts unchanged on the paper's pendulums at a third of the cost.
+        None: the model's own rules.
     """
 
     def __init__(self, model, fixed=(), gravity=(0.0, 0.0, 0.0), loads=None, probe_s: float | None = None,
@@ -99,6 +102,9 @@ class BeamSystem:
         self._mass_lu = None
         if self.identity:
             self._mass_lu = BandedLU(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
+            # ANCF: the residual lives on the free coordinates only (fixed ones do not accelerate)
+            self._M_free = CSRProduct(self.M[self.free][:, self.free])
+            self._F_free = self.F_ext[self.free]
 
         self.tip = int(np.argmax(model.beam.mesh.p[0]))
         self.tip_ref = model.node_position(model.e0, self.tip)
@@ -108,7 +114,8 @@ class BeamSystem:
         if isinstance(tangent_points, str):
             if tangent_points != "auto":
                 raise ValueError(f"tangent_points must be 'auto', None or (axial, ny, nz), got {tangent_points!r}")
-            tangent_points = (3, 2, 2) if model.parent == "ancf24" else (2, 2, 2)
+            tangent_points = None if model.kernel == "gram" else \
+                (3, 2, 2) if model.parent == "ancf24" else (2, 2, 2)
         self._tangent_rules = None if tangent_points is None else \
             model.iteration_rules(tangent_points[0], tangent_points[1:])
         self.force_evaluations = 0
@@ -182,10 +189,10 @@ class BeamSystem:
             self.tangent_evaluations += 1
             if self._tangent_rules is not None:
                 K = internal_forces(E, self._tangent_rules, tangent=True)[1]
-                return internal_forces(E, self.model.rules, tangent=False), K
+                return self.model.element_forces(E, tangent=False), K
         else:
             self.force_evaluations += 1
-        return internal_forces(E, self.model.rules, tangent=tangent)
+        return self.model.element_forces(E, tangent=tangent)
 
     # ------------------------------------------------------------ equations
     def acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -216,17 +223,17 @@ class BeamSystem:
         ``H[x] = (d2e/dp2)[., x]``; the derivative of gamma with respect to
         q (third derivatives of the map) is left out (modified Newton).
         """
+        if self.identity:
+            out = self._elastic(self.full(q), tangent)
+            fel, Kel = out if tangent else (out, None)
+            r = self._M_free @ qdd + self.assembler.vector(fel) - self._F_free
+            if not tangent:
+                return r
+            return r, self.assembler.band(self.M_el + beta_p * Kel)
         e, Bn, Hn, pdn, gamma = self._kinematics(q, v)
         out = self._elastic(e, tangent)
         fel, Kel = out if tangent else (out, None)
         f = self.model._assemble_vector(fel)
-        if self.identity:
-            edd = np.zeros(self.model.n_e)
-            edd[self.free] = qdd
-            r = (self.M @ edd + f - self.F_ext)[self.free]
-            if not tangent:
-                return r
-            return r, self.assembler.band(self.M_el + beta_p * Kel)
         pdd = np.zeros(self.model.n_p)
         pdd[self.free] = qdd
         pddn = self.layout.padded(pdd)
@@ -261,9 +268,11 @@ class BeamSystem:
         Raises :class:`~skfem_crbf.solvers.genalpha.RotationSingularityError`
         naming the node, the time and the remedy.
         """
-        if not np.all(np.isfinite(q)):
+        if not np.isfinite(q.sum()):  # a NaN or inf anywhere makes the sum non-finite
             from .solvers.genalpha import StepFailure
             raise StepFailure(f"non-finite state at t = {t:.6g} s")
+        if not self._rotations and not element_rotation:
+            return
         p = self.full(q)
         for rot, nodes, idx in self._rotations:
             measure = rot.singularity_measure(p[idx])

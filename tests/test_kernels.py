@@ -66,3 +66,40 @@ def test_compiled_kernels_match_numpy_reference(element, model_name, rng):
     from skfem_crbf.kernels import strain_energy
     U_np = strain_energy(E, model.rules, backend="numpy")
     np.testing.assert_allclose(strain_energy(E, model.rules), U_np, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("element,model_name", CASES)
+def test_gram_kernel_matches_point_by_point_integration(element, model_name, rng):
+    # the quadratic form in G = E^T E is integrated once; forces and tangent must equal the
+    # point-by-point NumPy reference at a large deformation of a curved beam (round-off only)
+    from skfem_crbf import gram
+    from skfem_crbf.kernels import internal_forces
+    model = BeamModel(arc_beam(1.0, 1.0, 4, 0.1, 0.05), element, Material(2e7, 0.3), model_name)
+    assert model.kernel == "gram"
+    E = model.element_coordinates(_deformed(model, rng))
+    f_np, K_np = internal_forces(E, model.rules, backend="numpy")
+    f, K = gram.internal_forces(E, model.form)
+    np.testing.assert_allclose(f, f_np, rtol=0, atol=1e-12 * np.abs(f_np).max())
+    np.testing.assert_allclose(K, K_np, rtol=0, atol=1e-12 * np.abs(K_np).max())
+    np.testing.assert_allclose(gram.internal_forces(E, model.form, tangent=False), f,
+                               rtol=0, atol=1e-14 * np.abs(f).max())
+
+
+@pytest.mark.parametrize("element", ["ancf24", "linbeam18"])
+def test_gram_kernel_keeps_precision_far_from_the_origin(element, rng):
+    # G is not translation invariant: without the per-element shift its entries grow like
+    # the squared distance to the origin (1e6 here) and the strain loses ~6 digits
+    model = BeamModel(straight_beam(1.0, 4, 0.1, 0.05), element, Material(2e7, 0.3), "gcm")
+    e = _deformed(model, rng, 0.05)
+    shift = np.zeros(model.n_e)
+    k = model.n_e // model.beam.nnodes
+    for node in range(model.beam.nnodes):
+        shift[node * k:node * k + 3] = (1e3, -2e3, 5e2)  # positions only; slopes unchanged
+    f = model.internal_force(e, tangent=False)
+    f_far = model.internal_force(e + shift, tangent=False)
+    np.testing.assert_allclose(f_far, f, rtol=0, atol=1e-10 * np.abs(f).max())
+
+
+def test_unknown_kernel_is_rejected():
+    with pytest.raises(ValueError, match="kernel"):
+        BeamModel(straight_beam(1.0, 2, 0.1, 0.05), "ancf24", Material(2e7, 0.3), "gcm", kernel="fast")

@@ -9,6 +9,7 @@ factors are reused across Newton iterations.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy.linalg import lapack
 
 
@@ -62,3 +63,30 @@ def banded_lu_of(A) -> BandedLU:
     ab = np.zeros((2 * kl + ku + 1, n))
     np.add.at(ab, (kl + ku + C.row - C.col, C.col), C.data)
     return BandedLU(ab, kl, ku)
+
+
+@njit(cache=True)
+def _csr_matvec(indptr, indices, data, x, y):
+    for i in range(indptr.size - 1):
+        acc = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            acc += data[k] * x[indices[k]]
+        y[i] = acc
+
+
+class CSRProduct:
+    """``A @ x`` for a fixed CSR matrix without scipy's per-call dispatch.
+
+    Integrators multiply the same small mass matrix thousands of times;
+    scipy's dispatch costs more than the product itself at these sizes.
+    """
+
+    def __init__(self, A):
+        A = A.tocsr()
+        self.shape = A.shape
+        self._args = (A.indptr.astype(np.int64), A.indices.astype(np.int64), A.data.astype(float))
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        y = np.empty(self.shape[0])
+        _csr_matvec(*self._args, np.ascontiguousarray(x, dtype=float), y)
+        return y

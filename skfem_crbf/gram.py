@@ -1,0 +1,262 @@
+"""Elastic forces and tangent from the Gram matrix of the nodal vectors.
+
+With the Saint-Venant-Kirchhoff law of the paper (Eq. 25, 26) and shape
+functions fixed in the reference configuration, the Green-Lagrange strain
+at every quadrature point is *linear* in the Gram matrix ``G = E^T E`` of
+an element's nodal vectors (``E``: 3 x nsh, column a = e_a):
+
+    C_ij = sum_ab g_ai g_bj G_ab,      eps = L_q u - eps_0,
+
+where ``u`` holds the nsh (nsh + 1) / 2 distinct entries of ``G``.  The
+elastic energy of an element is therefore the quadratic form
+
+    U = 1/2 u^T H u - b^T u + U_0,     H = sum_q w_q L_q^T D L_q,
+
+whose ``H`` and ``b`` are integrated once, over every rule of the model
+(GCM: the volume; ECM: volume + centreline), before any solve.  The
+reference configuration is stress-free, so ``dU/du = H (u - u_0)``, and
+forces and tangent cost the same whatever the quadrature:
+
+    f = 2 E P,   P = sym(dU/dG),
+    K = J^T H J + 2 P (x) I_3,   J = du/de.
+
+This is the precomputation of the ANCF invariants of Garcia-Vallejo,
+Mayo, Escalona and Dominguez (Nonlinear Dynamics 35, 2004) written for
+any parent basis.  It gives the same numbers as the point-by-point kernels
+of :mod:`skfem_crbf.kernels` (tested to round-off) at a fraction of the
+cost: about 1 600 multiply-adds per ANCF24 force instead of 12 000 with
+the 5 x 3 x 3 rule.
+
+Round-off: ``G`` is rotation invariant but not translation invariant, so
+each element's nodal positions are first shifted to its first node
+(``translation``: the coefficients of the constant field, sum_a t_a S_a
+= 1); strain and forces are unchanged by the shift, and the entries of
+``G`` stay of the order of the element size, wherever the beam is.  The
+change ``u - u_0`` is formed from the nodal displacements ``D = E - E_0``
+as ``D^T E + E_0^T D``, not as a difference of two Gram matrices, so that
+small strains near the reference keep the precision of the displacement.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+#: reassociation lets numba vectorise the small dot products; no NaN/inf assumptions
+_FAST = {"reassoc", "contract"}
+
+
+@dataclass
+class GramForm:
+    """Precomputed quadratic form of the elastic energy of every element.
+
+    Attributes
+    ----------
+    H : ndarray (nel, m, m)
+        Hessian of U with respect to the distinct Gram entries u.
+    E0 : ndarray (nel, 3, nsh)
+        Reference nodal matrices, shifted like the current ones (see above):
+        ``dU/du = H (u - u_0)``.
+    pairs : ndarray (m, 2)
+        Shape-function pairs (a <= b) of the entries of u.
+    index : ndarray (nsh, nsh)
+        Position of the pair (a, b) in u.
+    translation : ndarray (nsh,)
+        Coefficients t of the constant field (sum_a t_a S_a = 1).
+    anchor : int
+        Column whose position is subtracted (the first with t != 0).
+    """
+
+    H: np.ndarray
+    E0: np.ndarray
+    pairs: np.ndarray
+    index: np.ndarray
+    translation: np.ndarray
+    anchor: int
+
+    @property
+    def nsh(self) -> int:
+        return self.index.shape[0]
+
+
+def _translation(N: np.ndarray) -> np.ndarray:
+    """t with ``N t = 1`` at every point (rigid translation of the element)."""
+    t, *_ = np.linalg.lstsq(N, np.ones(N.shape[0]), rcond=None)
+    if not np.allclose(N @ t, 1.0, rtol=0, atol=1e-10):  # pragma: no cover - every parent has it
+        raise ValueError("the parent basis cannot represent a rigid translation")
+    t[np.abs(t) < 1e-12] = 0.0
+    return t
+
+
+def strain_map(g: np.ndarray, pairs: np.ndarray) -> np.ndarray:
+    """L_q: Voigt strain per distinct Gram entry, shape (nel, nq, 6, m).
+
+    ``eps_v = c_v (C_ij - delta_ij)`` with c = 1/2 on the diagonal and 1
+    for the engineering shears; ``C_ij = sum_{a<=b} u_ab (g_ai g_bj +
+    g_bi g_aj) / (1 + delta_ab)``.
+    """
+    from .material import VOIGT_PAIRS
+    ga, gb = g[:, :, pairs[:, 0], :], g[:, :, pairs[:, 1], :]  # (nel, nq, m, 3)
+    scale = np.where(pairs[:, 0] == pairs[:, 1], 0.5, 1.0)
+    L = np.empty(g.shape[:2] + (6, pairs.shape[0]))
+    for v, (i, j) in enumerate(VOIGT_PAIRS):
+        cv = 0.5 if i == j else 1.0
+        L[:, :, v] = cv * scale * (ga[..., i] * gb[..., j] + gb[..., i] * ga[..., j])
+    return L
+
+
+def _shift(E: np.ndarray, t: np.ndarray, anchor: int) -> np.ndarray:
+    """Nodal matrices with the anchor column's position subtracted (a rigid translation)."""
+    return E - (E[:, :, anchor] / t[anchor])[:, :, None] * t[None, None, :]
+
+
+def gram_form(rules, E0: np.ndarray) -> GramForm:
+    """Integrate the quadratic form of the elastic energy over ``rules``.
+
+    Parameters
+    ----------
+    rules
+        The model's :class:`~skfem_crbf.quadrature.IntegrationRule` list
+        (their contributions add: ECM volume + centreline).
+    E0
+        Reference nodal matrices (nel, 3, nsh), stress-free by construction
+        of the rules (``F(E0) = R0``).
+    """
+    nsh = rules[0].g.shape[2]
+    pairs = np.array([(a, b) for a in range(nsh) for b in range(a, nsh)], dtype=np.int64)
+    index = np.empty((nsh, nsh), dtype=np.int64)
+    index[pairs[:, 0], pairs[:, 1]] = index[pairs[:, 1], pairs[:, 0]] = np.arange(len(pairs))
+    eps0 = np.array([0.5, 0.5, 0.5, 0.0, 0.0, 0.0])
+    H = 0.0
+    b = 0.0
+    for rule in rules:
+        L = strain_map(rule.g, pairs)
+        DL = np.einsum("vw,eqwm->eqvm", rule.D, L)
+        H = H + np.einsum("eqvm,eqvn,eq->emn", L, DL, rule.w, optimize=True)
+        b = b + np.einsum("v,eqvm,eq->em", eps0, DL, rule.w)
+    t = _translation(rules[0].N[0])
+    anchor = int(np.flatnonzero(t)[0])
+    E0s = _shift(np.asarray(E0, dtype=float), t, anchor)
+    u0 = np.einsum("eka,ekb->eab", E0s, E0s)[:, pairs[:, 0], pairs[:, 1]]
+    # dU/du vanishes at the reference: checks rules and E0 belong together
+    if not np.allclose(np.einsum("emn,en->em", H, u0), b, rtol=0, atol=1e-9 * np.abs(b).max()):
+        raise ValueError("the reference configuration is not stress-free under these rules")
+    return GramForm(H=np.ascontiguousarray(H), E0=np.ascontiguousarray(E0s), pairs=pairs, index=index,
+                    translation=t, anchor=anchor)
+
+
+def internal_forces(E: np.ndarray, form: GramForm, tangent: bool = True):
+    """Internal force f = dU/de and tangent K per element (as :func:`skfem_crbf.kernels.internal_forces`).
+
+    Returns
+    -------
+    f : ndarray (nel, 3 nsh)
+    K : ndarray (nel, 3 nsh, 3 nsh), only if ``tangent``
+    """
+    nel, _, nsh = E.shape
+    if E.shape != form.E0.shape:
+        raise ValueError(f"nodal matrices of shape {E.shape} do not fit the form's {form.E0.shape}")
+    E = np.ascontiguousarray(E, dtype=float)
+    f = np.empty((nel, 3 * nsh))
+    args = (E, form.E0, form.H, form.pairs, form.index, form.translation, form.anchor, f)
+    if not tangent:
+        _forces(*args)
+        return f
+    K = np.empty((nel, 3 * nsh, 3 * nsh))
+    _forces_and_tangent(*args, K)
+    return f, K
+
+
+@njit(cache=True, fastmath=_FAST)
+def _stress(E, E0, e, H, pairs, t, anchor, Es, D, du, P):
+    """Shifted nodal matrix Es of element e and P = sym(dU/dG) = sym(H (u - u0))."""
+    nsh = E.shape[2]
+    for k in range(3):
+        c = E[e, k, anchor] / t[anchor]
+        for a in range(nsh):
+            Es[k, a] = E[e, k, a] - c * t[a]
+            D[k, a] = Es[k, a] - E0[e, k, a]
+    m = pairs.shape[0]
+    for i in range(m):
+        a, c = pairs[i, 0], pairs[i, 1]
+        acc = 0.0
+        for k in range(3):
+            acc += D[k, a] * Es[k, c] + E0[e, k, a] * D[k, c]
+        du[i] = acc
+    for i in range(m):
+        acc = 0.0
+        for j in range(m):
+            acc += H[e, i, j] * du[j]
+        a, c = pairs[i, 0], pairs[i, 1]
+        if a == c:
+            P[a, a] = acc
+        else:
+            P[a, c] = P[c, a] = 0.5 * acc
+
+
+@njit(cache=True, fastmath=_FAST)
+def _add_force(Es, P, f, e):
+    nsh = P.shape[0]
+    for a in range(nsh):
+        for k in range(3):
+            acc = 0.0
+            for d in range(nsh):
+                acc += Es[k, d] * P[a, d]
+            f[e, 3 * a + k] = 2.0 * acc
+
+
+@njit(cache=True, fastmath=_FAST)
+def _forces(E, E0, H, pairs, index, t, anchor, f):
+    nsh = E.shape[2]
+    Es = np.empty((3, nsh))
+    D = np.empty((3, nsh))
+    du = np.empty(pairs.shape[0])
+    P = np.empty((nsh, nsh))
+    for e in range(E.shape[0]):
+        _stress(E, E0, e, H, pairs, t, anchor, Es, D, du, P)
+        _add_force(Es, P, f, e)
+
+
+@njit(cache=True, fastmath=_FAST)
+def _forces_and_tangent(E, E0, H, pairs, index, t, anchor, f, K):
+    nsh = E.shape[2]
+    m = pairs.shape[0]
+    n = 3 * nsh
+    Es = np.empty((3, nsh))
+    D = np.empty((3, nsh))
+    du = np.empty(m)
+    P = np.empty((nsh, nsh))
+    Hrow = np.empty(nsh)
+    HJ = np.empty((m, n))
+    for e in range(E.shape[0]):
+        _stress(E, E0, e, H, pairs, t, anchor, Es, D, du, P)
+        _add_force(Es, P, f, e)
+        # HJ = H du/de: column (c, l) of du/de has Es[l, d] in row (c, d), 2 Es[l, c] in row (c, c)
+        for i in range(m):
+            for c in range(nsh):
+                for d in range(nsh):
+                    Hrow[d] = H[e, i, index[c, d]]
+                Hrow[c] *= 2.0
+                s0 = s1 = s2 = 0.0
+                for d in range(nsh):
+                    s0 += Hrow[d] * Es[0, d]
+                    s1 += Hrow[d] * Es[1, d]
+                    s2 += Hrow[d] * Es[2, d]
+                HJ[i, 3 * c], HJ[i, 3 * c + 1], HJ[i, 3 * c + 2] = s0, s1, s2
+        # K = J^T HJ + 2 P (x) I3 (the second term: the derivative of J, weighted by dU/du)
+        for a in range(nsh):
+            for k in range(3):
+                r = 3 * a + k
+                for col in range(n):
+                    K[e, r, col] = 0.0
+                for c in range(nsh):
+                    K[e, r, 3 * c + k] = 2.0 * P[a, c]
+            for d in range(nsh):
+                row = index[a, d]
+                two = 2.0 if d == a else 1.0
+                for k in range(3):
+                    j = two * Es[k, d]
+                    r = 3 * a + k
+                    for col in range(n):
+                        K[e, r, col] += j * HJ[row, col]
