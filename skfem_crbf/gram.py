@@ -24,7 +24,7 @@ This is the precomputation of the ANCF invariants of Garcia-Vallejo,
 Mayo, Escalona and Dominguez (Nonlinear Dynamics 35, 2004) written for
 any parent basis.  It gives the same numbers as the point-by-point kernels
 of :mod:`skfem_crbf.kernels` (tested to round-off) at a fraction of the
-cost: about 1 600 multiply-adds per ANCF24 force instead of 12 000 with
+cost: about 1 700 multiply-adds per ANCF24 force instead of 10 000 with
 the 5 x 3 x 3 rule.
 
 Round-off: ``G`` is rotation invariant but not translation invariant, so

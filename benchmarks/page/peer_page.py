@@ -55,75 +55,102 @@ sections['MACHINE'] = (f"{m['cpu']}, {m['cores']} cores; Python {m['python']}, n
 sections['EXUDYN'] = d['exudyn_version']
 sections['COMMIT'] = d['git']['commit'][:7]
 sections['COMMAND_LINE'] = f"`{d['command']}`"
+sections['DIRTY'] = ' (with uncommitted changes)' if d['git'].get('dirty') else ''
+sections['LOAD'] = f"{m['load_average_at_start'][0]:.2f} / {m['load_average_at_end'][0]:.2f}"
+total = sum(sc.get('total_time_s', 0.0) for sc in d['scenes'].values())
+sections['DURATION'] = f"about {total / 60:.0f} min of sweeps on this machine (--quick: about 30 s)"
+pend_runs = [r for k in ('thin', 'thick') if k in d['scenes'] for r in d['scenes'][k]['runs']]
+sections['STEPS'] = ', '.join(f"{1e3 * h:g}" for h in sorted({r['h'] for r in pend_runs})) + ' ms'
+res = [f"{r['element']} n={r['elements']}, h {1e3 * r['h']:g} ms" for r in pend_runs
+       if r['code'] == 'exudyn' and r.get('resampled')]
+res = sorted(set(res))
+sections['RESAMPLED'] = ('runs resampled: ' + '; '.join(res)) if res else 'no run needed it'
+
 
 def rec(scene, y, thr):
     return next(r for r in d['scenes'][scene]['equal_accuracy'] if r['yardstick'] == y and r['threshold'] == thr)
-def rt(scene, thr, kind, y='own'):
+def val(scene, thr, kind, y='own'):
     v = rec(scene, y, thr)['ratios'][kind]
-    return f"{v['ratio']:.2f}x" if v and v['ratio'] is not None else 'n/r'
-def tol(scene, kind):
-    return [f"{x['ratio']:.2f}x" for x in d['scenes'][scene]['tolerances'] if x['exudyn_element'] == kind]
+    return v['ratio'] if v and v['ratio'] is not None else None
+def rt(scene, thr, kind, y='own'):
+    v = val(scene, thr, kind, y)
+    return f"{v:.2f}x" if v is not None else 'n/r'
+def tolv(scene, kind):
+    return [x['ratio'] for x in d['scenes'][scene]['tolerances'] if x['exudyn_element'] == kind]
 def who(scene, thr, kind=None, y='own'):
     r = rec(scene, y, thr)
     return f"`{r['ours']}`" if kind is None else f"`{r['ratios'][kind]['exudyn']}`"
+def met(v):
+    return 'met' if v is not None and v <= 1.0 else '**not met**'
+def speed(v):
+    """'1.8x faster' / '2.3x slower' (ratio = our time / Exudyn's)."""
+    if v is None:
+        return 'not comparable (n/r)'
+    return f"{1 / v:.1f}x faster" if v < 1 else f"{v:.1f}x slower"
+def arrow(vals):
+    return ' -> '.join(f"{v:.2f}x" for v in vals)
+def trend(vals):
+    if len(vals) < 2:
+        return ''
+    return ("Exudyn's modified Newton gains more than ours" if vals[-1] > vals[0]
+            else "ours gains more than Exudyn's")
 
-tt, tk = tol('thin', 'ge3d'), tol('thick', 'ge3d')
+t1, t01 = val('thin', 0.01, 'ge3d'), val('thin', 0.001, 'ge3d')
+k1, k01 = val('thick', 0.01, 'ge3d'), val('thick', 0.001, 'ge3d')
+c1, c01 = val('cantilever', 0.01, 'ge3d'), val('cantilever', 0.001, 'ge3d')
+tt, tk = tolv('thin', 'ge3d'), tolv('thick', 'ge3d')
+planar = [v for v in (val('thin', 0.01, 'ge2d'), val('thin', 0.001, 'ge2d'),
+                      val('thick', 0.01, 'ge2d'), val('thick', 0.001, 'ge2d')) if v is not None]
 meaning = f"""The ratio is *our time / Exudyn's time* at the same error against each
 code's own converged solution (the `own` rows); below 1 we are faster.
 
 * **Thin pendulum against the 3D geometrically exact beam (the issue's
   target: at most 1.0x).**  At 1 % our cheapest run ({who('thin', 0.01)})
   takes {rt('thin', 0.01, 'ge3d')} the time of Exudyn's cheapest `ge3d` run
-  ({who('thin', 0.01, 'ge3d')}): the target is **not met** at 1 %, we are
-  slightly slower.  At 0.1 % the ratio is {rt('thin', 0.001, 'ge3d')}
-  ({who('thin', 0.001)} against {who('thin', 0.001, 'ge3d')}): met.  The
-  cubic ANCF24 needs fewer elements than the linear (two-node) rod as the
-  accuracy tightens, so the ratio falls with the threshold.  The same
-  pairs, rerun once each at the default tolerances (first rows of the
-  tolerance table), give {tt[0]}: close to parity, and above it in both
-  measurements.
+  ({who('thin', 0.01, 'ge3d')}): target {met(t1)}.  At 0.1 % the ratio is
+  {rt('thin', 0.001, 'ge3d')} ({who('thin', 0.001)} against
+  {who('thin', 0.001, 'ge3d')}): {met(t01)}.  The same 1 % pair, rerun once
+  at the default tolerances (first row of the tolerance table), gives
+  {f"{tt[0]:.2f}x" if tt else 'n/a'}.
 * **Thick pendulum against `ge3d`:** {rt('thick', 0.01, 'ge3d')} at 1 % and
-  {rt('thick', 0.001, 'ge3d')} at 0.1 %: met at both.  Here Exudyn's rod
-  converges slowly (many elements for the same error) while five ANCF24
-  elements already reach 1 %.
-* **Against Exudyn's planar beam `ge2d`** we are far slower: thin
-  {rt('thin', 0.01, 'ge2d')} (1 %) and {rt('thin', 0.001, 'ge2d')} (0.1 %),
-  thick {rt('thick', 0.01, 'ge2d')} and {rt('thick', 0.001, 'ge2d')}.  With
+  {rt('thick', 0.001, 'ge3d')} at 0.1 % ({met(k1)} / {met(k01)}).
+* **Against Exudyn's planar beam `ge2d`**: thin {rt('thin', 0.01, 'ge2d')}
+  (1 %) and {rt('thin', 0.001, 'ge2d')} (0.1 %), thick
+  {rt('thick', 0.01, 'ge2d')} and {rt('thick', 0.001, 'ge2d')}{
+  f": we are {min(planar):.1f}-{max(planar):.1f}x slower" if planar and min(planar) > 1 else ""}.  With
   3 coordinates per node and a resultant section law it costs a small
   fraction of Exudyn's own 3D beam at the same n (compare the `ge2d` and
-  `ge3d` rows); ours is a 3D continuum beam.  The
-  cables are cheaper still where they are accurate enough (thin, 1 %:
-  `cable3d` {rt('thin', 0.01, 'cable3d')}, `cable2d`
-  {rt('thin', 0.01, 'cable2d')}); being Euler-Bernoulli beams they never
-  reach 0.1 % of `ge3d` in the thick pendulum (`n/r`).
-* **Large cantilever:** {rt('cantilever', 0.01, 'ge3d')} (1 %) and
-  {rt('cantilever', 0.001, 'ge3d')} (0.1 %) against `ge3d`,
-  {rt('cantilever', 0.01, 'ge2d')} and {rt('cantilever', 0.001, 'ge2d')}
-  against `ge2d`: a static solve is a handful of Newton iterations in
-  both codes, and one of ours (mostly the tangent of the continuum
-  element, see `docs/performance.md`) costs several of Exudyn's.
+  `ge3d` rows); ours is a 3D continuum beam.  The cables: thin, 1 %,
+  `cable3d` {rt('thin', 0.01, 'cable3d')} and `cable2d`
+  {rt('thin', 0.01, 'cable2d')}; being Euler-Bernoulli beams (no shear, no
+  rotary inertia) they miss the thresholds wherever their columns show
+  `n/r`.
+* **Large cantilever:** against `ge3d` {rt('cantilever', 0.01, 'ge3d')}
+  (1 %, {speed(c1)}) and {rt('cantilever', 0.001, 'ge3d')} (0.1 %,
+  {speed(c01)}); against `ge2d` {rt('cantilever', 0.01, 'ge2d')} and
+  {rt('cantilever', 0.001, 'ge2d')}.  A static solve is a handful of
+  Newton iterations in both codes; ours factorises the banded tangent of
+  the continuum element (12 coordinates per node) in each of them.
 * **Newton tolerances.**  Loosening both codes' tolerances by 100x and
-  10^4x changes the histories by far less than the thresholds and speeds
-  both up, Exudyn's modified Newton more than ours: thin against `ge3d`
-  {' -> '.join(tt)}, thick {' -> '.join(tk)}.  The default tolerances
-  are therefore the favourable setting for us; the target is judged
-  there, as each code ships.
+  10^4x changes the histories by far less than the thresholds (the
+  `change` columns); the ratio against `ge3d` goes thin {arrow(tt)}, thick
+  {arrow(tk)}: on the thin pendulum {trend(tt)}.  The target is judged
+  at the default tolerances, as each code ships.
 * **Across codes.**  The cross rows compare both codes with one
   reference.  In the thin pendulum our ECM and Exudyn converge to the same
-  history, and the `ours-ecm` / `exudyn` rows give the same picture as
-  `own` ({rt('thin', 0.01, 'ge3d', 'exudyn')} and
-  {rt('thin', 0.001, 'ge3d', 'exudyn')} against `ge3d`).  Where the models
-  differ by more than the threshold (GCM with nu = 0.3; the thick
-  pendulum's large strains; the cantilever's Poisson and shear effects) a
-  code cannot reach the other's reference, and a run that does lands
-  there by a cancelling discretisation error.
+  history, and the `exudyn` rows give {rt('thin', 0.01, 'ge3d', 'exudyn')}
+  (1 %) and {rt('thin', 0.001, 'ge3d', 'exudyn')} (0.1 %) against `ge3d`.
+  Where the models differ by more than the threshold (GCM with nu = 0.3;
+  the thick pendulum's large strains; the cantilever's Poisson and shear
+  effects) a code cannot reach the other's reference, and a run that does
+  lands there by a cancelling discretisation error.
 
-In short: against Exudyn's 3D geometrically exact beam we are at parity on
-the thin pendulum at 1 % (target missed by the margin above), faster at
-0.1 % and on the thick pendulum, and several times slower on the static
-cantilever; against Exudyn's planar elements, which solve the same planar
-motions with a fraction of the unknowns, we are several to tens of times
-slower (the `ge2d` and cable columns)."""
+In short: against Exudyn's 3D geometrically exact beam we are
+{speed(t1)} on the thin pendulum at 1 % and {speed(t01)} at 0.1 %,
+{speed(k1)} / {speed(k01)} on the thick pendulum and {speed(c1)} /
+{speed(c01)} on the static cantilever; against Exudyn's planar elements,
+which solve the same planar motions with a fraction of the unknowns, see
+the `ge2d` and cable columns."""
 sections['MEANING'] = meaning
 for k, v in sections.items():
     t = t.replace('{{' + k + '}}', v)
