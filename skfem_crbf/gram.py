@@ -53,8 +53,11 @@ class GramForm:
 
     Attributes
     ----------
-    H : ndarray (nel, m, m)
-        Hessian of U with respect to the distinct Gram entries u.
+    H : ndarray (ncls, m, m)
+        Hessian of U with respect to the distinct Gram entries u, one per
+        class of elements with the same reference geometry.
+    cls : ndarray (nel,) of int
+        Class of each element (``H[cls[e]]`` is element e's form).
     E0 : ndarray (nel, 3, nsh)
         Reference nodal matrices, shifted like the current ones (see above):
         ``dU/du = H (u - u_0)``.
@@ -69,6 +72,7 @@ class GramForm:
     """
 
     H: np.ndarray
+    cls: np.ndarray
     E0: np.ndarray
     pairs: np.ndarray
     index: np.ndarray
@@ -78,6 +82,15 @@ class GramForm:
     @property
     def nsh(self) -> int:
         return self.index.shape[0]
+
+    def expanded(self) -> np.ndarray:
+        """``Hx[c, i, a, b] = H[c, i, (a, b)]``, doubled where a == b (the tangent's layout), cached."""
+        if getattr(self, "_Hx", None) is None:
+            Hx = self.H[:, :, self.index].copy()
+            d = np.arange(self.nsh)
+            Hx[:, :, d, d] *= 2.0
+            self._Hx = np.ascontiguousarray(Hx)
+        return self._Hx
 
 
 def _translation(N: np.ndarray) -> np.ndarray:
@@ -128,22 +141,49 @@ def gram_form(rules, E0: np.ndarray) -> GramForm:
     index = np.empty((nsh, nsh), dtype=np.int64)
     index[pairs[:, 0], pairs[:, 1]] = index[pairs[:, 1], pairs[:, 0]] = np.arange(len(pairs))
     eps0 = np.array([0.5, 0.5, 0.5, 0.0, 0.0, 0.0])
+    cls, reps = geometry_classes(rules)
     H = 0.0
     b = 0.0
     for rule in rules:
-        L = strain_map(rule.g, pairs)
+        g, w = rule.g[reps], rule.w[reps]
+        L = strain_map(g, pairs)
         DL = np.einsum("vw,eqwm->eqvm", rule.D, L)
-        H = H + np.einsum("eqvm,eqvn,eq->emn", L, DL, rule.w, optimize=True)
-        b = b + np.einsum("v,eqvm,eq->em", eps0, DL, rule.w)
+        ncl, nq, _, m = L.shape
+        Lw = (L * w[:, :, None, None]).reshape(ncl, nq * 6, m)
+        H = H + np.matmul(Lw.transpose(0, 2, 1), DL.reshape(ncl, nq * 6, m))
+        b = b + np.einsum("v,eqvm,eq->em", eps0, DL, w)
     t = _translation(rules[0].N[0])
     anchor = int(np.flatnonzero(t)[0])
     E0s = _shift(np.asarray(E0, dtype=float), t, anchor)
     u0 = np.einsum("eka,ekb->eab", E0s, E0s)[:, pairs[:, 0], pairs[:, 1]]
     # dU/du vanishes at the reference: checks rules and E0 belong together
-    if not np.allclose(np.einsum("emn,en->em", H, u0), b, rtol=0, atol=1e-9 * np.abs(b).max()):
+    if not np.allclose(np.einsum("emn,en->em", H[cls], u0), b[cls], rtol=0, atol=1e-9 * np.abs(b).max()):
         raise ValueError("the reference configuration is not stress-free under these rules")
-    return GramForm(H=np.ascontiguousarray(H), E0=np.ascontiguousarray(E0s), pairs=pairs, index=index,
-                    translation=t, anchor=anchor)
+    return GramForm(H=np.ascontiguousarray(H), cls=cls.astype(np.int64), E0=np.ascontiguousarray(E0s),
+                    pairs=pairs, index=index, translation=t, anchor=anchor)
+
+
+def geometry_classes(rules, digits: int = 12):
+    """Group elements whose rules agree to ``digits`` digits of the largest entry.
+
+    The form depends only on the pushed gradients and weights (the element
+    geometry in its own frame): a uniform straight or circular mesh has one
+    class, so H is integrated once and stays in cache during the solve.
+    Members of a class differ from its representative by at most
+    ``10**-digits`` of the largest gradient / weight (round-off of the mesh
+    coordinates).  Returns ``(cls, reps)``: class per element, one element
+    per class.
+    """
+    keys = []
+    for rule in rules:
+        for x in (rule.g, rule.w):
+            scale = np.abs(x).max()
+            keys.append(np.round(x.reshape(x.shape[0], -1) / (scale if scale > 0 else 1.0), digits))
+    key = np.ascontiguousarray(np.concatenate(keys, axis=1)) + 0.0  # + 0.0: -0.0 -> 0.0
+    first: dict = {}
+    cls = np.array([first.setdefault(row.tobytes(), len(first)) for row in key], dtype=np.int64)
+    reps = np.unique(cls, return_index=True)[1]
+    return cls, reps
 
 
 def internal_forces(E: np.ndarray, form: GramForm, tangent: bool = True):
@@ -159,17 +199,17 @@ def internal_forces(E: np.ndarray, form: GramForm, tangent: bool = True):
         raise ValueError(f"nodal matrices of shape {E.shape} do not fit the form's {form.E0.shape}")
     E = np.ascontiguousarray(E, dtype=float)
     f = np.empty((nel, 3 * nsh))
-    args = (E, form.E0, form.H, form.pairs, form.index, form.translation, form.anchor, f)
+    args = (E, form.E0, form.H, form.cls, form.pairs, form.index, form.translation, form.anchor, f)
     if not tangent:
         _forces(*args)
         return f
     K = np.empty((nel, 3 * nsh, 3 * nsh))
-    _forces_and_tangent(*args, K)
+    _forces_and_tangent(*args, form.expanded(), K)
     return f, K
 
 
 @njit(cache=True, fastmath=_FAST)
-def _stress(E, E0, e, H, pairs, t, anchor, Es, D, du, P):
+def _stress(E, E0, e, H, c_e, pairs, t, anchor, Es, D, du, P):
     """Shifted nodal matrix Es of element e and P = sym(dU/dG) = sym(H (u - u0))."""
     nsh = E.shape[2]
     for k in range(3):
@@ -187,7 +227,7 @@ def _stress(E, E0, e, H, pairs, t, anchor, Es, D, du, P):
     for i in range(m):
         acc = 0.0
         for j in range(m):
-            acc += H[e, i, j] * du[j]
+            acc += H[c_e, i, j] * du[j]
         a, c = pairs[i, 0], pairs[i, 1]
         if a == c:
             P[a, a] = acc
@@ -207,19 +247,19 @@ def _add_force(Es, P, f, e):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _forces(E, E0, H, pairs, index, t, anchor, f):
+def _forces(E, E0, H, cls, pairs, index, t, anchor, f):
     nsh = E.shape[2]
     Es = np.empty((3, nsh))
     D = np.empty((3, nsh))
     du = np.empty(pairs.shape[0])
     P = np.empty((nsh, nsh))
     for e in range(E.shape[0]):
-        _stress(E, E0, e, H, pairs, t, anchor, Es, D, du, P)
+        _stress(E, E0, e, H, cls[e], pairs, t, anchor, Es, D, du, P)
         _add_force(Es, P, f, e)
 
 
 @njit(cache=True, fastmath=_FAST)
-def _forces_and_tangent(E, E0, H, pairs, index, t, anchor, f, K):
+def _forces_and_tangent(E, E0, H, cls, pairs, index, t, anchor, f, Hx, K):
     nsh = E.shape[2]
     m = pairs.shape[0]
     n = 3 * nsh
@@ -227,22 +267,21 @@ def _forces_and_tangent(E, E0, H, pairs, index, t, anchor, f, K):
     D = np.empty((3, nsh))
     du = np.empty(m)
     P = np.empty((nsh, nsh))
-    Hrow = np.empty(nsh)
     HJ = np.empty((m, n))
     for e in range(E.shape[0]):
-        _stress(E, E0, e, H, pairs, t, anchor, Es, D, du, P)
+        _stress(E, E0, e, H, cls[e], pairs, t, anchor, Es, D, du, P)
         _add_force(Es, P, f, e)
-        # HJ = H du/de: column (c, l) of du/de has Es[l, d] in row (c, d), 2 Es[l, c] in row (c, c)
+        # HJ = H du/de: column (c, l) of du/de has Es[l, d] in row (c, d), 2 Es[l, c] in row (c, c);
+        # Hx[i, c, d] = H[i, (c, d)] (x 2 on the diagonal) holds those rows contiguously
+        ce = cls[e]
         for i in range(m):
             for c in range(nsh):
-                for d in range(nsh):
-                    Hrow[d] = H[e, i, index[c, d]]
-                Hrow[c] *= 2.0
                 s0 = s1 = s2 = 0.0
                 for d in range(nsh):
-                    s0 += Hrow[d] * Es[0, d]
-                    s1 += Hrow[d] * Es[1, d]
-                    s2 += Hrow[d] * Es[2, d]
+                    h = Hx[ce, i, c, d]
+                    s0 += h * Es[0, d]
+                    s1 += h * Es[1, d]
+                    s2 += h * Es[2, d]
                 HJ[i, 3 * c], HJ[i, 3 * c + 1], HJ[i, 3 * c + 2] = s0, s1, s2
         # K = J^T HJ + 2 P (x) I3 (the second term: the derivative of J, weighted by dU/du)
         for a in range(nsh):

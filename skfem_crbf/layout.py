@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 
 class NodalLayout:
@@ -56,6 +57,8 @@ class NodalLayout:
         self.padded_dofs = np.full((self.nnodes, self.s_max), -1, dtype=np.int64)
         for k in range(self.nnodes):
             self.padded_dofs[k, :sizes[k]] = self.node_dofs(k)
+        # one map on every node (no mixing): node-level arrays are plain reshapes
+        self._uniform = len(self.groups) == 1
 
     def node_dofs(self, node: int) -> np.ndarray:
         """Reduced DOF indices of one node."""
@@ -100,6 +103,10 @@ class NodalLayout:
         Bn : ndarray (nnodes, ne, s_max)
         Hn : ndarray (nnodes, ne, s_max, s_max), or None if every map is linear
         """
+        if self._uniform:
+            m = self.maps[0]
+            ek, Bn, Hn = m.evaluate(p.reshape(self.nnodes, m.size), second=second)
+            return ek.ravel(), Bn, (Hn if second and not self.is_identity else None)
         e = np.empty(self.n_e)
         Bn = np.zeros((self.nnodes, self.ne, self.s_max))
         Hn = None
@@ -115,6 +122,8 @@ class NodalLayout:
 
     def padded(self, x: np.ndarray) -> np.ndarray:
         """A reduced vector as node-level padded array (nnodes, s_max), zeros in the padding."""
+        if self._uniform:
+            return np.asarray(x).reshape(self.nnodes, self.s_max)
         return np.where(self.padded_dofs >= 0, np.append(x, 0.0)[self.padded_dofs], 0.0)
 
     def to_ancf(self, p: np.ndarray) -> np.ndarray:
@@ -135,37 +144,21 @@ class NodalLayout:
                 g[eidx] = np.einsum("kamn,km,kn->ka", Hk, v, v)
         return g
 
-    def hessian_product(self, H, x: np.ndarray) -> sp.csr_matrix:
-        """``(d2e/dp2)[., x]``: the derivative of ``B x`` with respect to p (n_e x n_p, B's pattern).
 
-        With x = p' this is dB/dt, so that ``gamma = hessian_product(H, p') p'``
-        and ``d gamma / d p' = 2 hessian_product(H, p')``.
-        """
-        data = []
-        for (m, nodes, pidx, eidx), (_, _, Hk) in zip(self.groups, H):
-            if Hk is None:
-                data.append(np.zeros(len(nodes) * self.ne * m.size))
-            else:
-                data.append(np.einsum("kamn,kn->kam", Hk, x[pidx]).ravel())
-        return sp.csr_matrix((np.concatenate(data), (self._b_rows, self._b_cols)),
-                             shape=(self.n_e, self.n_p))
-
-    def hessian_term(self, H, R: np.ndarray) -> sp.csr_matrix:
-        """Geometric tangent term ``sum_i R_i d2e_i/dp2``, block diagonal (n_p x n_p).
-
-        With ``R = -Q`` (Q the total generalized ANCF force) this is the
-        second term of ``K_p = B^T K_e B - sum_i Q_i d2e_i/dp2``.
-        """
-        rows, cols, vals = [], [], []
-        for eidx, pidx, Hk in H:
-            if Hk is None:
-                continue
-            blk = np.einsum("ka,kamn->kmn", R[eidx], Hk)
-            s = pidx.shape[1]
-            rows.append(np.broadcast_to(pidx[:, :, None], (len(pidx), s, s)).ravel())
-            cols.append(np.broadcast_to(pidx[:, None, :], (len(pidx), s, s)).ravel())
-            vals.append(blk.ravel())
-        if not vals:
-            return sp.csr_matrix((self.n_p, self.n_p))
-        return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                             shape=(self.n_p, self.n_p))
+@njit(cache=True)
+def hessian_quadratic(Hn: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``gamma[k, a] = sum_mn Hn[k, a, m, n] x[k, m] x[k, n]`` (node level, Eq. 11-14)."""
+    nn, ne, s = Hn.shape[0], Hn.shape[1], Hn.shape[2]
+    out = np.zeros((nn, ne))
+    for k in range(nn):
+        for a in range(ne):
+            acc = 0.0
+            for i in range(s):
+                xi = x[k, i]
+                if xi != 0.0:
+                    row = 0.0
+                    for j in range(s):
+                        row += Hn[k, a, i, j] * x[k, j]
+                    acc += xi * row
+            out[k, a] = acc
+    return out

@@ -22,6 +22,7 @@ the geometric tangent term ``sum_i Q_i d2e_i/dp2`` of statics.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .rotations import get_rotation
 
@@ -62,6 +63,15 @@ class NodalMap:
         self.is_identity = all(s[0] == "copy" for s in self.sources) and self.size == self.ne
         self.names = [f"{b}^{c + 1}" if sizes[b] > 1 else b
                       for b, _ in blocks for c in range(sizes[b])]
+        # the sources as integer codes for the compiled evaluation
+        codes = {"copy": 0, "col": 1, "alpha_col": 2}
+        self._codes = np.array([codes[how] for how, _ in self.sources], dtype=np.int64)
+        self._args = np.array([self.slices[arg].start if how == "copy" else arg
+                               for how, arg in self.sources], dtype=np.int64)
+        self._th = self.slices["theta"].start if "theta" in self.slices else -1
+        self._al = self.slices["alpha"].start if "alpha" in self.slices else -1
+        if self.rotation is not None and self.rotation.size != 3:  # pragma: no cover - both have 3
+            raise ValueError("nodal maps need three rotation parameters")
 
     def __repr__(self):
         rot = f", rotation={self.rotation.name!r}" if self.rotation else ""
@@ -80,38 +90,18 @@ class NodalMap:
         B : (m, ne, size)
         H : (m, ne, size, size) or None (None when the map is linear)
         """
-        P = np.atleast_2d(P)
+        P = np.ascontiguousarray(np.atleast_2d(P), dtype=float)
         m = P.shape[0]
         e = np.zeros((m, self.ne))
         B = np.zeros((m, self.ne, self.size))
-        H = np.zeros((m, self.ne, self.size, self.size)) if (second and not self.is_identity) else None
+        second = bool(second and not self.is_identity)
+        H = np.zeros((m, self.ne, self.size, self.size) if second else (1, 1, 1, 1))
         if self.rotation is not None:
-            th = self.slices["theta"]
-            A, dA, ddA = self.rotation.derivatives(P[:, th])
-        for k, (how, arg) in enumerate(self.sources):
-            rows = slice(3 * k, 3 * k + 3)
-            if how == "copy":
-                src = self.slices[arg]
-                e[:, rows] = P[:, src]
-                B[:, rows, src] = np.eye(3)
-            elif how == "col":
-                e[:, rows] = A[:, :, arg]
-                B[:, rows, th] = dA[:, :, arg, :]
-                if H is not None:
-                    H[:, rows, th, th] = ddA[:, :, arg]
-            elif how == "alpha_col":
-                al = self.slices["alpha"]
-                alpha = P[:, al]  # (m, 1)
-                e[:, rows] = alpha * A[:, :, arg]
-                B[:, rows, th] = alpha[:, :, None] * dA[:, :, arg, :]
-                B[:, rows, al] = A[:, :, arg, None]
-                if H is not None:
-                    H[:, rows, th, th] = alpha[:, :, None, None] * ddA[:, :, arg]
-                    H[:, rows, th, al] = dA[:, :, arg, :, None]
-                    H[:, rows, al, th] = dA[:, :, arg, None, :]
-            else:  # pragma: no cover - guarded by the constructors below
-                raise ValueError(how)
-        return e, B, H
+            A, dA, ddA = self.rotation.derivatives(P[:, self.slices["theta"]])
+        else:
+            A, dA, ddA = _NO_ROTATION
+        _fill(P, self._codes, self._args, self._th, self._al, A, dA, ddA, e, B, H, second)
+        return e, B, (H if second else None)
 
     def from_ancf(self, e0: np.ndarray) -> np.ndarray:
         """Reduced coordinates of ANCF nodal coordinates (m, ne), e.g. the reference.
@@ -139,6 +129,41 @@ class NodalMap:
                              f"(mismatch {err:.2e}); CRBF nodes need orthonormal r_y, r_z "
                              "(and r_x along r_y x r_z for CRBF14)")
         return P
+
+
+_NO_ROTATION = (np.zeros((1, 3, 3)), np.zeros((1, 3, 3, 3)), np.zeros((1, 3, 3, 3, 3)))
+
+
+@njit(cache=True)
+def _fill(P, codes, args, th, al, A, dA, ddA, e, B, H, second):
+    """e, B (and d2e/dp2) of every node from the sources: copy a block, a column of A, alpha times one."""
+    for p in range(P.shape[0]):
+        for k in range(codes.size):
+            r, a = 3 * k, args[k]
+            if codes[k] == 0:    # copy: e_k = p_block
+                for i in range(3):
+                    e[p, r + i] = P[p, a + i]
+                    B[p, r + i, a + i] = 1.0
+            elif codes[k] == 1:  # col: e_k = A[:, a](theta)
+                for i in range(3):
+                    e[p, r + i] = A[p, i, a]
+                    for n in range(3):
+                        B[p, r + i, th + n] = dA[p, i, a, n]
+                        if second:
+                            for l in range(3):
+                                H[p, r + i, th + n, th + l] = ddA[p, i, a, n, l]
+            else:                # alpha_col: e_k = alpha A[:, a](theta)
+                alpha = P[p, al]
+                for i in range(3):
+                    e[p, r + i] = alpha * A[p, i, a]
+                    B[p, r + i, al] = A[p, i, a]
+                    for n in range(3):
+                        B[p, r + i, th + n] = alpha * dA[p, i, a, n]
+                        if second:
+                            H[p, r + i, th + n, al] = dA[p, i, a, n]
+                            H[p, r + i, al, th + n] = dA[p, i, a, n]
+                            for l in range(3):
+                                H[p, r + i, th + n, th + l] = alpha * ddA[p, i, a, n, l]
 
 
 def identity_map(parent: str) -> NodalMap:

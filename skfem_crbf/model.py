@@ -20,6 +20,7 @@ from .kernels import internal_forces, strain_energy, consistent_mass, body_force
 from .layout import NodalLayout
 from .maps import ELEMENTS, element_map
 from .material import Material, MODELS, ecm_split
+from .reduced import ReducedMap, node_blocks_of
 from .quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
                          build_rule, centerline_rule, section_rule)
 
@@ -116,6 +117,7 @@ class BeamModel:
         nd, nel = self.element_dofs.shape
         self._gather = np.ascontiguousarray(self.element_dofs.reshape(nd // 3, 3, nel).transpose(2, 1, 0))
         self._mass = None
+        self._reduced = None
 
     def _build_rules(self, E0, axial_points, section_points, centerline_points):
         """Integration rules of the elastic energy (one for GCM, volume + centreline for ECM)."""
@@ -192,34 +194,55 @@ class BeamModel:
         """ANCF nodal coordinates e = f(p)."""
         return self.layout.to_ancf(p)
 
-    def reduced_residual(self, p: np.ndarray, fext, Kext=None, tangent: bool = True):
-        """Residual ``B^T (f_int(e) - F_ext(e))`` and its tangent in reduced coordinates.
+    def reduced_forces(self, p: np.ndarray, fext, Kext=None, tangent: bool = True, reduced=None):
+        """``B^T (f_int(e) - F_ext)`` and the element arrays of its tangent, element by element.
 
         Parameters
         ----------
         p
-            Reduced coordinates.
+            Reduced coordinates (all of them).
         fext
             ANCF external force at this state (array of n_e).
         Kext
-            ``dF_ext/de`` (sparse) for configuration-dependent loads, or None.
+            ``dF_ext/de`` (sparse, node-local: nodal moments) or None.
+        reduced
+            :class:`~skfem_crbf.reduced.ReducedMap` of the coordinates to keep
+            (default: all).
+
+        Returns
+        -------
+        r : ndarray
+            Residual on the kept coordinates.
+        S : ndarray (nel, nd, nd), only if ``tangent``
+            ``B^T K B + sum_i R_i d2e_i/dp2 - B^T K_ext B`` per element, for
+            ``reduced.band`` / ``reduced.csr``.
         """
-        if self.layout.is_identity:
-            if not tangent:
-                return self.internal_force(p, tangent=False) - fext
-            f, K = self.internal_force(p)
-            if Kext is not None:
-                K = K - Kext
-            return f - fext, K
-        e, B, H = self.layout.evaluate(p, second=tangent)
+        red = self._reduced_all() if reduced is None else reduced
+        e, Bn, Hn = red.kinematics(p, second=tangent)
+        out = self.element_forces(self.element_coordinates(e), tangent=tangent)
+        fel, Kel = out if tangent else (out, None)
+        R = self._assemble_vector(fel) - fext
+        r = red.reduce(Bn, R)
         if not tangent:
-            return B.T @ (self.internal_force(e, tangent=False) - fext)
-        f, K = self.internal_force(e)
-        if Kext is not None:
-            K = K - Kext
-        R = f - fext
-        Kp = (B.T @ K @ B + self.layout.hessian_term(H, R)).tocsr()
-        return B.T @ R, Kp
+            return r
+        nb = None if Kext is None else -node_blocks_of(Kext, self.beam.nnodes, self.layout.ne)
+        return r, red.tangent(Bn, Hn, Kel, R, nb)
+
+    def reduced_residual(self, p: np.ndarray, fext, Kext=None, tangent: bool = True):
+        """Residual ``B^T (f_int(e) - F_ext(e))`` and its tangent (CSR) on all reduced coordinates.
+
+        The tangent is ``K_p = B^T K_e B - sum_i Q_i d2e_i/dp2`` with Q the
+        total generalized ANCF force (see :meth:`reduced_forces`).
+        """
+        out = self.reduced_forces(p, fext, Kext, tangent)
+        if not tangent:
+            return out
+        return out[0], self._reduced_all().csr(out[1])
+
+    def _reduced_all(self):
+        if self._reduced is None:
+            self._reduced = ReducedMap(self)
+        return self._reduced
 
     # ------------------------------------------------------------ selection
     def nodes(self, where) -> np.ndarray:

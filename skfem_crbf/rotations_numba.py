@@ -24,53 +24,51 @@ def _axis(axis, c, s, R):
 
 
 @njit(cache=True)
-def _mul3(a, b, c, out):
+def _mul2(a, b, out):
     for i in range(3):
         for j in range(3):
-            acc = 0.0
-            for k in range(3):
-                for l in range(3):
-                    acc += a[i, k] * b[k, l] * c[l, j]
-            out[i, j] = acc
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
 
 
 @njit(cache=True)
 def euler_xyz_derivatives(theta):
-    """A = R_X(phi) R_Y(theta) R_Z(psi), dA/dtheta (m,3,3,3), d2A/dtheta2 (m,3,3,3,3)."""
+    """A = R_X(phi) R_Y(theta) R_Z(psi), dA/dtheta (m,3,3,3), d2A/dtheta2 (m,3,3,3,3).
+
+    Every derivative is a product of three factors (each the rotation, its
+    first or its second derivative about one axis); the left pairs
+    ``X_0 Y_1`` are formed once and reused, and d2A is symmetric.
+    """
     m = theta.shape[0]
     A = np.empty((m, 3, 3))
     dA = np.empty((m, 3, 3, 3))
     ddA = np.empty((m, 3, 3, 3, 3))
-    R = np.empty((3, 3, 3))    # R[n] factor n
-    dR = np.empty((3, 3, 3))   # d R[n] / d angle_n
-    ddR = np.empty((3, 3, 3))
+    F = np.empty((3, 3, 3, 3))  # F[order, n]: derivative of order 0..2 of factor n
+    L = np.empty((3, 3, 3, 3))  # L[o0, o1] = F[o0, 0] F[o1, 1]
     out = np.empty((3, 3))
-    f = np.empty((3, 3, 3))
     for p in range(m):
         for n in range(3):
             c, s = np.cos(theta[p, n]), np.sin(theta[p, n])
-            _axis(n, c, s, R[n])
-            _axis(n, -s, c, dR[n])     # derivative of (c, s) is (-s, c)
-            dR[n, n, n] = 0.0
-            _axis(n, -c, -s, ddR[n])
-            ddR[n, n, n] = 0.0
-        _mul3(R[0], R[1], R[2], out)
-        A[p] = out
+            _axis(n, c, s, F[0, n])
+            _axis(n, -s, c, F[1, n])     # derivative of (c, s) is (-s, c)
+            F[1, n, n, n] = 0.0
+            _axis(n, -c, -s, F[2, n])
+            F[2, n, n, n] = 0.0
+        for o0 in range(3):
+            for o1 in range(3 - o0):
+                _mul2(F[o0, 0], F[o1, 1], L[o0, o1])
+        # orders (o0, o1, o2) of the three factors: A (0,0,0); dA/d angle n raises o_n by one
+        _mul2(L[0, 0], F[0, 2], A[p])
         for n in range(3):
-            for k in range(3):
-                f[k] = dR[k] if k == n else R[k]
-            _mul3(f[0], f[1], f[2], out)
+            _mul2(L[int(n == 0), int(n == 1)], F[int(n == 2), 2], out)
             dA[p, :, :, n] = out
-            for k2 in range(3):
-                for j in range(3):
-                    if j == n and j == k2:
-                        f[j] = ddR[j]
-                    elif j == n or j == k2:
-                        f[j] = dR[j]
-                    else:
-                        f[j] = R[j]
-                _mul3(f[0], f[1], f[2], out)
-                ddA[p, :, :, n, k2] = out
+            for k in range(n, 3):
+                o0 = int(n == 0) + int(k == 0)
+                o1 = int(n == 1) + int(k == 1)
+                _mul2(L[o0, o1], F[int(n == 2) + int(k == 2), 2], out)
+                for i in range(3):
+                    for j in range(3):
+                        ddA[p, i, j, n, k] = out[i, j]
+                        ddA[p, i, j, k, n] = out[i, j]
     return A, dA, ddA
 
 

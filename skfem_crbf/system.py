@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .assembly import Assembler
 from .kernels import consistent_mass, internal_forces
 from .probes import StrainProbe
+from .layout import hessian_quadratic
+from .reduced import ReducedMap
 from .solvers.linalg import BandedLU, CSRProduct
 
 
@@ -65,8 +66,6 @@ class BeamSystem:
         self.n = self.free.size
         if self.n == 0:
             raise ValueError("every coordinate is fixed: nothing moves")
-        self.index = np.full(n_p, -1, dtype=np.int64)
-        self.index[self.free] = np.arange(self.n)
         self.p_ref = model.p0.copy()
         self.identity = layout.is_identity
         self.layout = layout
@@ -81,24 +80,10 @@ class BeamSystem:
                 raise ValueError("dynamics supports dead loads only (no configuration-dependent moments)")
             self.F_ext += loads.constant
 
-        t = model.beam.mesh.t
-        ne = layout.ne
-        expected = np.concatenate([t[0][:, None] * ne + np.arange(ne), t[1][:, None] * ne + np.arange(ne)], 1)
-        if not np.array_equal(model.element_dofs.T, expected):  # pragma: no cover - numbering invariant
-            raise RuntimeError("element DOFs are not node blocks; the element-level mapping needs them")
-        self._t = t
-        free_nodes = np.where(layout.padded_dofs >= 0, np.append(self.index, -1)[layout.padded_dofs], -1)
-        self.assembler = Assembler(np.concatenate([free_nodes[t[0]], free_nodes[t[1]]], axis=1), self.n)
-        self._free_nodes = free_nodes
+        self.reduced = ReducedMap(model, self.free)
+        self.assembler = self.reduced.assembler
         self.M = model.mass_matrix()
         self.M_el = consistent_mass(model.volume_rule, model.material.rho)
-        # Node-level blocks (geometric term of the map) are added to the
-        # element that owns the node: each node's first element, slot 0 or 1.
-        owner = np.empty(layout.nnodes, dtype=np.int64)
-        slot = np.empty(layout.nnodes, dtype=np.int64)
-        owner[t[1]], slot[t[1]] = np.arange(t.shape[1]), 1
-        owner[t[0]], slot[t[0]] = np.arange(t.shape[1]), 0
-        self._owner = [(np.nonzero(slot == s)[0], owner[slot == s]) for s in (0, 1)]
         self._mass_lu = None
         if self.identity:
             self._mass_lu = BandedLU(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
@@ -161,27 +146,12 @@ class BeamSystem:
 
     def _kinematics(self, q, v):
         p, pd = self.full(q, v)
+        e, Bn, Hn = self.reduced.kinematics(p)
         if self.identity:
-            return p, None, None, pd, None
-        e, Bn, Hn = self.layout.evaluate_nodes(p)
+            return e, None, None, pd, None
         pdn = self.layout.padded(pd)
-        gamma = None if Hn is None else np.einsum("kamn,km,kn->ka", Hn, pdn, pdn).ravel()
+        gamma = None if Hn is None else hessian_quadratic(Hn, np.ascontiguousarray(pdn)).ravel()
         return e, Bn, Hn, pdn, gamma
-
-    def _blockdiag(self, Xn):
-        t0, t1 = self._t
-        ne, s = Xn.shape[1:]
-        out = np.zeros((t0.size, 2 * ne, 2 * s))
-        out[:, :ne, :s] = Xn[t0]
-        out[:, ne:, s:] = Xn[t1]
-        return out
-
-    def _reduce(self, Bn, R):
-        """B^T R on the free coordinates."""
-        rn = np.einsum("kam,ka->km", Bn, R.reshape(Bn.shape[0], -1))
-        out = np.zeros(self.n + 1)
-        out[np.where(self._free_nodes >= 0, self._free_nodes, self.n)] = rn
-        return out[:self.n]
 
     def _elastic(self, e, tangent):
         E = self.model.element_coordinates(e)
@@ -204,10 +174,9 @@ class BeamSystem:
         R = f - self.F_ext
         if gamma is not None:
             R = R + self.M @ gamma
-        Bel = self._blockdiag(Bn)
-        Mp = np.matmul(Bel.transpose(0, 2, 1), self.M_el @ Bel)
+        Mp = self.reduced.tangent(Bn, None, self.M_el)
         lu = BandedLU(self.assembler.band(Mp), self.assembler.kl, self.assembler.ku)
-        return lu.solve(-self._reduce(Bn, R))
+        return lu.solve(-self.reduced.reduce(Bn, R))
 
     def residual(self, q, v, qdd, tangent: bool = False, beta_p: float = 0.0, gamma_p: float = 0.0):
         """Dynamic residual ``r = B^T (M e'' + f_int - F_ext)`` with ``e'' = B q'' + gamma``.
@@ -241,20 +210,16 @@ class BeamSystem:
         if gamma is not None:
             edd += gamma
         R = self.M @ edd + f - self.F_ext
-        r = self._reduce(Bn, R)
+        red = self.reduced
+        r = red.reduce(Bn, R)
         if not tangent:
             return r
-        Bel = self._blockdiag(Bn)
-        A = (self.M_el + beta_p * Kel) @ Bel
+        S = red.tangent(Bn, Hn, self.M_el + beta_p * Kel, beta_p * R)
         if Hn is not None:
+            # mass times the derivative of e'' = B q'' + gamma with respect to q and q'
+            Bel = red.blockdiag(Bn)
             Hx = np.einsum("kamn,kn->kam", Hn, beta_p * pddn + 2.0 * gamma_p * pdn)
-            A += self.M_el @ self._blockdiag(Hx)
-        S = np.matmul(Bel.transpose(0, 2, 1), A)
-        if Hn is not None:
-            G = beta_p * np.einsum("ka,kamn->kmn", R.reshape(Bn.shape[0], -1), Hn)
-            s = Bn.shape[2]
-            for k, (nodes, elems) in enumerate(self._owner):
-                S[elems, k * s:(k + 1) * s, k * s:(k + 1) * s] += G[nodes]
+            S += np.matmul(Bel.transpose(0, 2, 1), self.M_el @ red.blockdiag(Hx))
         return r, self.assembler.band(S)
 
     # ------------------------------------------------------------ monitors
@@ -298,7 +263,7 @@ class BeamSystem:
         a3 = a3 - np.einsum("ki,ki->k", a3, a2)[:, None] * a2
         a3 = a3 / np.linalg.norm(a3, axis=1)[:, None]
         A = np.stack([np.cross(a2, a3), a2, a3], axis=2)
-        t0, t1 = self._t
+        t0, t1 = self.model.beam.mesh.t
         c = (np.einsum("kij,kij->k", A[t0], A[t1]) - 1.0) / 2.0
         ang = np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
         for el in np.nonzero(ang > self.max_element_rotation_deg)[0]:

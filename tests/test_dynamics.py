@@ -82,5 +82,5 @@ def test_mesh_gamma_is_the_time_derivative_of_B(element, rng):
     r_static = s.residual(q, np.zeros(s.n), np.zeros(s.n))
     p = s.full(q)
     _, Bn, _ = s.layout.evaluate_nodes(p, second=False)
-    Mr = s._reduce(Bn, s.M @ edd_fd)
+    Mr = s.reduced.reduce(Bn, s.M @ edd_fd)
     np.testing.assert_allclose(r - r_static, Mr, rtol=0, atol=1e-5 * np.abs(Mr).max())

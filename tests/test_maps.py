@@ -81,6 +81,27 @@ def test_reduced_tangent_against_finite_differences(element, rng):
     assert np.abs((B.T @ Ke @ B).toarray() - fd).max() > 1e-4 * np.abs(K).max()
 
 
+@pytest.mark.parametrize("element", ["ancf24", "crbf18", "crbf14"])
+def test_reduced_tangent_with_a_follower_moment(element, rng):
+    # a nodal moment acts through the gradients, F = L e(p): its stiffness -B^T L B enters
+    # the mapped tangent node by node (statics' element-level path); check against FD of r(p)
+    from skfem_crbf import nodal_moment
+    model = _model(element, geom=arc_beam(1.0, 1.2, 3, 0.1, 0.05))
+    loads = nodal_moment(model, model.beam.nnodes - 1, (2e3, -1e3, 5e3))
+    p = model.p0 + 0.1 * rng.standard_normal(model.n_p) if element == "ancf24" else _random_state(model, rng)
+
+    def r(q):
+        return model.reduced_residual(q, loads.force(model.to_ancf(q)), tangent=False)
+    _, K = model.reduced_residual(p, loads.force(model.to_ancf(p)), loads.stiffness())
+    K = K.toarray()
+    h = 1e-6
+    fd = np.column_stack([(r(p + h * d) - r(p - h * d)) / (2 * h) for d in np.eye(model.n_p)])
+    np.testing.assert_allclose(K, fd, rtol=0, atol=1e-6 * np.abs(K).max())
+    # the load stiffness is not negligible here
+    _, K0 = model.reduced_residual(p, loads.force(model.to_ancf(p)))
+    assert np.abs(K0.toarray() - fd).max() > 1e-4 * np.abs(K).max()
+
+
 @pytest.mark.parametrize("element", CRBF)
 def test_rigid_rotation_gives_zero_force(element, rng):
     model = _model(element)

@@ -43,21 +43,46 @@ F["quadrature_cells"] = section(q, "tip u_y per cell")
 F["profile_ancf24"] = strip_wrote(text("profile_ancf24"))
 F["profile_crbf12"] = strip_wrote(text("profile_crbf12"))
 
+# header
+M = J["kernels"]["machine"]
+F["machine"] = (f"{M['cpu']}, {M['cores']} cores; Python {M['python']}, numpy {M['numpy']}, numba {M['numba']}, "
+                f"scipy {M['scipy']}, scikit-fem {M['scikit-fem']}")
+gits = {k: J[k]["git"] for k in J}
+commits = sorted({g["commit"][:7] for g in gits.values() if g.get("commit")})
+dirty = any(g.get("dirty") for g in gits.values())
+F["commits"] = ("commit " if len(commits) == 1 else "commits ") + ", ".join(f"`{c}`" for c in commits) + (
+    " (with uncommitted changes in the tree)" if dirty else "")
+loads = [x for k in J for x in (J[k]["machine"]["load_average_at_start"], J[k]["machine"]["load_average_at_end"]) if x]
+F["loads"] = f"{min(x[0] for x in loads):.2f}-{max(x[0] for x in loads):.2f}"
+yes = lambda ok: "yes" if ok else "**no**"
+
 # targets
 P = J["pendulum"]
 cells = {(r["preset"], r["element"], r["elements"]): r for r in P["time_to_accuracy"]}
 t55 = cells[("thin", "ancf24", 55)]
 F["t_thin55"] = f"{t55['wall_time_s']:.2f} s (median) at h = {t55['h_ms']:g} ms, NRMSE {100 * t55['nrmse_tip_x']:.3f} %"
+F["t_thin55_met"] = yes(t55["wall_time_s"] < 2.0 and t55["nrmse_tip_x"] < 0.01)
+F["thin55_screen"] = "; ".join(
+    f"h = {c['h_ms']:g} ms: {c['wall_time_s']:.2f} s, NRMSE {100 * c['nrmse_tip_x']:.3f} %, "
+    f"{c['stats']['newton_iterations'] / c['stats']['steps']:.1f} Newton iterations per step, "
+    f"{c['stats']['rejected_steps']} rejected steps" for c in t55["candidates"])
 F["thin55_runs"] = ", ".join(f"{x:.2f}" for x in t55["wall_time_runs_s"])
 thin55 = [r for r in P["time_to_accuracy"] if r["preset"] == "thin" and r["elements"] == 55]
 worst = max(thin55, key=lambda r: r["wall_time_s"])
 F["t_all55"] = (f"slowest {worst['element'].upper()} {worst['wall_time_s']:.2f} s; "
                 + ", ".join(f"{r['element'].upper()} {r['wall_time_s']:.2f} s" for r in thin55 if r is not worst))
+F["t_all55_met"] = yes(all(r["wall_time_s"] < 3.0 for r in thin55))
+reach = lambda r, h: any(c["h_ms"] == h and c["nrmse_tip_x"] < 0.01 for c in r["candidates"])
+F["reach10"] = ", ".join(f"{r['preset']} {r['element'].upper()} {r['elements']}" for r in P["time_to_accuracy"]
+                         if reach(r, 10.0)) or "none"
+F["no_reach"] = ", ".join(f"{r['preset']} {r['element'].upper()} {r['elements']}" for r in P["time_to_accuracy"]
+                          if not any(c["nrmse_tip_x"] < 0.01 for c in r["candidates"])) or "none"
 sl = P["slopes"]
 ws = max(sl, key=lambda s: s["slope_per_step"])
 F["t_slope"] = f"largest {ws['element'].upper()} {ws['slope_per_step']:.3f} (all: " + ", ".join(
     f"{s['element'].upper()} {s['slope_per_step']:.3f}" for s in sl) + ")"
 F["slope_range"] = rng([s["slope_per_step"] for s in sl], "{:.3f}")
+F["t_slope_met"] = yes(all(s["slope_per_step"] <= 1.15 for s in sl))
 F["slope_it_range"] = rng([s["slope_per_iteration"] for s in sl], "{:.3f}")
 F["slope_diff"] = rng([s["slope_per_step"] - s["slope_per_iteration"] for s in sl], "{:.2f}")
 sc = {(r["element"], r["elements"]): r for r in P["scaling"]}
@@ -70,11 +95,12 @@ S = J["static"]
 srow = {(r["element"], r["model"], r["elements"]): r for r in S["results"]}
 c = srow[("ancf24", "ecm", 40)]
 F["t_cantilever"] = f"{1e3 * c['wall_time_s']:.1f} ms median, {1e3 * c['wall_time_min_s']:.1f} ms best of {c['repeats']}"
-el = [r for r in S["results"] if "element_level" in r]
-sp = lambda r: r["solve_time_s"] / r["element_level"]["solve_time_s"]
-F["el_speedup40"] = rng([sp(r) for r in el if r["elements"] == 40])
-F["el_speedup10"] = rng([sp(r) for r in el if r["elements"] == 10])
-F["el_tipdiff"] = f"{max(abs(r['element_level']['tip_uy'] / r['tip_uy'] - 1) for r in el):.0e}"
+F["t_cantilever_met"] = yes(c["wall_time_s"] < 0.1)
+F["setup_share"] = f"{100 * c['setup_time_s'] / c['wall_time_s']:.0f}"
+its = {}
+for r in S["results"]:
+    its.setdefault(r["model"], set()).add(r["newton_iterations"])
+F["static_its"] = "; ".join(f"{m.upper()} " + "/".join(str(i) for i in sorted(v)) for m, v in sorted(its.items()))
 # kernels
 K = J["kernels"]["results"]
 kr = {(r["element"], r["model"], r["elements"]): r for r in K}
@@ -85,22 +111,54 @@ F["k_f_lin"] = rng([r["kernel_force_us_per_element"] for r in lin], "{:.1f}")
 F["k_fk_ancf"] = rng([r["kernel_tangent_us_per_element"] for r in anc], "{:.1f}")
 F["k_fk_lin"] = rng([r["kernel_tangent_us_per_element"] for r in lin], "{:.1f}")
 F["k_ratio"] = rng([r["kernel_tangent_s"] / r["kernel_force_s"] for r in K if r["elements"] == 55], "{:.1f}")
+F["k_pf_ancf"] = rng([r["points_force_us_per_element"] for r in anc], "{:.1f}")
+F["k_pf_lin"] = rng([r["points_force_us_per_element"] for r in lin], "{:.1f}")
+F["k_pfk_ancf"] = rng([r["points_tangent_us_per_element"] for r in anc], "{:.1f}")
+F["k_pfk_lin"] = rng([r["points_tangent_us_per_element"] for r in lin], "{:.1f}")
+k55 = [r for r in K if r["elements"] == 55]
+F["k_speed_f"] = rng([r["points_force_s"] / r["kernel_force_s"] for r in k55], "{:.1f}")
+F["k_speed_fk"] = rng([r["points_tangent_s"] / r["kernel_tangent_s"] for r in k55], "{:.1f}")
 G = J["kernels"]["growth"]
-F["k_slope_range"] = rng([g[c] for g in G for c in ("kernel_force", "kernel_tangent")], "{:.3f}")
+F["k_slope_range"] = rng([g[c] for g in G for c in ("kernel_force", "kernel_tangent", "points_force",
+                                                    "points_tangent")], "{:.3f}")
 ident = [r for r in K if r["element"] in ("ancf24", "linbeam18") and r["elements"] >= 55]
 F["k_ident_extra"] = rng([100 * (r["mapped_tangent_s"] / r["kernel_tangent_s"] - 1) for r in ident], "{:.0f}")
 crbf = [r for r in K if r["element"].startswith("crbf")]
 F["k_map_extra"] = rng([r["mapped_tangent_us_per_element"] - r["kernel_tangent_us_per_element"]
                         for r in crbf if r["elements"] == 55], "{:.0f}")
 F["k_map_ratio5"] = rng([r["mapped_tangent_s"] / r["kernel_tangent_s"] for r in crbf if r["elements"] == 5], "{:.1f}")
+F["k_map_share"] = rng([100 * (1 - r["kernel_tangent_s"] / r["mapped_tangent_s"]) for r in crbf if r["elements"] == 55],
+                       "{:.0f}")
 # quadrature
 Q = J["quadrature"]["results"]
 qr = {(r["element"], r["model"], r["rule"]): r for r in Q}
 F["q_322_kernel"] = f"{qr[('ancf24', 'ecm', '3x2x2+3')]['kernel_speedup']:.1f}"
-F["q_322_solve"] = f"{qr[('ancf24', 'ecm', '3x2x2+3')]['cantilever_speedup']:.2f}"
-q433 = [r for r in Q if r["rule"] in ("4x3x3", "4x3x3+4")]
-F["q_433_kernel"] = rng([r["kernel_speedup"] for r in q433])
-F["q_433_solve"] = rng([r["cantilever_speedup"] for r in q433])
+F["q_gram_ancf"] = rng([r["gram_tangent_us_per_element"] for r in Q if r["element"] in ("ancf24", "crbf18", "crbf14")],
+                       "{:.1f}")
+F["q_gram_lin"] = rng([r["gram_tangent_us_per_element"] for r in Q if r["element"] in ("linbeam18", "crbf12")],
+                      "{:.1f}")
+F["q_solve_range"] = rng([r["cantilever_speedup"] for r in Q if r["rule"] != r["default_rule"]])
+F["q_setup_range"] = rng([r["gram_setup_us_per_element"] for r in Q], "{:.0f}")
+ANC, LIN = ("ancf24", "crbf18", "crbf14"), ("linbeam18", "crbf12")
+def chg(elements, rules, tables=("table4", "table5"), n=None, key="change_vs_default"):
+    return max(abs(c[key]) for r in Q if r["element"] in elements and r["rule"] in rules
+               for c in r["cells"] if c["table"] in tables and (n is None or c["elements"] == n))
+F["q_2x2_gcm"] = f"{max(chg(ANC, ('5x2x2',)), chg(LIN, ('3x2x2',))):.1e}"
+F["q_2x2_ecm"] = f"{max(chg(ANC, ('5x2x2+5',)), chg(LIN, ('3x2x2+3',))):.1e}"
+exact_p = [abs(c["diff_vs_paper"]) for r in Q if r["element"] in ("ancf24", "linbeam18") and r["rule"] == r["default_rule"]
+           for c in r["cells"] if c["table"] in ("table4", "table5") and c["diff_vs_paper"] is not None]
+sec2_p = [abs(c["diff_vs_paper"]) for r in Q if (r["element"], r["rule"]) in
+          [(e, x) for e in ("ancf24",) for x in ("5x2x2", "5x2x2+5")] + [("linbeam18", x) for x in ("3x2x2", "3x2x2+3")]
+          for c in r["cells"] if c["table"] in ("table4", "table5") and c["diff_vs_paper"] is not None]
+F["q_paper_exact"] = f"{max(exact_p):.0e}"
+F["q_paper_2x2"] = f"{min(sec2_p):.1e}-{max(sec2_p):.1e}"
+F["q_4ax_anc"] = f"{chg(('ancf24', 'crbf18'), ('4x3x3', '4x3x3+4'), ('table4',)):.0e}"
+F["q_4ax_c14"] = f"{chg(('crbf14',), ('4x3x3', '4x3x3+4'), ('table4',)):.0e}"
+F["q_3ax_anc"] = f"{chg(('ancf24', 'crbf18'), ('3x3x3', '3x3x3+3'), ('table4',)):.0e}"
+F["q_3ax_c14"] = f"{chg(('crbf14',), ('3x3x3', '3x3x3+3'), ('table4',)):.1e}"
+F["q_lin2"] = "; ".join(f"{m.upper()} {chg(LIN, (rule,), ('table5',), 20):.1e} at 20 elements, "
+                        f"{chg(LIN, (rule,), ('table5',), 40):.1e} at 40"
+                        for m, rule in (("gcm", "2x3x3"), ("ecm", "2x3x3+2")))
 F["q_small_max"] = f"{max(abs(c['change_vs_default']) for r in Q for c in r['cells'] if c['table'] in ('table2', 'table3')):.1e}"
 # pendulum prose
 cand = lambda key, h: next(c for c in cells[key]["candidates"] if c["h_ms"] == h)
@@ -109,10 +167,6 @@ F["ref_dt_thick"] = f"{100 * cand(('thick', 'ancf24', 55), 1.0)['nrmse_tip_x']:.
 F["ref_dx_thin"] = f"{100 * cand(('thin', 'ancf24', 25), 2.0)['nrmse_tip_x']:.3f}"
 F["ref_dx_thick"] = f"{100 * cand(('thick', 'ancf24', 25), 2.0)['nrmse_tip_x']:.3f}"
 F["lin55_best"] = " / ".join(f"{100 * cells[('thin', e, 55)]['best_nrmse_tip_x']:.2f} %" for e in ("linbeam18", "crbf12"))
-h10 = cand(("thin", "ancf24", 55), 10.0)["stats"]
-h5 = cand(("thin", "ancf24", 55), 5.0)["stats"]
-F["h10_stats"] = (f"{h10['newton_iterations'] / h10['steps']:.1f} Newton iterations per step against "
-                  f"{h5['newton_iterations'] / h5['steps']:.1f}, and {h10['rejected_steps']} rejected (halved) steps")
 A = P["adams"]
 ad = {(r["preset"], r["element"]): r for r in A}
 ratio = lambda pr: [ad[(pr, e)]["wall_time_s"] / cells[(pr, e, 5)]["wall_time_s"] for e in {e for _, e in ad}]
@@ -136,19 +190,19 @@ def pct(name, keys):
         if len(cells_) == 5 and any(k in cells_[0] for k in keys):
             out += float(cells_[3])
     return f"{out:.0f}"
-F["pa_forces"] = pct("profile_ancf24", ["(forces)"])
-F["pa_tangent"] = pct("profile_ancf24", ["(forces_and_tangent)"])
+F["pa_forces"] = pct("profile_ancf24", ["(_forces)"])
+F["pa_tangent"] = pct("profile_ancf24", ["(_forces_and_tangent)"])
 F["pa_lu"] = pct("profile_ancf24", ["linalg.py"])
 F["pa_energy"] = pct("profile_ancf24", ["(energy)"])
 st = J["profile_ancf24"]["profile"]["stats"]
 F["pa_its"] = f"{st['newton_iterations'] / st['steps']:.1f}"
 F["pa_tans"] = f"{st['tangent_evaluations'] / st['steps']:.2f}"
-fo = next(f for f in fa if "(forces)" in f["function"])
+fo = next(f for f in fa if "(_forces)" in f["function"])
 F["pa_force_ms"] = f"{1e3 * fo['own_s'] / fo['calls']:.2f}"
 F["pa_force_us_el"] = f"{1e6 * fo['own_s'] / fo['calls'] / 55:.1f}"
-F["pc_forces"] = pct("profile_crbf12", ["(forces)"])
+F["pc_forces"] = pct("profile_crbf12", ["(_forces)"])
 F["pc_rot"] = pct("profile_crbf12", ["euler_xyz_derivatives"])
-F["pc_map"] = pct("profile_crbf12", ["c_einsum", "maps.py", "layout.py", "numpy.zeros"])
+F["pc_map"] = pct("profile_crbf12", ["c_einsum", "maps.py", "layout.py", "reduced.py", "numpy.zeros"])
 F["energy_out"] = "\n    ".join(text("energy").splitlines())
 F["energy_snippet"] = "\n".join("    " + l for l in open(HERE / "energy_cmd.py").read().rstrip().splitlines())
 

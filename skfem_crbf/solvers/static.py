@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .linalg import banded_lu_of
+from ..reduced import ReducedMap
+from .linalg import BandedLU
 
 
 class StaticSolveError(RuntimeError):
@@ -94,6 +95,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     if not np.all(np.isfinite(loads.constant)):
         raise ValueError("the external load contains NaN or infinite values")
     fscale = max(np.linalg.norm(loads.constant), 1.0)
+    reduced = ReducedMap(model, free)  # tangents go straight into band storage on the free unknowns
 
     lam, dlam = 0.0, 1.0 / load_steps
     iterations = cutbacks = 0
@@ -102,7 +104,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         dlam = min(dlam, 1.0 - lam)
         target = lam + dlam
         trial = p.copy()
-        ok, it = _newton(model, loads, trial, free, target, tol, max_iter, fscale)
+        ok, it = _newton(model, loads, trial, reduced, target, tol, max_iter, fscale)
         iterations += it
         if ok:
             p, lam = trial, target
@@ -122,13 +124,13 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
                         wall_time_s=time.perf_counter() - t0, history=history)
 
 
-def _newton(model, loads, p, free, lam, tol, max_iter, fscale):
+def _newton(model, loads, p, reduced, lam, tol, max_iter, fscale):
     """Newton iterations in place on ``p``; returns (converged, iterations)."""
+    free = reduced.free
     r0 = None
     for it in range(1, max_iter + 1):
-        e = model.to_ancf(p)
-        R, K = model.reduced_residual(p, loads.force(e, lam), loads.stiffness(lam))
-        Rf = R[free]
+        fext = loads.force(None if loads.linear is None else model.to_ancf(p), lam)
+        Rf, S = model.reduced_forces(p, fext, loads.stiffness(lam), reduced=reduced)
         rn = np.linalg.norm(Rf)
         if not np.isfinite(rn):
             return False, it
@@ -139,8 +141,8 @@ def _newton(model, loads, p, free, lam, tol, max_iter, fscale):
         if it > 3 and rn > 1e6 * max(r0, tol * fscale):
             return False, it
         try:
-            # reduced coordinates are numbered node by node: K is banded
-            dp = banded_lu_of(K[free][:, free]).solve(-Rf)
+            # reduced coordinates are numbered node by node: the tangent is banded
+            dp = BandedLU(reduced.band(S), reduced.assembler.kl, reduced.assembler.ku).solve(-Rf)
         except np.linalg.LinAlgError:
             return False, it
         if not np.all(np.isfinite(dp)):
