@@ -208,6 +208,39 @@ def internal_forces(E: np.ndarray, form: GramForm, tangent: bool = True):
     return f, K
 
 
+def strain_energy(E: np.ndarray, form: GramForm) -> np.ndarray:
+    """Elastic energy per element, ``U = 1/2 (u - u0)^T H (u - u0)`` (Eq. 25 / 26), (nel,).
+
+    A positive quadratic form of the accurately formed ``u - u0``: no
+    cancellation between large terms, unlike ``1/2 eps^T D eps`` with
+    ``eps = (C - I) / 2`` near the reference.
+    """
+    if E.shape != form.E0.shape:
+        raise ValueError(f"nodal matrices of shape {E.shape} do not fit the form's {form.E0.shape}")
+    U = np.empty(E.shape[0])
+    _energy(np.ascontiguousarray(E, dtype=float), form.E0, form.H, form.cls, form.pairs,
+            form.translation, form.anchor, U)
+    return U
+
+
+@njit(cache=True, fastmath=_FAST)
+def _energy(E, E0, H, cls, pairs, t, anchor, U):
+    nsh = E.shape[2]
+    m = pairs.shape[0]
+    Es = np.empty((3, nsh))
+    D = np.empty((3, nsh))
+    du = np.empty(m)
+    P = np.empty((nsh, nsh))
+    for e in range(E.shape[0]):
+        _stress(E, E0, e, H, cls[e], pairs, t, anchor, Es, D, du, P)
+        # P holds H du with the off-diagonal entries halved: undo that for the dot product
+        acc = 0.0
+        for i in range(m):
+            a, c = pairs[i, 0], pairs[i, 1]
+            acc += du[i] * (P[a, a] if a == c else 2.0 * P[a, c])
+        U[e] = 0.5 * acc
+
+
 @njit(cache=True, fastmath=_FAST)
 def _stress(E, E0, e, H, c_e, pairs, t, anchor, Es, D, du, P):
     """Shifted nodal matrix Es of element e and P = sym(dU/dG) = sym(H (u - u0))."""

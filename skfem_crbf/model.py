@@ -178,7 +178,10 @@ class BeamModel:
 
     def strain_energy(self, e: np.ndarray) -> float:
         """Total elastic energy U (Eq. 25 / 26)."""
-        return float(strain_energy(self.element_coordinates(e), self.rules).sum())
+        E = self.element_coordinates(e)
+        if self.form is not None:
+            return float(gram.strain_energy(E, self.form).sum())
+        return float(strain_energy(E, self.rules).sum())
 
     def mass_matrix(self) -> sp.csr_matrix:
         """Constant ANCF mass matrix M = int rho S^T S dV (sparse, cached)."""

@@ -83,6 +83,9 @@ def test_gram_kernel_matches_point_by_point_integration(element, model_name, rng
     np.testing.assert_allclose(K, K_np, rtol=0, atol=1e-12 * np.abs(K_np).max())
     np.testing.assert_allclose(gram.internal_forces(E, model.form, tangent=False), f,
                                rtol=0, atol=1e-14 * np.abs(f).max())
+    from skfem_crbf.kernels import strain_energy
+    np.testing.assert_allclose(gram.strain_energy(E, model.form), strain_energy(E, model.rules, backend="numpy"),
+                               rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("element", ["ancf24", "linbeam18"])

@@ -55,6 +55,7 @@ F["commits"] = ("commit " if len(commits) == 1 else "commits ") + ", ".join(f"`{
 loads = [x for k in J for x in (J[k]["machine"]["load_average_at_start"], J[k]["machine"]["load_average_at_end"]) if x]
 F["loads"] = f"{min(x[0] for x in loads):.2f}-{max(x[0] for x in loads):.2f}"
 yes = lambda ok: "yes" if ok else "**no**"
+met = lambda ok: "met" if ok else "**not met**"
 
 # targets
 P = J["pendulum"]
@@ -62,6 +63,7 @@ cells = {(r["preset"], r["element"], r["elements"]): r for r in P["time_to_accur
 t55 = cells[("thin", "ancf24", 55)]
 F["t_thin55"] = f"{t55['wall_time_s']:.2f} s (median) at h = {t55['h_ms']:g} ms, NRMSE {100 * t55['nrmse_tip_x']:.3f} %"
 F["t_thin55_met"] = yes(t55["wall_time_s"] < 2.0 and t55["nrmse_tip_x"] < 0.01)
+F["t_thin55_met2"] = met(t55["wall_time_s"] < 2.0 and t55["nrmse_tip_x"] < 0.01)
 F["thin55_screen"] = "; ".join(
     f"h = {c['h_ms']:g} ms: {c['wall_time_s']:.2f} s, NRMSE {100 * c['nrmse_tip_x']:.3f} %, "
     f"{c['stats']['newton_iterations'] / c['stats']['steps']:.1f} Newton iterations per step, "
@@ -72,6 +74,7 @@ worst = max(thin55, key=lambda r: r["wall_time_s"])
 F["t_all55"] = (f"slowest {worst['element'].upper()} {worst['wall_time_s']:.2f} s; "
                 + ", ".join(f"{r['element'].upper()} {r['wall_time_s']:.2f} s" for r in thin55 if r is not worst))
 F["t_all55_met"] = yes(all(r["wall_time_s"] < 3.0 for r in thin55))
+F["t_all55_met2"] = met(all(r["wall_time_s"] < 3.0 for r in thin55))
 reach = lambda r, h: any(c["h_ms"] == h and c["nrmse_tip_x"] < 0.01 for c in r["candidates"])
 F["reach10"] = ", ".join(f"{r['preset']} {r['element'].upper()} {r['elements']}" for r in P["time_to_accuracy"]
                          if reach(r, 10.0)) or "none"
