@@ -106,3 +106,21 @@ def test_gram_kernel_keeps_precision_far_from_the_origin(element, rng):
 def test_unknown_kernel_is_rejected():
     with pytest.raises(ValueError, match="kernel"):
         BeamModel(straight_beam(1.0, 2, 0.1, 0.05), "ancf24", Material(2e7, 0.3), "gcm", kernel="fast")
+
+
+def test_gram_form_classes_follow_the_element_geometry(rng):
+    # a uniform straight beam has one element class; a graded one as many classes as lengths,
+    # and every element's form still reproduces the point-by-point forces
+    from skfem_crbf import gram
+    from skfem_crbf.kernels import internal_forces
+    uniform = BeamModel(straight_beam(1.0, 30, 0.1, 0.05, direction=(1, 2, -1)), "ancf24",
+                        Material(2e7, 0.3), "ecm")
+    assert uniform.form.H.shape[0] == 1
+    nodes = np.array([0.0, 0.1, 0.2, 0.45, 0.7, 0.85, 1.0])  # lengths 0.1, 0.25, 0.15
+    graded = BeamModel(straight_beam(1.0, 6, 0.1, 0.05, nodes=nodes), "ancf24", Material(2e7, 0.3), "gcm")
+    assert graded.form.H.shape[0] == 3
+    assert len(set(graded.form.cls[[0, 1]])) == 1 and len(set(graded.form.cls[[2, 3]])) == 1
+    E = graded.element_coordinates(_deformed(graded, rng))
+    f_np = internal_forces(E, graded.rules, tangent=False, backend="numpy")
+    np.testing.assert_allclose(gram.internal_forces(E, graded.form, tangent=False), f_np,
+                               rtol=0, atol=1e-12 * np.abs(f_np).max())

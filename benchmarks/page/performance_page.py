@@ -196,7 +196,7 @@ def pct(name, keys):
 F["pa_forces"] = pct("profile_ancf24", ["(_forces)"])
 F["pa_tangent"] = pct("profile_ancf24", ["(_forces_and_tangent)"])
 F["pa_lu"] = pct("profile_ancf24", ["linalg.py"])
-F["pa_energy"] = pct("profile_ancf24", ["(energy)"])
+F["pa_energy"] = pct("profile_ancf24", ["(_energy)"])
 st = J["profile_ancf24"]["profile"]["stats"]
 F["pa_its"] = f"{st['newton_iterations'] / st['steps']:.1f}"
 F["pa_tans"] = f"{st['tangent_evaluations'] / st['steps']:.2f}"
