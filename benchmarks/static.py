@@ -19,7 +19,6 @@ Run from the repository root::
 from __future__ import annotations
 
 import sys
-import time
 
 import numpy as np
 

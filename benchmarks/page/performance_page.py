@@ -54,6 +54,29 @@ F["commits"] = ("commit " if len(commits) == 1 else "commits ") + ", ".join(f"`{
     " (with uncommitted changes in the tree)" if dirty else "")
 loads = [x for k in J for x in (J[k]["machine"]["load_average_at_start"], J[k]["machine"]["load_average_at_end"]) if x]
 F["loads"] = f"{min(x[0] for x in loads):.2f}-{max(x[0] for x in loads):.2f}"
+# durations from run_all.sh's log (the last start/end pair of each benchmark)
+def _durations():
+    import datetime
+    out = {}
+    try:
+        lines = open(B + "log").read().splitlines()
+    except OSError:
+        return out
+    start = {}
+    for line in lines:
+        parts = line.split()
+        if len(parts) >= 3 and parts[1] in ("start", "end"):
+            t = datetime.datetime.strptime(parts[2], "%H:%M:%S")
+            if parts[1] == "start":
+                start[parts[0]] = t
+            elif parts[0] in start:
+                out[parts[0]] = (t - start[parts[0]]).total_seconds() % 86400
+    return out
+DUR = _durations()
+for name in ("kernels", "static", "quadrature", "pendulum"):
+    d = DUR.get(name)
+    F["dur_" + name] = ("took " + (f"{d:.0f} s" if d < 120 else f"{d / 60:.1f} min") + " in this run") if d is not None \
+        else "see benchmarks/README.md for its duration"
 yes = lambda ok: "yes" if ok else "**no**"
 met = lambda ok: "met" if ok else "**not met**"
 
@@ -177,13 +200,7 @@ F["adams_thin"] = rng(ratio("thin"), "{:.1f}")
 F["adams_thick"] = rng(ratio("thick"), "{:.1f}")
 F["adams_steps_thin"] = rng([r["stats"]["steps"] for r in A if r["preset"] == "thin"], "{:d}")
 # profile
-def prof(name):
-    fs = J[name]["profile"]["functions"]
-    tot = J[name]["profile"]["wall_time_s"]
-    return {f["function"]: f for f in fs}, fs
-pa, fa = prof("profile_ancf24")
-share = lambda fs, key: 100 * sum(f["own_s"] for f in fs if key in f["function"]) / sum(
-    f["own_s"] for f in fs) if False else None
+fa = J["profile_ancf24"]["profile"]["functions"]
 def pct(name, keys):
     # own-time percentage as printed by the profile table (own / total own time of the run)
     table = text(name)

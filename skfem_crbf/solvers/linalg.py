@@ -54,17 +54,6 @@ def band_to_dense(ab: np.ndarray, kl: int, ku: int) -> np.ndarray:
     return A
 
 
-def banded_lu_of(A) -> BandedLU:
-    """Banded LU of a sparse matrix (any format), bandwidths read off its pattern."""
-    C = A.tocoo()
-    kl = int(np.max(C.row - C.col, initial=0))
-    ku = int(np.max(C.col - C.row, initial=0))
-    n = A.shape[0]
-    ab = np.zeros((2 * kl + ku + 1, n))
-    np.add.at(ab, (kl + ku + C.row - C.col, C.col), C.data)
-    return BandedLU(ab, kl, ku)
-
-
 @njit(cache=True)
 def _csr_matvec(indptr, indices, data, x, y):
     for i in range(indptr.size - 1):
