@@ -87,7 +87,7 @@ def gram_setup_time(element: str, model: str, rule, n: int = 55) -> float:
     m = cantilever_model(element, n, model, **rule_options(rule))
     E0 = m.element_coordinates(m.e0)
     t0 = time.perf_counter()
-    gram.gram_form(m.rules, E0)
+    gram.gram_form(m.rules, E0, m.form.translation)
     return time.perf_counter() - t0
 
 

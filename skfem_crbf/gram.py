@@ -93,15 +93,6 @@ class GramForm:
         return self._Hx
 
 
-def _translation(N: np.ndarray) -> np.ndarray:
-    """t with ``N t = 1`` at every point (rigid translation of the element)."""
-    t, *_ = np.linalg.lstsq(N, np.ones(N.shape[0]), rcond=None)
-    if not np.allclose(N @ t, 1.0, rtol=0, atol=1e-10):  # pragma: no cover - every parent has it
-        raise ValueError("the parent basis cannot represent a rigid translation")
-    t[np.abs(t) < 1e-12] = 0.0
-    return t
-
-
 def strain_map(g: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     """L_q: Voigt strain per distinct Gram entry, shape (nel, nq, 6, m).
 
@@ -124,7 +115,7 @@ def _shift(E: np.ndarray, t: np.ndarray, anchor: int) -> np.ndarray:
     return E - (E[:, :, anchor] / t[anchor])[:, :, None] * t[None, None, :]
 
 
-def gram_form(rules, E0: np.ndarray) -> GramForm:
+def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
     """Integrate the quadratic form of the elastic energy over ``rules``.
 
     Parameters
@@ -135,6 +126,9 @@ def gram_form(rules, E0: np.ndarray) -> GramForm:
     E0
         Reference nodal matrices (nel, 3, nsh), stress-free by construction
         of the rules (``F(E0) = R0``).
+    translation
+        Coefficients of the constant field of the parent basis
+        (:func:`skfem_crbf.quadrature.translation_coefficients`).
     """
     nsh = rules[0].g.shape[2]
     pairs = np.array([(a, b) for a in range(nsh) for b in range(a, nsh)], dtype=np.int64)
@@ -152,13 +146,19 @@ def gram_form(rules, E0: np.ndarray) -> GramForm:
         Lw = (L * w[:, :, None, None]).reshape(ncl, nq * 6, m)
         H = H + np.matmul(Lw.transpose(0, 2, 1), DL.reshape(ncl, nq * 6, m))
         b = b + np.einsum("v,eqvm,eq->em", eps0, DL, w)
-    t = _translation(rules[0].N[0])
+    t = np.asarray(translation, dtype=float)
     anchor = int(np.flatnonzero(t)[0])
     E0s = _shift(np.asarray(E0, dtype=float), t, anchor)
     u0 = np.einsum("eka,ekb->eab", E0s, E0s)[:, pairs[:, 0], pairs[:, 1]]
-    # dU/du vanishes at the reference: checks rules and E0 belong together
-    if not np.allclose(np.einsum("emn,en->em", H[cls], u0), b[cls], rtol=0, atol=1e-9 * np.abs(b).max()):
-        raise ValueError("the reference configuration is not stress-free under these rules")
+    # dU/du vanishes at the reference: checks rules and E0 belong together (per element,
+    # relative to its own coefficients, so that tiny elements beside large ones are judged fairly)
+    res = np.abs(np.einsum("emn,en->em", H[cls], u0) - b[cls]).max(axis=1)
+    bad = np.flatnonzero(~(res <= 1e-8 * np.abs(b[cls]).max(axis=1)))
+    if bad.size:
+        raise ValueError(f"the reference configuration is not stress-free under these rules in elements "
+                         f"{bad.tolist()[:10]}: an element far shorter than its section (e.g. 1e-5 of it) makes "
+                         "its energy form ill-conditioned; merge it with a neighbour or use "
+                         "BeamModel(..., kernel='points')")
     return GramForm(H=np.ascontiguousarray(H), cls=cls.astype(np.int64), E0=np.ascontiguousarray(E0s),
                     pairs=pairs, index=index, translation=t, anchor=anchor)
 

@@ -20,9 +20,9 @@ from .kernels import internal_forces, strain_energy, consistent_mass, body_force
 from .layout import NodalLayout
 from .maps import ELEMENTS, element_map
 from .material import Material, MODELS, ecm_split
-from .reduced import ReducedMap, node_blocks_of
+from .reduced import ReducedMap, node_blocks_of, split_node_local
 from .quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
-                         build_rule, centerline_rule, section_rule)
+                         build_rule, centerline_rule, section_rule, translation_coefficients)
 
 
 def _element_coordinates(e: np.ndarray, element_dofs: np.ndarray) -> np.ndarray:
@@ -111,7 +111,8 @@ class BeamModel:
         self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule = self.rules[0]
         self.kernel = kernel
-        self.form = gram.gram_form(self.rules, E0) if kernel == "gram" else None
+        self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem)) \
+            if kernel == "gram" else None
         self._assembler = Assembler(self.element_dofs.T, self.n_e)
         # e[_gather] is the (nel, 3, nsh) nodal-matrix array, contiguous, in one indexing step
         nd, nel = self.element_dofs.shape
@@ -207,7 +208,8 @@ class BeamModel:
         fext
             ANCF external force at this state (array of n_e).
         Kext
-            ``dF_ext/de`` (sparse, node-local: nodal moments) or None.
+            ``dF_ext/de`` (sparse, node-local: nodal moments) or None; loads
+            that couple different nodes need :meth:`reduced_residual`.
         reduced
             :class:`~skfem_crbf.reduced.ReducedMap` of the coordinates to keep
             (default: all).
@@ -237,10 +239,17 @@ class BeamModel:
         The tangent is ``K_p = B^T K_e B - sum_i Q_i d2e_i/dp2`` with Q the
         total generalized ANCF force (see :meth:`reduced_forces`).
         """
+        rest = None
+        if tangent and Kext is not None:
+            Kext, rest = split_node_local(Kext, self.layout.ne)
         out = self.reduced_forces(p, fext, Kext, tangent)
         if not tangent:
             return out
-        return out[0], self._reduced_all().csr(out[1])
+        K = self._reduced_all().csr(out[1])
+        if rest is not None:  # couplings between nodes: the global sparse B^T K_ext B
+            _, B, _ = self.layout.evaluate(p, second=False)
+            K = (K - B.T @ rest @ B).tocsr()
+        return out[0], K
 
     def _reduced_all(self):
         if self._reduced is None:

@@ -97,6 +97,16 @@ def section_factors(kinds, y, z):
     return c, dc
 
 
+def translation_coefficients(elem) -> np.ndarray:
+    """t with ``sum_a t_a S_a = 1``: the rigid translation of an element of a parent basis.
+
+    The position functions (DOF name ``r``, section factor 1) of the two
+    nodes sum to one for both parents (Hermite H1 + H3, linear N1 + N2), so
+    t is 1 on them and 0 on the gradient functions, exactly.
+    """
+    return np.array([1.0 if name == "r" else 0.0 for _node in (0, 1) for name in elem.dofnames])
+
+
 def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRule:
     """Tensor the scikit-fem axial rule of ``basis`` with a section rule.
 
@@ -126,6 +136,14 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRu
     dN[..., 2] = np.einsum("aeq,as->eqsa", phi, dc[..., 1])
     N = N.reshape(nel, nqa * ns, nsh)
     dN = dN.reshape(nel, nqa * ns, nsh, 3)
+    # J0 from positions relative to each element's first node: the gradient of a
+    # constant vanishes, and far from the origin this keeps J0 (and g) exact to
+    # the element's own size instead of to the distance from the origin
+    t = translation_coefficients(elem)
+    if not np.allclose(N @ t, 1.0, rtol=0, atol=1e-12):  # pragma: no cover - true for both parents
+        raise RuntimeError("the position functions of the parent basis do not sum to one")
+    a0 = int(np.flatnonzero(t)[0])
+    E0 = E0 - (E0[:, :, a0] / t[a0])[:, :, None] * t[None, None, :]
     J0 = np.einsum("eka,eqaj->eqkj", E0, dN)
     detJ0 = np.linalg.det(J0)
     if np.any(~np.isfinite(detJ0)) or np.any(detJ0 <= 0):

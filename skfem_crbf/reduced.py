@@ -123,15 +123,28 @@ class ReducedMap:
         return self.assembler.band(S)
 
 
-def node_blocks_of(K: sp.spmatrix, nnodes: int, ne: int) -> np.ndarray:
-    """Dense node-diagonal blocks (nnodes, ne, ne) of a sparse ANCF matrix that has no others.
+def split_node_local(K: sp.spmatrix, ne: int):
+    """``(local, rest)``: the node-diagonal blocks of a sparse ANCF matrix and the remainder (None if empty).
 
-    Configuration-dependent loads (nodal moments) couple the coordinates of
-    one node only; anything else cannot be mapped node by node.
+    Nodal moments couple the coordinates of one node only and map node by
+    node; a load that couples different nodes (e.g. a spring between two
+    nodes) leaves a remainder, which needs the global sparse path.
     """
     C = K.tocoo()
+    same = C.row // ne == C.col // ne
+    local = sp.csr_matrix((C.data[same], (C.row[same], C.col[same])), shape=K.shape)
+    if same.all():
+        return local, None
+    rest = sp.csr_matrix((C.data[~same], (C.row[~same], C.col[~same])), shape=K.shape)
+    return local, rest
+
+
+def node_blocks_of(K: sp.spmatrix, nnodes: int, ne: int) -> np.ndarray:
+    """Dense node-diagonal blocks (nnodes, ne, ne) of a sparse ANCF matrix that has no others."""
+    C = K.tocoo()
     if np.any(C.row // ne != C.col // ne):
-        raise ValueError("load stiffness couples different nodes; only node-local loads are supported")
+        raise ValueError("load stiffness couples different nodes; the element-level path needs node-local "
+                         "loads (use BeamModel.reduced_residual, or solve_static, which falls back to it)")
     out = np.zeros((nnodes, ne, ne))
     np.add.at(out, (C.row // ne, C.row % ne, C.col % ne), C.data)
     return out

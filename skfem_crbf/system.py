@@ -89,7 +89,6 @@ class BeamSystem:
             self._mass_lu = BandedLU(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
             # ANCF: the residual lives on the free coordinates only (fixed ones do not accelerate)
             self._M_free = CSRProduct(self.M[self.free][:, self.free])
-            self._F_free = self.F_ext[self.free]
 
         self.tip = int(np.argmax(model.beam.mesh.p[0]))
         self.tip_ref = model.node_position(model.e0, self.tip)
@@ -195,7 +194,7 @@ class BeamSystem:
         if self.identity:
             out = self._elastic(self.full(q), tangent)
             fel, Kel = out if tangent else (out, None)
-            r = self._M_free @ qdd + self.assembler.vector(fel) - self._F_free
+            r = self._M_free @ qdd + self.assembler.vector(fel) - self.F_ext[self.free]
             if not tangent:
                 return r
             return r, self.assembler.band(self.M_el + beta_p * Kel)
@@ -233,7 +232,7 @@ class BeamSystem:
         Raises :class:`~skfem_crbf.solvers.genalpha.RotationSingularityError`
         naming the node, the time and the remedy.
         """
-        if not np.isfinite(q.sum()):  # a NaN or inf anywhere makes the sum non-finite
+        if not np.isfinite(q).all():
             from .solvers.genalpha import StepFailure
             raise StepFailure(f"non-finite state at t = {t:.6g} s")
         if not self._rotations and not element_rotation:

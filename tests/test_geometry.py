@@ -60,3 +60,16 @@ def test_moment_rejected_on_linbeam():
     model = BeamModel(straight_beam(1.0, 2, 0.1, 0.1), "linbeam18", Material(1e9, 0.3))
     with pytest.raises(ValueError, match="force couple"):
         nodal_moment(model, 2, (0, 0, 1.0))
+
+
+def test_fine_mesh_far_from_the_origin_solves_as_at_the_origin():
+    # 1 mm elements 3 km from the origin: the reference geometry and the Gram form are built
+    # from element-relative positions, so the solution equals the one at the origin
+    tips = []
+    for origin in ((0.0, 0.0, 0.0), (3e3, 1.1e3, -1.8e3)):
+        beam = straight_beam(0.05, 50, 0.02, 0.02, origin=origin, direction=(1, 1, 0.3))
+        model = BeamModel(beam, "crbf18", Material(2.07e11, 0.3), "ecm")
+        tip = beam.nnodes - 1
+        res = solve_static(model, point_load(model, tip, (0.0, 0.0, -1e3)), model.clamp(0))
+        tips.append(model.node_position(res.e, tip) - model.node_position(model.e0, tip))
+    np.testing.assert_allclose(tips[1], tips[0], rtol=0, atol=1e-6 * np.abs(tips[0]).max())

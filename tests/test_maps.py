@@ -102,6 +102,39 @@ def test_reduced_tangent_with_a_follower_moment(element, rng):
     assert np.abs(K0.toarray() - fd).max() > 1e-4 * np.abs(K).max()
 
 
+def test_load_coupling_two_nodes_in_the_tangent_and_in_statics(rng):
+    # a linear spring between the positions of nodes 1 and 3 couples different nodes: the mapped
+    # tangent takes the global sparse path; check it by finite differences, then solve statics with it
+    import scipy.sparse as sp
+    from skfem_crbf import Loads, point_load, solve_static
+    model = _model("crbf18", n=4)
+    k = model.n_e // model.beam.nnodes
+    rows, cols, vals = [], [], []
+    for i in range(3):  # F_a = -c (r_a - r_b), F_b = -c (r_b - r_a)
+        a, b = k + i, 3 * k + i
+        rows += [a, a, b, b]
+        cols += [a, b, b, a]
+        vals += [-1e5, 1e5, -1e5, 1e5]
+    spring = Loads(np.zeros(model.n_e), sp.csr_matrix((vals, (rows, cols)), shape=(model.n_e, model.n_e)))
+    p = _random_state(model, rng)
+
+    def r(q):
+        return model.reduced_residual(q, spring.force(model.to_ancf(q)), tangent=False)
+    _, K = model.reduced_residual(p, spring.force(model.to_ancf(p)), spring.stiffness())
+    h = 1e-6
+    fd = np.column_stack([(r(p + h * d) - r(p - h * d)) / (2 * h) for d in np.eye(model.n_p)])
+    np.testing.assert_allclose(K.toarray(), fd, rtol=0, atol=1e-6 * np.abs(fd).max())
+    loads = point_load(model, 4, (0.0, -2e3, 0.0)) + spring
+    res = solve_static(model, loads, model.clamp(0))
+    R = model.reduced_residual(res.p, loads.force(res.e), tangent=False)
+    free = np.setdiff1d(np.arange(model.n_p), model.clamp(0))
+    assert np.linalg.norm(R[free]) <= 1e-9 * 2e3
+    # the spring pulls nodes 1 and 3 together
+    gap = lambda e: np.linalg.norm(e[3 * k:3 * k + 3] - e[k:k + 3])
+    free_res = solve_static(model, point_load(model, 4, (0.0, -2e3, 0.0)), model.clamp(0))
+    assert gap(res.e) < gap(free_res.e)
+
+
 @pytest.mark.parametrize("element", CRBF)
 def test_rigid_rotation_gives_zero_force(element, rng):
     model = _model(element)

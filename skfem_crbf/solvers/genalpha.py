@@ -145,7 +145,7 @@ class GeneralizedAlpha:
             a = a_base + c * qdd
             q = q_base + h * h * beta * a
             v = v_base + h * gamma * a
-            if not np.isfinite(q.sum() + v.sum()):  # cheaper than np.isfinite on every entry
+            if not (np.isfinite(q).all() and np.isfinite(v).all()):
                 break
             try:
                 if self._rebuild:
@@ -157,7 +157,7 @@ class GeneralizedAlpha:
                     r = s.residual(q, v, qdd)
             except SingularMatrixError:
                 break
-            if not np.isfinite(r.sum()):
+            if not np.isfinite(r).all():
                 # St. Venant-Kirchhoff forces are polynomial: a finite state never
                 # gives NaN, so this is corrupted input, not a step that is too long
                 raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + h:.6g} s "

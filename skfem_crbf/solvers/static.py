@@ -13,7 +13,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..reduced import ReducedMap
+import scipy.sparse.linalg as spla
+
+from ..reduced import ReducedMap, split_node_local
 from .linalg import BandedLU
 
 
@@ -96,6 +98,8 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         raise ValueError("the external load contains NaN or infinite values")
     fscale = max(np.linalg.norm(loads.constant), 1.0)
     reduced = ReducedMap(model, free)  # tangents go straight into band storage on the free unknowns
+    if loads.linear is not None and split_node_local(loads.linear, model.layout.ne)[1] is not None:
+        reduced = _Sparse(free)  # a load couples different nodes: global sparse tangent and LU
 
     lam, dlam = 0.0, 1.0 / load_steps
     iterations = cutbacks = 0
@@ -130,7 +134,11 @@ def _newton(model, loads, p, reduced, lam, tol, max_iter, fscale):
     r0 = None
     for it in range(1, max_iter + 1):
         fext = loads.force(None if loads.linear is None else model.to_ancf(p), lam)
-        Rf, S = model.reduced_forces(p, fext, loads.stiffness(lam), reduced=reduced)
+        if isinstance(reduced, _Sparse):
+            R, K = model.reduced_residual(p, fext, loads.stiffness(lam))
+            Rf, S = R[free], K[free][:, free]
+        else:
+            Rf, S = model.reduced_forces(p, fext, loads.stiffness(lam), reduced=reduced)
         rn = np.linalg.norm(Rf)
         if not np.isfinite(rn):
             return False, it
@@ -141,9 +149,12 @@ def _newton(model, loads, p, reduced, lam, tol, max_iter, fscale):
         if it > 3 and rn > 1e6 * max(r0, tol * fscale):
             return False, it
         try:
-            # reduced coordinates are numbered node by node: the tangent is banded
-            dp = BandedLU(reduced.band(S), reduced.assembler.kl, reduced.assembler.ku).solve(-Rf)
-        except np.linalg.LinAlgError:
+            if isinstance(reduced, _Sparse):
+                dp = spla.splu(S.tocsc()).solve(-Rf)
+            else:
+                # reduced coordinates are numbered node by node: the tangent is banded
+                dp = BandedLU(reduced.band(S), reduced.assembler.kl, reduced.assembler.ku).solve(-Rf)
+        except (np.linalg.LinAlgError, RuntimeError):  # splu: RuntimeError for a singular matrix
             return False, it
         if not np.all(np.isfinite(dp)):
             return False, it
@@ -151,3 +162,10 @@ def _newton(model, loads, p, reduced, lam, tol, max_iter, fscale):
         if np.linalg.norm(dp) <= 1e-14 * max(np.linalg.norm(p[free]), 1.0):
             return True, it
     return False, max_iter
+
+
+class _Sparse:
+    """Marker: the free coordinates of the global sparse path (loads coupling different nodes)."""
+
+    def __init__(self, free):
+        self.free = free
