@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from skfem import CellBasis, ElementVector
+from skfem.assembly import Dofs
 
 from .assembly import Assembler
 from .elements import PARENTS
@@ -95,12 +96,15 @@ class BeamModel:
         self.quadrature = dict(axial=axial_points, section=tuple(section_points),
                                centerline=centerline_points)
         elem_cls = PARENTS[self.parent]
-        # scikit-fem: vector basis for the DOF numbering and boundary selection,
-        # scalar bases (fresh element instances) for the axial quadrature.
-        self.basis = CellBasis(beam.mesh, ElementVector(elem_cls(), 3), intorder=1)
-        self.elem = self.basis.elem.elem
-        self.element_dofs = self.basis.element_dofs
-        self.n_e = self.basis.N
+        # scikit-fem: the DOF numbering and boundary selection of the vector element
+        # (skfem's Dofs, without evaluating a basis), scalar bases (fresh element
+        # instances) for the axial quadrature.
+        self._vector_elem = ElementVector(elem_cls(), 3)
+        self._dofs = Dofs(beam.mesh, self._vector_elem)
+        self._basis = None
+        self.elem = self._vector_elem.elem
+        self.element_dofs = self._dofs.element_dofs
+        self.n_e = self._dofs.N
         if self.n_e != self.layout.n_e:  # pragma: no cover - consistency of the two numberings
             raise RuntimeError("DOF numbering mismatch between scikit-fem and the nodal layout")
         e0_nodes = beam.nodal_reference(self.elem.dofnames)  # (nnodes, nk, 3)
@@ -264,7 +268,7 @@ class BeamModel:
         np.isclose(x[0], 0)``), a node index or a list of node indices.
         """
         if callable(where):
-            dofs = self.basis.get_dofs(where).all()
+            dofs = self._dofs.get_facet_dofs(self.beam.mesh.facets_satisfying(where)).all()
             return np.unique(dofs // (self.n_e // self.beam.nnodes))
         nodes = np.atleast_1d(np.asarray(where, dtype=int))
         if np.any(nodes < 0) or np.any(nodes >= self.beam.nnodes):

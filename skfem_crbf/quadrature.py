@@ -19,6 +19,7 @@ cantilever they change the tip value by up to about 7e-4 relative, see
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -33,6 +34,14 @@ def axial_intorder(npoints: int) -> int:
     return 2 * int(npoints) - 1
 
 
+@lru_cache(maxsize=None)
+def _leggauss(n: int):
+    # numpy computes the rule from an eigenproblem each call; models are built often (sweeps, advisor)
+    x, w = np.polynomial.legendre.leggauss(n)
+    x.flags.writeable = w.flags.writeable = False
+    return x, w
+
+
 def section_rule(width: float, height: float, ny: int = 3, nz: int = 3):
     """Tensor Gauss-Legendre rule on [-W/2, W/2] x [-H/2, H/2].
 
@@ -44,8 +53,8 @@ def section_rule(width: float, height: float, ny: int = 3, nz: int = 3):
     for name, n in (("ny", ny), ("nz", nz)):
         if int(n) != n or n < 1:
             raise ValueError(f"section quadrature {name} must be a positive integer, got {n}")
-    gy, wy = np.polynomial.legendre.leggauss(int(ny))
-    gz, wz = np.polynomial.legendre.leggauss(int(nz))
+    gy, wy = _leggauss(int(ny))
+    gz, wz = _leggauss(int(nz))
     Y, Z = np.meshgrid(gy * width / 2, gz * height / 2, indexing="ij")
     W = np.outer(wy * width / 2, wz * height / 2)
     return Y.ravel(), Z.ravel(), W.ravel()
