@@ -214,6 +214,7 @@ F["pa_forces"] = pct("profile_ancf24", ["(_forces)"])
 F["pa_tangent"] = pct("profile_ancf24", ["(_forces_and_tangent)"])
 F["pa_lu"] = pct("profile_ancf24", ["linalg.py"])
 F["pa_energy"] = pct("profile_ancf24", ["(_energy)"])
+F["pa_energy"] = f"{F['pa_energy']} %" if F["pa_energy"] != "0" else "too small to be among the listed functions"
 st = J["profile_ancf24"]["profile"]["stats"]
 F["pa_its"] = f"{st['newton_iterations'] / st['steps']:.1f}"
 F["pa_tans"] = f"{st['tangent_evaluations'] / st['steps']:.2f}"

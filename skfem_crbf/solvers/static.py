@@ -97,9 +97,10 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     if not np.all(np.isfinite(loads.constant)):
         raise ValueError("the external load contains NaN or infinite values")
     fscale = max(np.linalg.norm(loads.constant), 1.0)
-    reduced = ReducedMap(model, free)  # tangents go straight into band storage on the free unknowns
     if loads.linear is not None and split_node_local(loads.linear, model.layout.ne)[1] is not None:
         reduced = _Sparse(free)  # a load couples different nodes: global sparse tangent and LU
+    else:
+        reduced = ReducedMap(model, free)  # tangents go straight into band storage on the free unknowns
 
     lam, dlam = 0.0, 1.0 / load_steps
     iterations = cutbacks = 0
