@@ -43,6 +43,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .quadrature import relative_to_first_node
+
 #: reassociation lets numba vectorise the small dot products; no NaN/inf assumptions
 _FAST = {"reassoc", "contract"}
 
@@ -67,8 +69,9 @@ class GramForm:
         Position of the pair (a, b) in u.
     translation : ndarray (nsh,)
         Coefficients t of the constant field (sum_a t_a S_a = 1).
-    anchor : int
-        Column whose position is subtracted (the first with t != 0).
+    Hx : ndarray (ncls, m, nsh, nsh)
+        ``H[c, i, (a, b)]`` laid out by (a, b), doubled where a == b: the
+        rows the tangent kernel reads contiguously.
     """
 
     H: np.ndarray
@@ -77,20 +80,11 @@ class GramForm:
     pairs: np.ndarray
     index: np.ndarray
     translation: np.ndarray
-    anchor: int
+    Hx: np.ndarray
 
     @property
     def nsh(self) -> int:
         return self.index.shape[0]
-
-    def expanded(self) -> np.ndarray:
-        """``Hx[c, i, a, b] = H[c, i, (a, b)]``, doubled where a == b (the tangent's layout), cached."""
-        if getattr(self, "_Hx", None) is None:
-            Hx = self.H[:, :, self.index].copy()
-            d = np.arange(self.nsh)
-            Hx[:, :, d, d] *= 2.0
-            self._Hx = np.ascontiguousarray(Hx)
-        return self._Hx
 
 
 def strain_map(g: np.ndarray, pairs: np.ndarray) -> np.ndarray:
@@ -108,11 +102,6 @@ def strain_map(g: np.ndarray, pairs: np.ndarray) -> np.ndarray:
         cv = 0.5 if i == j else 1.0
         L[:, :, v] = cv * scale * (ga[..., i] * gb[..., j] + gb[..., i] * ga[..., j])
     return L
-
-
-def _shift(E: np.ndarray, t: np.ndarray, anchor: int) -> np.ndarray:
-    """Nodal matrices with the anchor column's position subtracted (a rigid translation)."""
-    return E - (E[:, :, anchor] / t[anchor])[:, :, None] * t[None, None, :]
 
 
 def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
@@ -147,8 +136,7 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
         H = H + np.matmul(Lw.transpose(0, 2, 1), DL.reshape(ncl, nq * 6, m))
         b = b + np.einsum("v,eqvm,eq->em", eps0, DL, w)
     t = np.asarray(translation, dtype=float)
-    anchor = int(np.flatnonzero(t)[0])
-    E0s = _shift(np.asarray(E0, dtype=float), t, anchor)
+    E0s = relative_to_first_node(np.asarray(E0, dtype=float), t)
     u0 = np.einsum("eka,ekb->eab", E0s, E0s)[:, pairs[:, 0], pairs[:, 1]]
     # dU/du vanishes at the reference: checks rules and E0 belong together (per element,
     # relative to its own coefficients, so that tiny elements beside large ones are judged fairly)
@@ -159,8 +147,11 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
                          f"{bad.tolist()[:10]}: an element far shorter than its section (e.g. 1e-5 of it) makes "
                          "its energy form ill-conditioned; merge it with a neighbour or use "
                          "BeamModel(..., kernel='points')")
+    Hx = H[:, :, index].copy()
+    diag = np.arange(nsh)
+    Hx[:, :, diag, diag] *= 2.0
     return GramForm(H=np.ascontiguousarray(H), cls=cls.astype(np.int64), E0=np.ascontiguousarray(E0s),
-                    pairs=pairs, index=index, translation=t, anchor=anchor)
+                    pairs=pairs, index=index, translation=t, Hx=np.ascontiguousarray(Hx))
 
 
 def geometry_classes(rules, digits: int = 12):
@@ -199,12 +190,12 @@ def internal_forces(E: np.ndarray, form: GramForm, tangent: bool = True):
         raise ValueError(f"nodal matrices of shape {E.shape} do not fit the form's {form.E0.shape}")
     E = np.ascontiguousarray(E, dtype=float)
     f = np.empty((nel, 3 * nsh))
-    args = (E, form.E0, form.H, form.cls, form.pairs, form.index, form.translation, form.anchor, f)
+    args = (E, form.E0, form.H, form.cls, form.pairs, form.index, form.translation, f)
     if not tangent:
         _forces(*args)
         return f
     K = np.empty((nel, 3 * nsh, 3 * nsh))
-    _forces_and_tangent(*args, form.expanded(), K)
+    _forces_and_tangent(*args, form.Hx, K)
     return f, K
 
 
@@ -219,12 +210,12 @@ def strain_energy(E: np.ndarray, form: GramForm) -> np.ndarray:
         raise ValueError(f"nodal matrices of shape {E.shape} do not fit the form's {form.E0.shape}")
     U = np.empty(E.shape[0])
     _energy(np.ascontiguousarray(E, dtype=float), form.E0, form.H, form.cls, form.pairs,
-            form.translation, form.anchor, U)
+            form.translation, U)
     return U
 
 
 @njit(cache=True, fastmath=_FAST)
-def _energy(E, E0, H, cls, pairs, t, anchor, U):
+def _energy(E, E0, H, cls, pairs, t, U):
     nsh = E.shape[2]
     m = pairs.shape[0]
     Es = np.empty((3, nsh))
@@ -232,7 +223,7 @@ def _energy(E, E0, H, cls, pairs, t, anchor, U):
     du = np.empty(m)
     P = np.empty((nsh, nsh))
     for e in range(E.shape[0]):
-        _stress(E, E0, e, H, cls[e], pairs, t, anchor, Es, D, du, P)
+        _stress(E, E0, e, H, cls[e], pairs, t, Es, D, du, P)
         # P holds H du with the off-diagonal entries halved: undo that for the dot product
         acc = 0.0
         for i in range(m):
@@ -242,11 +233,11 @@ def _energy(E, E0, H, cls, pairs, t, anchor, U):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _stress(E, E0, e, H, c_e, pairs, t, anchor, Es, D, du, P):
+def _stress(E, E0, e, H, c_e, pairs, t, Es, D, du, P):
     """Shifted nodal matrix Es of element e and P = sym(dU/dG) = sym(H (u - u0))."""
     nsh = E.shape[2]
     for k in range(3):
-        c = E[e, k, anchor] / t[anchor]
+        c = E[e, k, 0]  # node 0's position (relative_to_first_node)
         for a in range(nsh):
             Es[k, a] = E[e, k, a] - c * t[a]
             D[k, a] = Es[k, a] - E0[e, k, a]
@@ -280,19 +271,19 @@ def _add_force(Es, P, f, e):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _forces(E, E0, H, cls, pairs, index, t, anchor, f):
+def _forces(E, E0, H, cls, pairs, index, t, f):
     nsh = E.shape[2]
     Es = np.empty((3, nsh))
     D = np.empty((3, nsh))
     du = np.empty(pairs.shape[0])
     P = np.empty((nsh, nsh))
     for e in range(E.shape[0]):
-        _stress(E, E0, e, H, cls[e], pairs, t, anchor, Es, D, du, P)
+        _stress(E, E0, e, H, cls[e], pairs, t, Es, D, du, P)
         _add_force(Es, P, f, e)
 
 
 @njit(cache=True, fastmath=_FAST)
-def _forces_and_tangent(E, E0, H, cls, pairs, index, t, anchor, f, Hx, K):
+def _forces_and_tangent(E, E0, H, cls, pairs, index, t, f, Hx, K):
     nsh = E.shape[2]
     m = pairs.shape[0]
     n = 3 * nsh
@@ -302,7 +293,7 @@ def _forces_and_tangent(E, E0, H, cls, pairs, index, t, anchor, f, Hx, K):
     P = np.empty((nsh, nsh))
     HJ = np.empty((m, n))
     for e in range(E.shape[0]):
-        _stress(E, E0, e, H, cls[e], pairs, t, anchor, Es, D, du, P)
+        _stress(E, E0, e, H, cls[e], pairs, t, Es, D, du, P)
         _add_force(Es, P, f, e)
         # HJ = H du/de: column (c, l) of du/de has Es[l, d] in row (c, d), 2 Es[l, c] in row (c, c);
         # Hx[i, c, d] = H[i, (c, d)] (x 2 on the diagonal) holds those rows contiguously

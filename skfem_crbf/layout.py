@@ -74,25 +74,22 @@ class NodalLayout:
             p[pidx] = m.from_ancf(e[eidx])
         return p
 
-    def evaluate(self, p: np.ndarray, second: bool = True):
-        """e = f(p), sparse B = de/dp (n_e x n_p) and per-group d2e/dp2.
+    def evaluate(self, p: np.ndarray):
+        """e = f(p) and the sparse mesh-level B = de/dp (n_e x n_p).
 
-        Returns
-        -------
-        e : ndarray (n_e,)
-        B : csr_matrix
-        H : list of (eidx, pidx, ndarray (m, ne, np, np) or None)
+        The solvers work node by node (:meth:`evaluate_nodes`); the sparse B
+        serves global products such as ``B^T K B`` of loads that couple
+        different nodes.
         """
         e = np.empty(self.n_e)
-        data, H = [], []
+        data = []
         for m, nodes, pidx, eidx in self.groups:
-            ek, Bk, Hk = m.evaluate(p[pidx], second=second)
+            ek, Bk, _ = m.evaluate(p[pidx], second=False)
             e[eidx] = ek
             data.append(Bk.ravel())
-            H.append((eidx, pidx, Hk))
         B = sp.csr_matrix((np.concatenate(data), (self._b_rows, self._b_cols)),
                           shape=(self.n_e, self.n_p))
-        return e, B, H
+        return e, B
 
     def evaluate_nodes(self, p: np.ndarray, second: bool = True):
         """e = f(p) and node-level, padded B and d2e/dp2.
@@ -135,14 +132,13 @@ class NodalLayout:
             e[eidx] = m.evaluate(p[pidx], second=False)[0]
         return e
 
-    def gamma(self, H, pdot: np.ndarray) -> np.ndarray:
-        """Quadratic-velocity vector gamma = (dB/dt) p' = (d2e/dp2)[p', p'] (Eq. 11-14)."""
-        g = np.zeros(self.n_e)
-        for eidx, pidx, Hk in H:
-            if Hk is not None:
-                v = pdot[pidx]
-                g[eidx] = np.einsum("kamn,km,kn->ka", Hk, v, v)
-        return g
+    def gamma(self, Hn: np.ndarray, pdot: np.ndarray) -> np.ndarray:
+        """Quadratic-velocity vector gamma = (dB/dt) p' = (d2e/dp2)[p', p'] (Eq. 11-14), (n_e,).
+
+        ``Hn`` the node-level d2e/dp2 of :meth:`evaluate_nodes`, ``pdot`` all
+        reduced velocities.
+        """
+        return hessian_quadratic(Hn, np.ascontiguousarray(self.padded(pdot))).ravel()
 
 
 @njit(cache=True)

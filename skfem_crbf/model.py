@@ -26,12 +26,6 @@ from .quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_int
                          build_rule, centerline_rule, section_rule, translation_coefficients)
 
 
-def _element_coordinates(e: np.ndarray, element_dofs: np.ndarray) -> np.ndarray:
-    """Global ANCF vector -> per-element nodal matrices (nel, 3, nsh)."""
-    n, nel = element_dofs.shape
-    return e[element_dofs].reshape(n // 3, 3, nel).transpose(2, 1, 0)
-
-
 class BeamModel:
     """A beam discretised with one of the paper's elements.
 
@@ -110,7 +104,10 @@ class BeamModel:
         e0_nodes = beam.nodal_reference(self.elem.dofnames)  # (nnodes, nk, 3)
         self.e0 = e0_nodes.reshape(-1).copy()
         self.p0 = self.layout.from_ancf(self.e0)
-        E0 = _element_coordinates(self.e0, self.element_dofs)
+        # e[_gather] is the (nel, 3, nsh) nodal-matrix array, contiguous, in one indexing step
+        nd, nel = self.element_dofs.shape
+        self._gather = np.ascontiguousarray(self.element_dofs.reshape(nd // 3, 3, nel).transpose(2, 1, 0))
+        E0 = self.element_coordinates(self.e0)
 
         self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule = self.rules[0]
@@ -118,9 +115,7 @@ class BeamModel:
         self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem)) \
             if kernel == "gram" else None
         self._assembler = Assembler(self.element_dofs.T, self.n_e)
-        # e[_gather] is the (nel, 3, nsh) nodal-matrix array, contiguous, in one indexing step
-        nd, nel = self.element_dofs.shape
-        self._gather = np.ascontiguousarray(self.element_dofs.reshape(nd // 3, 3, nel).transpose(2, 1, 0))
+
         self._mass = None
         self._reduced = None
 
@@ -136,16 +131,6 @@ class BeamModel:
             CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(centerline_points))
         return [build_rule(sbasis, E0, y, z, w, D0),
                 build_rule(cbasis, E0, *centerline_rule(beam.width, beam.height), Dv)]
-
-    def iteration_rules(self, axial_points: int, section_points=(2, 2)):
-        """Cheaper rules for approximate tangents (Newton iteration matrices only).
-
-        A modified Newton method converges with an approximate matrix as long
-        as the residual is exact; integrating the tangent with fewer points
-        cuts the cost of each factorisation several times.
-        """
-        E0 = _element_coordinates(self.e0, self.element_dofs)
-        return self._build_rules(E0, axial_points, tuple(section_points), axial_points)
 
     # ----------------------------------------------------------------- sizes
     @property
@@ -251,7 +236,7 @@ class BeamModel:
             return out
         K = self._reduced_all().csr(out[1])
         if rest is not None:  # couplings between nodes: the global sparse B^T K_ext B
-            _, B, _ = self.layout.evaluate(p, second=False)
+            _, B = self.layout.evaluate(p)
             K = (K - B.T @ rest @ B).tocsr()
         return out[0], K
 

@@ -111,9 +111,20 @@ def translation_coefficients(elem) -> np.ndarray:
 
     The position functions (DOF name ``r``, section factor 1) of the two
     nodes sum to one for both parents (Hermite H1 + H3, linear N1 + N2), so
-    t is 1 on them and 0 on the gradient functions, exactly.
+    t is 1 on them and 0 on the gradient functions, exactly; the first local
+    function is node 0's position.
     """
     return np.array([1.0 if name == "r" else 0.0 for _node in (0, 1) for name in elem.dofnames])
+
+
+def relative_to_first_node(E: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Nodal matrices (nel, 3, nsh) with each element's first nodal position subtracted.
+
+    A rigid translation (``t`` from :func:`translation_coefficients`): strains
+    are unchanged, and the entries stay of the element's size, not of its
+    distance from the origin.
+    """
+    return E - E[:, :, :1] * t[None, None, :]
 
 
 def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRule:
@@ -151,9 +162,7 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRu
     t = translation_coefficients(elem)
     if not np.allclose(N @ t, 1.0, rtol=0, atol=1e-12):  # pragma: no cover - true for both parents
         raise RuntimeError("the position functions of the parent basis do not sum to one")
-    a0 = int(np.flatnonzero(t)[0])
-    E0 = E0 - (E0[:, :, a0] / t[a0])[:, :, None] * t[None, None, :]
-    J0 = np.einsum("eka,eqaj->eqkj", E0, dN)
+    J0 = np.einsum("eka,eqaj->eqkj", relative_to_first_node(E0, t), dN)
     detJ0 = np.linalg.det(J0)
     if np.any(~np.isfinite(detJ0)) or np.any(detJ0 <= 0):
         bad = np.unique(np.nonzero(~(detJ0 > 0))[0])

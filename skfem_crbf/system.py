@@ -17,9 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import consistent_mass, internal_forces
+from .kernels import consistent_mass
 from .probes import StrainProbe
-from .layout import hessian_quadratic
 from .reduced import ReducedMap
 from .solvers.linalg import BandedLU, CSRProduct
 
@@ -40,19 +39,9 @@ class BeamSystem:
         Optional dead :class:`~skfem_crbf.loads.Loads` (constant ANCF forces).
     probe_s
         Arc length of the strain probe (default: mid-length) on the centreline.
-    tangent_points
-        ``(axial, ny, nz)`` Gauss points for a cheaper, approximate
-        iteration-matrix tangent, integrated point by point (residuals always
-        use the model's rules).  ``'auto'`` (default): the exact tangent with
-        the model's ``'gram'`` kernel, whose cost does not depend on the
-        quadrature; with the ``'points'`` kernel (3, 2, 2) on ANCF24 parents
-        and (2, 2, 2) on LINBEAM18 ones, which leaves the Newton iteration
-        counts unchanged on the paper's pendulums at a third of the cost.
-        None: the model's own rules.
     """
 
-    def __init__(self, model, fixed=(), gravity=(0.0, 0.0, 0.0), loads=None, probe_s: float | None = None,
-                 tangent_points="auto"):
+    def __init__(self, model, fixed=(), gravity=(0.0, 0.0, 0.0), loads=None, probe_s: float | None = None):
         if not model.material.rho > 0:
             raise ValueError("dynamics needs a positive density: give Material(..., rho=...)")
         self.model = model
@@ -95,13 +84,6 @@ class BeamSystem:
         length = float(np.ptp(model.beam.mesh.p[0]))
         self.length = length
         self.probe = StrainProbe(model, 0.5 * length if probe_s is None else probe_s)
-        if isinstance(tangent_points, str):
-            if tangent_points != "auto":
-                raise ValueError(f"tangent_points must be 'auto', None or (axial, ny, nz), got {tangent_points!r}")
-            tangent_points = None if model.kernel == "gram" else \
-                (3, 2, 2) if model.parent == "ancf24" else (2, 2, 2)
-        self._tangent_rules = None if tangent_points is None else \
-            model.iteration_rules(tangent_points[0], tangent_points[1:])
         self.force_evaluations = 0
         self.tangent_evaluations = 0
         # rotation parameters per map group, for the singularity monitor
@@ -149,16 +131,13 @@ class BeamSystem:
         if self.identity:
             return e, None, None, pd, None
         pdn = self.layout.padded(pd)
-        gamma = None if Hn is None else hessian_quadratic(Hn, np.ascontiguousarray(pdn)).ravel()
+        gamma = None if Hn is None else self.layout.gamma(Hn, pd)
         return e, Bn, Hn, pdn, gamma
 
     def _elastic(self, e, tangent):
         E = self.model.element_coordinates(e)
         if tangent:
             self.tangent_evaluations += 1
-            if self._tangent_rules is not None:
-                K = internal_forces(E, self._tangent_rules, tangent=True)[1]
-                return self.model.element_forces(E, tangent=False), K
         else:
             self.force_evaluations += 1
         return self.model.element_forces(E, tangent=tangent)

@@ -33,7 +33,7 @@ def test_acceleration_solves_the_residual(element, rng):
 def test_iteration_matrix_is_the_derivative_of_the_residual(element, rng):
     # S = dr/dq'' + beta' dr/dq + gamma' dr/dq'; exact at q' = 0 (the map's
     # third derivatives only enter through gamma), and the q' part separately.
-    s = _system(element, curved=True, tangent_points=None)
+    s = _system(element, curved=True)
     q, v, qdd = _state(s, rng)
     bp, gp = 0.3, 0.7
     d = rng.standard_normal(s.n)

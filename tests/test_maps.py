@@ -59,8 +59,9 @@ def test_gamma_against_trajectory(element, rng):
         return model.to_ancf(p + v * t + 0.5 * a * t**2)
 
     edd = (e_of(h) - 2 * e_of(0.0) + e_of(-h)) / h**2
-    _, B, H = model.layout.evaluate(p)
-    np.testing.assert_allclose(B @ a + model.layout.gamma(H, v), edd, atol=1e-5 * np.abs(edd).max())
+    _, B = model.layout.evaluate(p)
+    Hn = model.layout.evaluate_nodes(p)[2]
+    np.testing.assert_allclose(B @ a + model.layout.gamma(Hn, v), edd, atol=1e-5 * np.abs(edd).max())
 
 
 @pytest.mark.parametrize("element", CRBF)
@@ -76,7 +77,7 @@ def test_reduced_tangent_against_finite_differences(element, rng):
                           for d in np.eye(model.n_p)])
     np.testing.assert_allclose(K, fd, rtol=0, atol=1e-6 * np.abs(K).max())
     # without the geometric term the tangent is measurably wrong
-    e, B, H = model.layout.evaluate(p)
+    e, B = model.layout.evaluate(p)
     _, Ke = model.internal_force(e)
     assert np.abs((B.T @ Ke @ B).toarray() - fd).max() > 1e-4 * np.abs(K).max()
 
@@ -171,7 +172,7 @@ def test_kinetic_energy_of_spinning_beam(element, rng):
         if "r_x^1" in names:
             i = names.index("r_x^1")
             pdot[off + i:off + i + 3] = edot[k, 1]
-    _, B, _ = model.layout.evaluate(p)
+    _, B = model.layout.evaluate(p)
     Mp = (B.T @ model.mass_matrix() @ B).toarray()
     mass = rho * L * W * H
     I0 = np.diag([mass * (W**2 + H**2) / 12, mass * (L**2 / 3 + H**2 / 12),

@@ -97,10 +97,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     if not np.all(np.isfinite(loads.constant)):
         raise ValueError("the external load contains NaN or infinite values")
     fscale = max(np.linalg.norm(loads.constant), 1.0)
-    if loads.linear is not None and split_node_local(loads.linear, model.layout.ne)[1] is not None:
-        reduced = _Sparse(free)  # a load couples different nodes: global sparse tangent and LU
-    else:
-        reduced = ReducedMap(model, free)  # tangents go straight into band storage on the free unknowns
+    linearise = _linearisation(model, loads, free)
 
     lam, dlam = 0.0, 1.0 / load_steps
     iterations = cutbacks = 0
@@ -109,7 +106,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         dlam = min(dlam, 1.0 - lam)
         target = lam + dlam
         trial = p.copy()
-        ok, it = _newton(model, loads, trial, reduced, target, tol, max_iter, fscale)
+        ok, it = _newton(model, loads, trial, free, linearise, target, tol, max_iter, fscale)
         iterations += it
         if ok:
             p, lam = trial, target
@@ -129,17 +126,34 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
                         wall_time_s=time.perf_counter() - t0, history=history)
 
 
-def _newton(model, loads, p, reduced, lam, tol, max_iter, fscale):
+def _linearisation(model, loads, free):
+    """``linearise(p, fext, Kext) -> (R_free, solve)``: the free residual and a lazy Newton solver.
+
+    The tangent goes straight into band storage on the free unknowns
+    (reduced coordinates are numbered node by node, so it is banded); a load
+    that couples different nodes breaks the band and takes the global sparse
+    tangent and LU instead.
+    """
+    if loads.linear is not None and split_node_local(loads.linear, model.layout.ne)[1] is not None:
+        def sparse(p, fext, Kext):
+            R, K = model.reduced_residual(p, fext, Kext)
+            return R[free], lambda b: spla.splu(K[free][:, free].tocsc()).solve(b)
+        return sparse
+    reduced = ReducedMap(model, free)
+    kl, ku = reduced.assembler.kl, reduced.assembler.ku
+
+    def banded(p, fext, Kext):
+        r, S = model.reduced_forces(p, fext, Kext, reduced=reduced)
+        return r, lambda b: BandedLU(reduced.band(S), kl, ku).solve(b)
+    return banded
+
+
+def _newton(model, loads, p, free, linearise, lam, tol, max_iter, fscale):
     """Newton iterations in place on ``p``; returns (converged, iterations)."""
-    free = reduced.free
     r0 = None
     for it in range(1, max_iter + 1):
         fext = loads.force(None if loads.linear is None else model.to_ancf(p), lam)
-        if isinstance(reduced, _Sparse):
-            R, K = model.reduced_residual(p, fext, loads.stiffness(lam))
-            Rf, S = R[free], K[free][:, free]
-        else:
-            Rf, S = model.reduced_forces(p, fext, loads.stiffness(lam), reduced=reduced)
+        Rf, solve = linearise(p, fext, loads.stiffness(lam))
         rn = np.linalg.norm(Rf)
         if not np.isfinite(rn):
             return False, it
@@ -150,11 +164,7 @@ def _newton(model, loads, p, reduced, lam, tol, max_iter, fscale):
         if it > 3 and rn > 1e6 * max(r0, tol * fscale):
             return False, it
         try:
-            if isinstance(reduced, _Sparse):
-                dp = spla.splu(S.tocsc()).solve(-Rf)
-            else:
-                # reduced coordinates are numbered node by node: the tangent is banded
-                dp = BandedLU(reduced.band(S), reduced.assembler.kl, reduced.assembler.ku).solve(-Rf)
+            dp = solve(-Rf)
         except (np.linalg.LinAlgError, RuntimeError):  # splu: RuntimeError for a singular matrix
             return False, it
         if not np.all(np.isfinite(dp)):
@@ -163,10 +173,3 @@ def _newton(model, loads, p, reduced, lam, tol, max_iter, fscale):
         if np.linalg.norm(dp) <= 1e-14 * max(np.linalg.norm(p[free]), 1.0):
             return True, it
     return False, max_iter
-
-
-class _Sparse:
-    """Marker: the free coordinates of the global sparse path (loads coupling different nodes)."""
-
-    def __init__(self, free):
-        self.free = free
