@@ -20,8 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from skfem_crbf.advisor import SCENES, _error, _evaluate, _scene, advise, reference_value
-from skfem_crbf.maps import ELEMENTS
+from skfem_crbf.studies.advisor import SCENES, _error, _evaluate, _scene, advise, reference_value
+from skfem_crbf.kinematics.maps import ELEMENTS
 
 COUNTS = (1, 5, 15, 25, 35, 45, 55)
 LINEAR_EXTRA = (75, 95)

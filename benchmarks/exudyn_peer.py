@@ -15,7 +15,7 @@ script builds the paper's scenes in it with
   ``ObjectANCFCable2D`` (the pendulum swings in the X-Y plane and the
   cantilever bends in it, so the planar elements solve the same problem),
 
-and runs them next to ours (``skfem_crbf.scenes``) in one process, one
+and runs them next to ours (``skfem_crbf.scenes.paper``) in one process, one
 run after the other (Exudyn and ours alternate, so that load from other
 processes spreads over both codes):
 
@@ -155,12 +155,12 @@ def solver_stats(solver) -> dict:
 def exudyn_pendulum(kind, n, preset, h, newton_tol=None, linear_solver="sparse") -> dict:
     """One Exudyn pendulum run: tip X displacement every 10 ms and the time of ``SolveDynamic``.
 
-    ``preset``: a name of ``skfem_crbf.scenes.PENDULUM`` or a dict of its keys;
+    ``preset``: a name of ``skfem_crbf.scenes.paper.PENDULUM`` or a dict of its keys;
     ``newton_tol``: Newton's relative tolerance (None: Exudyn's default).
     """
     exu = exudyn()
     import exudyn.itemInterface as ii
-    from skfem_crbf.scenes import GRAVITY, PENDULUM
+    from skfem_crbf.scenes.paper import GRAVITY, PENDULUM
     c = preset if isinstance(preset, dict) else PENDULUM[preset]
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -216,7 +216,7 @@ def exudyn_cantilever(kind, n, load, linear_solver="sparse") -> dict:
     """One static Exudyn cantilever solve: tip displacement and the time of ``SolveStatic``."""
     exu = exudyn()
     import exudyn.itemInterface as ii
-    from skfem_crbf.scenes import CANTILEVER
+    from skfem_crbf.scenes.paper import CANTILEVER
     c = CANTILEVER
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -251,7 +251,7 @@ def ours_pendulum(element, n, preset, h, model, tol=None) -> dict:
     the steps and the samples), as ``SolveDynamic`` in Exudyn; not timed is
     the model set-up (``pendulum_system``), as ``mbs.Assemble`` in Exudyn.
     """
-    from skfem_crbf.scenes import pendulum_system
+    from skfem_crbf.scenes.paper import pendulum_system
     from skfem_crbf.solvers.dynamic import IntegrationError, simulate
     options = {} if tol is None else {"tol": tol}
     with warnings.catch_warnings(record=True) as caught:
@@ -271,7 +271,7 @@ def ours_pendulum(element, n, preset, h, model, tol=None) -> dict:
 
 
 def ours_cantilever(element, n, load, model) -> dict:
-    from skfem_crbf.scenes import solve_cantilever
+    from skfem_crbf.scenes.paper import solve_cantilever
     r = solve_cantilever(element, n, load, model)
     return {"code": "ours", "element": element, "model": model, "elements": n, "time_s": r["solve_time_s"],
             "setup_s": r["setup_time_s"], "completed": True, "tip": r["tip_displacement"],
@@ -467,7 +467,7 @@ def tolerance_check(preset, records, runs):
 
 def modelling_check(args):
     """The thick pendulum with E x 1, 10, 100: how the codes' difference follows the axial strain."""
-    from skfem_crbf.scenes import PENDULUM
+    from skfem_crbf.scenes.paper import PENDULUM
     from skfem_crbf.studies.cases import nrmse
     rows, out = [], []
     for factor in (1, 10, 100):
@@ -517,7 +517,7 @@ def pendulum_scene(preset, args):
 
 
 def cantilever_scene(args):
-    from skfem_crbf.scenes import LARGE_LOAD, solve_cantilever
+    from skfem_crbf.scenes.paper import LARGE_LOAD, solve_cantilever
     exu_counts = [4, 16, 64] if args.quick else args.cantilever_exudyn_elements
     ours_counts = [5, 10, 20] if args.quick else args.cantilever_ours_elements
     ref_ours = 40 if args.quick else args.cantilever_reference

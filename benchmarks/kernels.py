@@ -5,8 +5,8 @@ elements this times
 
 * the raw per-element kernels on the compact (nel, 3, nsh) nodal matrices
   (force only; force + tangent): the models' default
-  ``BeamModel.element_forces`` (the Gram form, ``skfem_crbf.gram``) and the
-  point-by-point ``skfem_crbf.kernels.internal_forces`` (``--backend``), and
+  ``BeamModel.element_forces`` (the Gram form, ``skfem_crbf.forces.gram``) and the
+  point-by-point ``skfem_crbf.forces.kernels.internal_forces`` (``--backend``), and
 * the full mapped reduced residual ``BeamModel.reduced_residual`` (force
   only; force + tangent), i.e. kernel + assembly + the CRBF nodal map
   (``B^T f``, ``B^T K B`` and the geometric term),
@@ -163,7 +163,7 @@ def write_json(path, payload: dict) -> None:
 
 def warm_up_jit() -> None:
     """Compile (or load from numba's cache) the force and tangent kernels once."""
-    from skfem_crbf.scenes import cantilever_model
+    from skfem_crbf.scenes.paper import cantilever_model
     for element in ("ancf24", "linbeam18"):
         m = cantilever_model(element, 2, "ecm")
         m.internal_force(m.e0, tangent=False)
@@ -182,8 +182,8 @@ COLUMNS = ("kernel_force", "kernel_tangent", "points_force", "points_tangent", "
 
 def element_case(element: str, model_name: str, n: int, backend: str = "numba"):
     """Description and the four timed calls of one element type, model and mesh size."""
-    from skfem_crbf.kernels import internal_forces
-    from skfem_crbf.scenes import cantilever_model
+    from skfem_crbf.forces.kernels import internal_forces
+    from skfem_crbf.scenes.paper import cantilever_model
     m = cantilever_model(element, n, model_name)
     p = deformed_state(m)
     E = m.element_coordinates(m.to_ancf(p))

@@ -60,7 +60,7 @@ def timed_run(element: str, n: int, preset: str, t_end: float, integrator: str, 
     A failed integration is a result too (``completed`` False).  The
     element-rotation warnings of coarse meshes are counted, not printed.
     """
-    from skfem_crbf.scenes import run_pendulum
+    from skfem_crbf.scenes.paper import run_pendulum
     from skfem_crbf.solvers.dynamic import IntegrationError
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RuntimeWarning)

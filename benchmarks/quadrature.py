@@ -71,8 +71,8 @@ def kernel_call(element: str, model: str, rule, n: int = 55, kernel: str = "poin
     the rule; ``'gram'``: the precomputed quadratic form (the models'
     default), whose cost does not.
     """
-    from skfem_crbf.kernels import internal_forces
-    from skfem_crbf.scenes import cantilever_model
+    from skfem_crbf.forces.kernels import internal_forces
+    from skfem_crbf.scenes.paper import cantilever_model
     m = cantilever_model(element, n, model, **rule_options(rule))
     E = m.element_coordinates(m.to_ancf(deformed_state(m)))
     if kernel == "gram":
@@ -82,8 +82,8 @@ def kernel_call(element: str, model: str, rule, n: int = 55, kernel: str = "poin
 
 def gram_setup_time(element: str, model: str, rule, n: int = 55) -> float:
     """Seconds to integrate the Gram form of ``n`` elements (once per model, before any solve)."""
-    from skfem_crbf import gram
-    from skfem_crbf.scenes import cantilever_model
+    from skfem_crbf.forces import gram
+    from skfem_crbf.scenes.paper import cantilever_model
     m = cantilever_model(element, n, model, **rule_options(rule))
     E0 = m.element_coordinates(m.e0)
     t0 = time.perf_counter()
@@ -93,7 +93,7 @@ def gram_setup_time(element: str, model: str, rule, n: int = 55) -> float:
 
 def study(element: str, model: str, rule) -> dict:
     """The Table 2-5 tip deflections of one element, model and rule."""
-    from skfem_crbf.scenes import LARGE_LOAD, SMALL_LOAD, solve_cantilever
+    from skfem_crbf.scenes.paper import LARGE_LOAD, SMALL_LOAD, solve_cantilever
     _, small_table, large_table, ns = PARENTS[ELEMENT_PARENT[element]]
     opts = rule_options(rule)
     cells = []
@@ -115,7 +115,7 @@ def time_rules(rows, sweeps: int, repeats: int, n_kernel: int = 55) -> None:
     One kernel timing and one solve per rule and sweep, so that load from
     other processes spreads over the rules instead of spoiling one.
     """
-    from skfem_crbf.scenes import LARGE_LOAD, solve_cantilever
+    from skfem_crbf.scenes.paper import LARGE_LOAD, solve_cantilever
     calls = [kernel_call(r["element"], r["model"], r["_rule"], n_kernel) for r in rows]
     gcalls = [kernel_call(r["element"], r["model"], r["_rule"], n_kernel, "gram") for r in rows]
     kernel, gk, setup, walls = ([[] for _ in rows] for _ in range(4))

@@ -9,7 +9,7 @@ solve per cell and sweep, after a warm-up sweep), so that load from other
 processes spreads over the cells instead of spoiling one.
 
 The static Newton maps the tangent element by element straight into band
-storage on the free unknowns (``skfem_crbf.reduced``), the code path the
+storage on the free unknowns (``skfem_crbf.model.reduced``), the code path the
 dynamics uses.
 
 Run from the repository root::
@@ -27,7 +27,7 @@ from .kernels import ELEMENTS, MODELS, common_arguments, format_table, warm_up_j
 
 def paper_value(table: str, element: str, model: str, n: int):
     """The paper's tip u_y of a static cell, or None where the paper has no such cell."""
-    from skfem_crbf.paper_data import static_cells
+    from skfem_crbf.studies.paper_data import static_cells
     for t, el, mod, nn, _, uy in static_cells(table):
         if (el, mod, nn) == (element, model, n):
             return uy
@@ -35,13 +35,13 @@ def paper_value(table: str, element: str, model: str, n: int):
 
 
 def large_load_table(element: str) -> str:
-    from skfem_crbf.maps import ELEMENTS as MAPS
+    from skfem_crbf.kinematics.maps import ELEMENTS as MAPS
     return "table4" if MAPS[element][1] == "ancf24" else "table5"
 
 
 def cantilever_samples(cells, load: float, rounds: int, **options) -> list:
     """``rounds`` sweeps of one solve per cell (after a warm-up sweep); the solves of each cell."""
-    from skfem_crbf.scenes import solve_cantilever
+    from skfem_crbf.scenes.paper import solve_cantilever
     runs = [[] for _ in cells]
     for r in range(rounds + 1):
         for (element, model, n), out in zip(cells, runs):
@@ -68,7 +68,7 @@ def summarise(element: str, model: str, n: int, load: float, runs: list) -> dict
 
 
 def main(argv=None):
-    from skfem_crbf.scenes import LARGE_LOAD
+    from skfem_crbf.scenes.paper import LARGE_LOAD
     parser = common_arguments(__doc__.splitlines()[0])
     parser.add_argument("--elements", type=int, nargs="+", default=[10, 40])
     parser.add_argument("--repeats", type=int, default=None, help="timed solves per cell (default 7, --quick 2)")

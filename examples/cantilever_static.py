@@ -16,7 +16,7 @@ import argparse
 import numpy as np
 
 from skfem_crbf import BeamModel, Material, point_load, solve_static, straight_beam
-from skfem_crbf.paper_data import static_cells
+from skfem_crbf.studies.paper_data import static_cells
 
 # element -> (paper table for the small load, for the large load, elements)
 CASES = {"ancf24": ("table2", "table4", 20), "crbf18": ("table2", "table4", 20),

@@ -17,7 +17,7 @@ from scipy.special import ellipk
 from skfem_crbf import BeamModel, Material, straight_beam
 from skfem_crbf.output import FrameWriter
 from skfem_crbf.solvers.dynamic import simulate
-from skfem_crbf.system import BeamSystem
+from skfem_crbf.model.system import BeamSystem
 
 element = sys.argv[1] if len(sys.argv) > 1 else "crbf18"
 n = int(sys.argv[2]) if len(sys.argv) > 2 else 10

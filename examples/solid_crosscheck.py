@@ -14,8 +14,8 @@ The converged study (three meshes and a Richardson limit) is
 """
 import argparse
 
-from skfem_crbf.scenes import ANALYTIC_SMALL_TIP, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD, solve_cantilever
-from skfem_crbf.solid import solid_cantilever
+from skfem_crbf.scenes.paper import ANALYTIC_SMALL_TIP, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD, solve_cantilever
+from skfem_crbf.solid.hexa import solid_cantilever
 
 
 def main(argv=None) -> dict:

@@ -4,13 +4,13 @@ Two parent ANCF bases (ANCF24, LINBEAM18) and nodal coordinate maps give
 the five elements of Kulkarni & Shabana, "Spatial ANCF/CRBF beam elements".
 """
 from .elements import ElementLineANCF24, ElementLineLINBEAM18
-from .geometry import Beam, straight_beam, arc_beam
-from .material import Material, ecm_split
-from .maps import NodalMap, ELEMENTS, element_map, identity_map, crbf18_map, crbf14_map, crbf12_map
-from .model import BeamModel
-from .loads import Loads, point_load, nodal_moment, gravity
+from .kinematics.geometry import Beam, straight_beam, arc_beam
+from .forces.material import Material, ecm_split
+from .kinematics.maps import NodalMap, ELEMENTS, element_map, identity_map, crbf18_map, crbf14_map, crbf12_map
+from .model.beam import BeamModel
+from .forces.loads import Loads, point_load, nodal_moment, gravity
 from .solvers import solve_static, StaticResult, StaticSolveError
-from .scenes import solve_cantilever, cantilever_model
+from .scenes.paper import solve_cantilever, cantilever_model
 
 __version__ = "0.1.0"
 

@@ -6,10 +6,10 @@ import json
 import sys
 from pathlib import Path
 
-from .maps import ELEMENTS
-from .material import MODELS
+from .kinematics.maps import ELEMENTS
+from .forces.material import MODELS
 from .output.fields import FIELDS
-from .rotations import ROTATIONS
+from .kinematics.rotations import ROTATIONS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -38,7 +38,7 @@ def _public(d: dict) -> dict:
 
 
 def cmd_cantilever(args) -> int:
-    from .scenes import solve_cantilever
+    from .scenes.paper import solve_cantilever
     options = {"rotation": args.rotation}
     if args.axial_points is not None:
         options["axial_points"] = args.axial_points
@@ -73,7 +73,7 @@ def cmd_tables(args) -> int:
 
 
 def _progress_printer(tables):
-    from .paper_data import static_cells
+    from .studies.paper_data import static_cells
     from tqdm import tqdm
     bar = tqdm(total=sum(len(static_cells(t)) for t in tables), desc="cantilever cells",
                file=sys.stderr, leave=False)
@@ -94,7 +94,7 @@ def cmd_paper(args) -> int:
 
 
 def cmd_solid(args) -> int:
-    from .solid import solid_cantilever
+    from .solid.hexa import solid_cantilever
     if args.load_steps < 1 or args.intorder < 1:
         raise _CliError("--load-steps and --intorder must be positive integers")
     r = solid_cantilever(args.load, mesh=tuple(args.mesh), grading=args.grading, load_steps=args.load_steps,
@@ -113,7 +113,7 @@ HISTORY_COLUMNS = ["t", "tip_x", "tip_y", "tip_z", "eps_xx", "eps_xy", "eps_xz",
 
 def cmd_pendulum(args) -> int:
     import csv
-    from .scenes import pendulum_system
+    from .scenes.paper import pendulum_system
     from .solvers.dynamic import IntegrationError, simulate
     out = _writable_dir(args.out)
     if args.frame_every < 1:
@@ -223,7 +223,7 @@ def cmd_stability(args) -> int:
 
 
 def cmd_advise(args) -> int:
-    from .advisor import advise
+    from .studies.advisor import advise
     chart = None
     if args.chart:
         chart = Path(args.chart)

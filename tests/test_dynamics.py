@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from skfem_crbf import BeamModel, Material, straight_beam, arc_beam
-from skfem_crbf.solvers.linalg import band_to_dense
-from skfem_crbf.system import BeamSystem
+from skfem_crbf.model.linalg import band_to_dense
+from skfem_crbf.model.system import BeamSystem
 
 ELEMENTS = ["ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"]
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from skfem_crbf.paper_data import static_cells
+from skfem_crbf.studies.paper_data import static_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 

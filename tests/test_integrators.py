@@ -4,8 +4,8 @@ import pytest
 from scipy.special import ellipk
 
 from skfem_crbf import BeamModel, Material, straight_beam, point_load, solve_static
-from skfem_crbf.scenes import pendulum_system
-from skfem_crbf.system import BeamSystem
+from skfem_crbf.scenes.paper import pendulum_system
+from skfem_crbf.model.system import BeamSystem
 from skfem_crbf.solvers.dynamic import IntegrationError, simulate
 
 ELEMENTS = ["ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"]

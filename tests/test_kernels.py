@@ -54,7 +54,7 @@ def test_rigid_motion_gives_zero_strain_and_force(element, model_name, curved, r
 
 @pytest.mark.parametrize("element,model_name", CASES)
 def test_compiled_kernels_match_numpy_reference(element, model_name, rng):
-    from skfem_crbf.kernels import internal_forces
+    from skfem_crbf.forces.kernels import internal_forces
     model = BeamModel(arc_beam(1.0, 1.0, 4, 0.1, 0.05), element, Material(2e7, 0.3), model_name)
     E = model.element_coordinates(_deformed(model, rng))
     f_nb, K_nb = internal_forces(E, model.rules, backend="numba")
@@ -63,7 +63,7 @@ def test_compiled_kernels_match_numpy_reference(element, model_name, rng):
     np.testing.assert_allclose(K_nb, K_np, rtol=0, atol=1e-12 * np.abs(K_np).max())
     np.testing.assert_allclose(internal_forces(E, model.rules, tangent=False, backend="numba"),
                                f_np, rtol=0, atol=1e-12 * np.abs(f_np).max())
-    from skfem_crbf.kernels import strain_energy
+    from skfem_crbf.forces.kernels import strain_energy
     U_np = strain_energy(E, model.rules, backend="numpy")
     np.testing.assert_allclose(strain_energy(E, model.rules), U_np, rtol=1e-12, atol=0)
 
@@ -72,8 +72,8 @@ def test_compiled_kernels_match_numpy_reference(element, model_name, rng):
 def test_gram_kernel_matches_point_by_point_integration(element, model_name, rng):
     # the quadratic form in G = E^T E is integrated once; forces and tangent must equal the
     # point-by-point NumPy reference at a large deformation of a curved beam (round-off only)
-    from skfem_crbf import gram
-    from skfem_crbf.kernels import internal_forces
+    from skfem_crbf.forces import gram
+    from skfem_crbf.forces.kernels import internal_forces
     model = BeamModel(arc_beam(1.0, 1.0, 4, 0.1, 0.05), element, Material(2e7, 0.3), model_name)
     assert model.kernel == "gram"
     E = model.element_coordinates(_deformed(model, rng))
@@ -83,7 +83,7 @@ def test_gram_kernel_matches_point_by_point_integration(element, model_name, rng
     np.testing.assert_allclose(K, K_np, rtol=0, atol=1e-12 * np.abs(K_np).max())
     np.testing.assert_allclose(gram.internal_forces(E, model.form, tangent=False), f,
                                rtol=0, atol=1e-14 * np.abs(f).max())
-    from skfem_crbf.kernels import strain_energy
+    from skfem_crbf.forces.kernels import strain_energy
     np.testing.assert_allclose(gram.strain_energy(E, model.form), strain_energy(E, model.rules, backend="numpy"),
                                rtol=1e-12, atol=0)
 
@@ -111,8 +111,8 @@ def test_unknown_kernel_is_rejected():
 def test_gram_form_classes_follow_the_element_geometry(rng):
     # a uniform straight beam has one element class; a graded one as many classes as lengths,
     # and every element's form still reproduces the point-by-point forces
-    from skfem_crbf import gram
-    from skfem_crbf.kernels import internal_forces
+    from skfem_crbf.forces import gram
+    from skfem_crbf.forces.kernels import internal_forces
     uniform = BeamModel(straight_beam(1.0, 30, 0.1, 0.05, direction=(1, 2, -1)), "ancf24",
                         Material(2e7, 0.3), "ecm")
     assert uniform.form.H.shape[0] == 1

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from skfem_crbf import BeamModel, Material, straight_beam, arc_beam, element_map
-from skfem_crbf.rotations import EulerXYZ, skew
+from skfem_crbf.kinematics.rotations import EulerXYZ, skew
 
 CRBF = ("crbf18", "crbf14", "crbf12")
 
@@ -187,7 +187,7 @@ def test_kinetic_energy_of_spinning_beam(element, rng):
 @pytest.mark.parametrize("element", CRBF)
 def test_rotation_parametrisation_does_not_change_the_static_answer(element):
     # same element, same physics: the large-load cantilever must not depend on how rotations are parametrised
-    from skfem_crbf.scenes import LARGE_LOAD, solve_cantilever
+    from skfem_crbf.scenes.paper import LARGE_LOAD, solve_cantilever
     a = solve_cantilever(element, 6, LARGE_LOAD, "gcm")["tip_displacement"]
     b = solve_cantilever(element, 6, LARGE_LOAD, "gcm", rotation="rotation_vector")["tip_displacement"]
     np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)

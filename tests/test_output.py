@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from skfem_crbf.output import FrameWriter, beam_grid, von_mises, write_beam_vtu
-from skfem_crbf.scenes import CANTILEVER, SMALL_LOAD, solve_cantilever
+from skfem_crbf.scenes.paper import CANTILEVER, SMALL_LOAD, solve_cantilever
 
 L, W, H, E_MOD, NU = (CANTILEVER[k] for k in ("length", "width", "height", "E", "nu"))
 NEL = 4

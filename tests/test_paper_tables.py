@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from skfem_crbf import solve_cantilever
-from skfem_crbf.paper_data import static_cells
+from skfem_crbf.studies.paper_data import static_cells
 from skfem_crbf.studies.static_tables import richardson_limit
 
 SMALL_TOL = 2e-5   # the paper prints five digits

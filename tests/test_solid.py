@@ -11,9 +11,9 @@ import pytest
 from skfem import Basis, ElementHex2, ElementVector
 from skfem.models.elasticity import lame_parameters, linear_elasticity
 
-from skfem_crbf.paper_data import static_cells
-from skfem_crbf.scenes import ANALYTIC_SMALL_TIP, LARGE_LOAD, SMALL_LOAD
-from skfem_crbf.solid import (LENGTH, POISSON, YOUNG, _SolidModel, graded_nodes,
+from skfem_crbf.studies.paper_data import static_cells
+from skfem_crbf.scenes.paper import ANALYTIC_SMALL_TIP, LARGE_LOAD, SMALL_LOAD
+from skfem_crbf.solid.hexa import (LENGTH, POISSON, YOUNG, _SolidModel, graded_nodes,
                               solid_cantilever)
 
 

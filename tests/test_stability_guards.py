@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from skfem_crbf import BeamModel, Material, straight_beam, point_load, solve_static, StaticSolveError
-from skfem_crbf.rotations import RotationVector
-from skfem_crbf.scenes import pendulum_system
+from skfem_crbf.kinematics.rotations import RotationVector
+from skfem_crbf.scenes.paper import pendulum_system
 from skfem_crbf.solvers.dynamic import IntegrationError, simulate
 from skfem_crbf.solvers.genalpha import RotationSingularityError
 
@@ -111,7 +111,7 @@ def test_nan_stops_at_once_and_keeps_results(monkeypatch):
 
 @pytest.mark.parametrize("name", ["euler_xyz", "rotation_vector"])
 def test_compiled_rotation_derivatives_match_numpy(name, rng):
-    from skfem_crbf.rotations import get_rotation
+    from skfem_crbf.kinematics.rotations import get_rotation
     rot = get_rotation(name)
     for norm in (1e-7, 0.5, 1.0 - 1e-9, 1.0 + 1e-9, 3.0):
         th = rng.standard_normal((7, 3))

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from skfem_crbf import BeamModel, Material, straight_beam, identity_map, crbf18_map, point_load, solve_static
-from skfem_crbf.scenes import CANTILEVER, LARGE_LOAD, SMALL_LOAD
+from skfem_crbf.scenes.paper import CANTILEVER, LARGE_LOAD, SMALL_LOAD
 from skfem_crbf.studies.cases import case_key
 from skfem_crbf.studies.sweep import pending, run_sweep
 

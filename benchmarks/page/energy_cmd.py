@@ -1,7 +1,7 @@
 import timeit
-from skfem_crbf import gram
-from skfem_crbf.scenes import pendulum_system
-from skfem_crbf.kernels import strain_energy
+from skfem_crbf.forces import gram
+from skfem_crbf.scenes.paper import pendulum_system
+from skfem_crbf.forces.kernels import strain_energy
 for el in ("ancf24", "crbf18", "linbeam18", "crbf12"):
     s = pendulum_system(el, 55, "thin")
     E = s.model.element_coordinates(s.ancf(s.p_ref[s.free] * 1.001))

@@ -1,4 +1,6 @@
-"""The two parent ANCF bases, as scikit-fem elements on ``MeshLine1``."""
+"""Elements: the two parent ANCF bases (scikit-fem Elements on MeshLine1) and the element
+registry (an element = a parent basis + a nodal map). Imports: kinematics.
+"""
 from .base import ElementLineBeam
 from .ancf24 import ElementLineANCF24
 from .linbeam18 import ElementLineLINBEAM18

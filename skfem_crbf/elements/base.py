@@ -9,7 +9,7 @@ whose local functions are products
 so that the position field is ``r = sum_a S_a e_a`` with 3-vectors ``e_a``
 (paper Eq. 4 and 21, ``S = [S_1 I, S_2 I, ...]``).  scikit-fem sees the
 axial factor ``phi_a`` only; the cross-section factor ``c_a`` is the
-``section`` attribute, evaluated by :mod:`skfem_crbf.quadrature`.
+``section`` attribute, evaluated by :mod:`skfem_crbf.forces.quadrature`.
 Wrap the element in ``skfem.ElementVector(elem, 3)`` for the 3-component
 DOF numbering: per node the DOFs are then ``[r, r_x, r_y, r_z]`` (ANCF24)
 or ``[r, r_y, r_z]`` (LINBEAM18), three components each, exactly the

@@ -1,7 +1,5 @@
-"""Output: field values on a grid, VTK files for ParaView, off-screen renders.
-
-``fields`` and ``vtk`` need numpy and meshio only; the renderers import
-pyvista on first use (``render_static_png``, ``render_animation``).
+"""Output: sensors, sampled fields on the beam volume, VTK through meshio, off-screen renders,
+CSV and Markdown tables. Imports: every layer up to solvers.
 """
 from .fields import FIELDS, BeamGrid, beam_grid, von_mises
 from .vtk import FrameWriter, beam_to_meshio, write_beam_vtu, write_pvd

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from skfem import CellBasis
 
-from ..kernels import deformation_gradient, green_lagrange
-from ..quadrature import IntegrationRule, build_rule
+from ..forces.kernels import deformation_gradient, green_lagrange
+from ..forces.quadrature import IntegrationRule, build_rule
 
 #: Point-data fields computed by :meth:`BeamGrid.evaluate`, with their number of components.
 FIELDS = {"position": 3, "displacement": 3, "eps_xx": 1, "eps_xy": 1, "eps_xz": 1, "von_mises": 1}
@@ -45,7 +45,7 @@ def von_mises(s: np.ndarray) -> np.ndarray:
 
 @dataclass
 class BeamGrid:
-    """Merged output grid of a :class:`~skfem_crbf.model.BeamModel`.
+    """Merged output grid of a :class:`~skfem_crbf.model.beam.BeamModel`.
 
     Build it with :func:`beam_grid`; it depends only on the model's
     reference configuration, so one grid serves every state of a run.
@@ -173,7 +173,7 @@ def beam_grid(model, nx: int = 4, ny: int = 3, nz: int = 3) -> BeamGrid:
     Parameters
     ----------
     model
-        A :class:`~skfem_crbf.model.BeamModel`.
+        A :class:`~skfem_crbf.model.beam.BeamModel`.
     nx
         Axial points per element including both ends (>= 2).
     ny, nz

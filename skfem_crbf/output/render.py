@@ -121,7 +121,7 @@ def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_
     path
         Output ``.png``.
     model
-        A :class:`~skfem_crbf.model.BeamModel`.
+        A :class:`~skfem_crbf.model.beam.BeamModel`.
     e
         ANCF nodal coordinates.
     field
@@ -180,7 +180,7 @@ def render_animation(path, model, states, times, field: str = "eps_xx", window_s
     path
         Output ``.gif``.
     model
-        A :class:`~skfem_crbf.model.BeamModel`.
+        A :class:`~skfem_crbf.model.beam.BeamModel`.
     states
         Sequence (or 2D array, one row per frame) of ANCF vectors.
     times

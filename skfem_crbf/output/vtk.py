@@ -61,7 +61,7 @@ def beam_to_meshio(model, e: np.ndarray, point_data_extra: dict | None = None, *
     Parameters
     ----------
     model
-        A :class:`~skfem_crbf.model.BeamModel`.
+        A :class:`~skfem_crbf.model.beam.BeamModel`.
     e
         ANCF nodal coordinates (``model.to_ancf(p)`` for reduced ones).
     point_data_extra
@@ -128,7 +128,7 @@ class FrameWriter:
     directory
         Output folder (created if missing).
     model
-        The :class:`~skfem_crbf.model.BeamModel` of all states.
+        The :class:`~skfem_crbf.model.beam.BeamModel` of all states.
     stem
         File name stem.
     nx, ny, nz

@@ -26,7 +26,7 @@ _VODE_MESSAGES = {
 
 
 class Adams:
-    """Adams-Moulton PECE (VODE, non-stiff) stepping of a :class:`~skfem_crbf.system.BeamSystem`.
+    """Adams-Moulton PECE (VODE, non-stiff) stepping of a :class:`~skfem_crbf.model.system.BeamSystem`.
 
     Parameters
     ----------

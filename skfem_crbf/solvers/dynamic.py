@@ -80,7 +80,7 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
     Parameters
     ----------
     system
-        :class:`~skfem_crbf.system.BeamSystem`.
+        :class:`~skfem_crbf.model.system.BeamSystem`.
     t_end, dt_out
         End time and output interval (s).
     v0, p_start

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linalg import BandedLU, SingularMatrixError
+from ..model.linalg import BandedLU, SingularMatrixError
 
 
 class StepFailure(RuntimeError):
@@ -46,7 +46,7 @@ def genalpha_coefficients(rho_inf: float):
 
 
 class GeneralizedAlpha:
-    """Generalized-alpha time stepping of a :class:`~skfem_crbf.system.BeamSystem`.
+    """Generalized-alpha time stepping of a :class:`~skfem_crbf.model.system.BeamSystem`.
 
     Parameters
     ----------

@@ -15,8 +15,8 @@ import numpy as np
 
 import scipy.sparse.linalg as spla
 
-from ..reduced import ReducedMap, split_node_local
-from .linalg import BandedLU
+from ..model.reduced import ReducedMap, split_node_local
+from ..model.linalg import BandedLU
 
 
 class StaticSolveError(RuntimeError):
@@ -64,9 +64,9 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     Parameters
     ----------
     model
-        :class:`~skfem_crbf.model.BeamModel`.
+        :class:`~skfem_crbf.model.beam.BeamModel`.
     loads
-        :class:`~skfem_crbf.loads.Loads` (ANCF coordinates).
+        :class:`~skfem_crbf.forces.loads.Loads` (ANCF coordinates).
     fixed
         Reduced DOF indices held fixed (e.g. ``model.clamp(...)``).
     fixed_values

@@ -47,7 +47,7 @@ def run_case(case: dict, cache_dir=None, progress: bool = False) -> dict:
     and ``cached`` (True if it came from ``cache_dir``).  A failed run is a
     result too (``completed`` False, history up to the failure).
     """
-    from ..scenes import run_pendulum
+    from ..scenes.paper import run_pendulum
     from ..solvers.dynamic import IntegrationError
     c = normalize(case)
     path = None

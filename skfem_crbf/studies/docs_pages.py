@@ -77,7 +77,7 @@ def dynamics_page(docs: Path, work: Path) -> Path:
             "## Equations of motion and integrators", "",
             "ANCF meshes solve `M e'' = Q` with the constant mass (banded LU once); CRBF meshes "
             "`(B^T M B) p'' = B^T (Q - M gamma)` with the nonlinear mass formed element by element from "
-            "the nodal B blocks (`skfem_crbf.system.BeamSystem`). Two integrators share one interface "
+            "the nodal B blocks (`skfem_crbf.model.system.BeamSystem`). Two integrators share one interface "
             "(`skfem_crbf.solvers.dynamic.simulate`):", "",
             "* `genalpha`: implicit generalized-alpha (Chung-Hulbert, rho_inf = 0.8 by default), modified "
             "Newton with a banded LU kept while the contraction rate stays below 0.3, the iteration "

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..maps import ELEMENTS
-from ..paper_data import paper_tables, PAPER_NAMES
+from ..kinematics.maps import ELEMENTS
+from .paper_data import paper_tables, PAPER_NAMES
 
 _PAPER_LABEL = {ours: label for label, ours in PAPER_NAMES.items()}
 from .cases import nrmse, run_case

@@ -19,7 +19,7 @@ from .static_tables import run_static_tables, write_static_tables, static_tables
 
 def _part_static(out: Path, full: bool) -> str:
     tables = ("table2", "table3", "table4", "table5")
-    from ..paper_data import static_cells
+    from .paper_data import static_cells
     total = sum(len(static_cells(t)) for t in tables)
     with tqdm(total=total, desc="Tables 2-5 (cantilever)", file=sys.stderr) as bar:
         rows = run_static_tables(tables, progress=lambda r: bar.update(1))

@@ -1,6 +1,6 @@
 """Convergence study of the 3D solid cross-check against the beam values.
 
-Solves the clamped block (:func:`skfem_crbf.solid.solid_cantilever`) on a
+Solves the clamped block (:func:`skfem_crbf.solid.hexa.solid_cantilever`) on a
 family of meshes refined by the same factor in all three directions, for
 the small load (linear elasticity) and the large load (St. Venant-Kirchhoff,
 Newton with load steps), extrapolates the end-face centroid deflection by
@@ -24,15 +24,15 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from ..geometry import straight_beam
-from ..loads import point_load
-from ..material import Material
-from ..model import BeamModel
+from ..kinematics.geometry import straight_beam
+from ..forces.loads import point_load
+from ..forces.material import Material
+from ..model.beam import BeamModel
 from ..solvers.static import solve_static
 
-from ..scenes import (ANALYTIC_SMALL_TIP, CANTILEVER, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD,
+from ..scenes.paper import (ANALYTIC_SMALL_TIP, CANTILEVER, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD,
                       solve_cantilever)
-from ..solid import solid_cantilever
+from ..solid.hexa import solid_cantilever
 from .static_tables import richardson_limit
 
 #: Three meshes, each twice as fine as the last in x, y and z.
@@ -79,7 +79,7 @@ def linear_beam_theory(load: float, shear_factor: float = 5 / 6) -> dict:
 def beam_tip_deflection(load: float, poisson: float, elements: int = BEAM_ELEMENTS) -> float:
     """Tip u_y of the ANCF24 ECM cantilever with Poisson's ratio ``poisson``.
 
-    :func:`~skfem_crbf.scenes.solve_cantilever` fixes the paper's nu = 0.3;
+    :func:`~skfem_crbf.scenes.paper.solve_cantilever` fixes the paper's nu = 0.3;
     the Poisson check needs the beam with other values.
     """
     E, L, W, H = (CANTILEVER[k] for k in ("E", "length", "width", "height"))

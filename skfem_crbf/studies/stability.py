@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..maps import ELEMENTS
+from ..kinematics.maps import ELEMENTS
 from .cases import nrmse, run_case
 from .dynamics import REFERENCE, _bar, _plt, _write_csv
 
@@ -150,10 +150,10 @@ def energy_drift(out: Path, t_end: float = 20.0, elements=("ancf24", "crbf18", "
 def locking(out: Path, slenderness=(4, 10, 30, 100, 300, 1000), counts=(1, 2, 4, 8, 16),
             elements=("ancf24", "linbeam18")) -> list[dict]:
     """(d) small-load cantilever tip deflection / Timoshenko's, GCM against ECM."""
-    from ..geometry import straight_beam
-    from ..loads import point_load
-    from ..material import Material
-    from ..model import BeamModel
+    from ..kinematics.geometry import straight_beam
+    from ..forces.loads import point_load
+    from ..forces.material import Material
+    from ..model.beam import BeamModel
     from ..solvers.static import solve_static
     E, nu, H = 2.07e11, 0.3, 0.1
     mat = Material(E, nu)

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..paper_data import paper_tables, static_cells, PAPER_NAMES
-from ..scenes import solve_cantilever
+from .paper_data import paper_tables, static_cells, PAPER_NAMES
+from ..scenes.paper import solve_cantilever
 
 TABLE_TITLES = {
     "table2": "Table 2: small load (62.5 kN), higher-order elements",

@@ -1,6 +1,6 @@
 """Compiled (numba) versions of the elastic force and tangent kernels.
 
-Same mathematics and array layout as :mod:`skfem_crbf.kernels` (which is
+Same mathematics and array layout as :mod:`skfem_crbf.forces.kernels` (which is
 the readable reference and is used to test these); one pass per element
 and quadrature point, accumulating the element force and tangent without
 temporaries; the tangent's material part is one BLAS product per element.

@@ -23,7 +23,7 @@ forces and tangent cost the same whatever the quadrature:
 This is the precomputation of the ANCF invariants of Garcia-Vallejo,
 Mayo, Escalona and Dominguez (Nonlinear Dynamics 35, 2004) written for
 any parent basis.  It gives the same numbers as the point-by-point kernels
-of :mod:`skfem_crbf.kernels` (tested to round-off) at a fraction of the
+of :mod:`skfem_crbf.forces.kernels` (tested to round-off) at a fraction of the
 cost: about 1 700 multiply-adds per ANCF24 force instead of 10 000 with
 the 5 x 3 x 3 rule.
 
@@ -110,14 +110,14 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
     Parameters
     ----------
     rules
-        The model's :class:`~skfem_crbf.quadrature.IntegrationRule` list
+        The model's :class:`~skfem_crbf.forces.quadrature.IntegrationRule` list
         (their contributions add: ECM volume + centreline).
     E0
         Reference nodal matrices (nel, 3, nsh), stress-free by construction
         of the rules (``F(E0) = R0``).
     translation
         Coefficients of the constant field of the parent basis
-        (:func:`skfem_crbf.quadrature.translation_coefficients`).
+        (:func:`skfem_crbf.forces.quadrature.translation_coefficients`).
     """
     nsh = rules[0].g.shape[2]
     pairs = np.array([(a, b) for a in range(nsh) for b in range(a, nsh)], dtype=np.int64)
@@ -178,7 +178,7 @@ def geometry_classes(rules, digits: int = 12):
 
 
 def internal_forces(E: np.ndarray, form: GramForm, tangent: bool = True):
-    """Internal force f = dU/de and tangent K per element (as :func:`skfem_crbf.kernels.internal_forces`).
+    """Internal force f = dU/de and tangent K per element (as :func:`skfem_crbf.forces.kernels.internal_forces`).
 
     Returns
     -------

@@ -5,7 +5,7 @@ elements and quadrature points (no Python loop over either):
 
 * ``E``: nodal matrices, shape (nel, 3, nsh): column a is the 3-vector e_a
   that multiplies the scalar shape function S_a (paper Eq. 4, 21);
-* a :class:`~skfem_crbf.quadrature.IntegrationRule` with the pushed
+* a :class:`~skfem_crbf.forces.quadrature.IntegrationRule` with the pushed
   gradients g, weights w and the elasticity matrix D.
 
 Local DOF order of the element vectors and matrices is ``3 a + k``
@@ -83,7 +83,7 @@ def internal_forces(E: np.ndarray, rules, tangent: bool = True, backend: str = "
 
     The generalized elastic force of the paper is ``Q_e = -f``.
     ``backend='numba'`` runs the compiled kernels of
-    :mod:`skfem_crbf.kernels_numba`; ``'numpy'`` the vectorised reference
+    :mod:`skfem_crbf.forces.kernels_numba`; ``'numpy'`` the vectorised reference
     below (same results to round-off).
 
     Returns

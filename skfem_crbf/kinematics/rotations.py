@@ -5,7 +5,7 @@ A parametrisation maps parameters ``theta`` (m, size) to rotation matrices
 respect to the parameters.  Those two derivatives are all the nodal maps
 need: ``B`` (Eq. 10, 13, 18, 24), the quadratic-velocity vector ``gamma``
 (Eq. 11, 13, 19, 24) and the geometric tangent term follow from them in
-:mod:`skfem_crbf.maps`, whatever the parametrisation.  ``G`` (``omega = G
+:mod:`skfem_crbf.kinematics.maps`, whatever the parametrisation.  ``G`` (``omega = G
 theta'``, Eq. 9) is kept for monitoring singularities and for tests that
 check ``dA/dtheta_n a_j = -skew(a_j) G[:, n]``.
 """

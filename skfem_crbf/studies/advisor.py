@@ -36,8 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .maps import ELEMENTS
-from .studies.static_tables import observed_order, richardson_extrapolate
+from ..kinematics.maps import ELEMENTS
+from .static_tables import observed_order, richardson_extrapolate
 
 SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thick")
 PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
@@ -79,7 +79,7 @@ class Advice:
 def _scene(scene):
     """(kind, parameters) of a named scene or a JSON scene file."""
     if scene in ("cantilever-small", "cantilever-large"):
-        from .scenes import LARGE_LOAD, SMALL_LOAD
+        from ..scenes.paper import LARGE_LOAD, SMALL_LOAD
         return "static", {"load": SMALL_LOAD if scene.endswith("small") else LARGE_LOAD, "model": "gcm"}
     if scene in ("pendulum-thin", "pendulum-thick"):
         return "dynamic", {"preset": scene.split("-")[1]}
@@ -99,8 +99,8 @@ def _scene(scene):
 def _evaluate(kind, params, element, n, quantity, cache, options=None):
     """(value, wall time) of one configuration: a float (static) or a history (dynamic)."""
     if kind == "static":
-        from .probes import StrainProbe
-        from .scenes import solve_cantilever
+        from ..output.sensors import StrainProbe
+        from ..scenes.paper import solve_cantilever
         t0 = time.perf_counter()
         r = solve_cantilever(element, n, params["load"], params["model"])
         wall = time.perf_counter() - t0
@@ -109,7 +109,7 @@ def _evaluate(kind, params, element, n, quantity, cache, options=None):
         m = r["_model"]
         eps = StrainProbe(m, 0.5 * float(np.ptp(m.beam.mesh.p[0])), y=m.beam.width / 2).strain(r["_result"].e)[0]
         return eps, wall
-    from .studies.cases import run_case
+    from .cases import run_case
     r = run_case({"preset": params["preset"], "element": element, "elements": n, "options": options or {}}, cache)
     if not r["completed"]:
         return None, r["wall_time_s"]
@@ -121,7 +121,7 @@ def _error(kind, value, ref):
         return float("inf")
     if kind == "static":
         return abs(value - ref) / abs(ref)
-    from .studies.cases import nrmse
+    from .cases import nrmse
     return nrmse(value, ref)
 
 
@@ -237,14 +237,14 @@ def reference_value(kind, params, quantity, cache):
     """Fine ANCF24 reference: 80 elements (static), 55 elements with 2 ms steps (dynamic)."""
     if kind == "static":
         return _evaluate(kind, params, "ancf24", 80, quantity, cache)[0]
-    from .studies.cases import run_case
-    from .studies.dynamics import REFERENCE
+    from .cases import run_case
+    from .dynamics import REFERENCE
     r = run_case({**REFERENCE, "preset": params["preset"]}, cache)
     return r["history"]["tip_x" if quantity == "tip" else "eps_xx"]
 
 
 def _chart(path, adv, candidates):
-    from .studies.dynamics import _plt, _save
+    from .dynamics import _plt, _save
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for el in ELEMENTS:

@@ -24,7 +24,7 @@ class BandedLU:
     ----------
     ab : ndarray (2 kl + ku + 1, n)
         ``A[i, j]`` at ``ab[kl + ku + i - j, j]`` (the first ``kl`` rows are
-        workspace), as produced by :meth:`skfem_crbf.assembly.Assembler.band`.
+        workspace), as produced by :meth:`skfem_crbf.model.assembly.Assembler.band`.
     kl, ku
         Number of sub- and super-diagonals.
     """

@@ -5,11 +5,11 @@ import time
 
 import numpy as np
 
-from .geometry import straight_beam
-from .loads import point_load
-from .material import Material
-from .model import BeamModel
-from .solvers.static import solve_static
+from ..kinematics.geometry import straight_beam
+from ..forces.loads import point_load
+from ..forces.material import Material
+from ..model.beam import BeamModel
+from ..solvers.static import solve_static
 
 #: Section 7.1: E, nu, L, section 0.5 m along the load direction y, 0.1 m along z.
 CANTILEVER = dict(E=2.07e11, nu=0.3, length=2.0, width=0.5, height=0.1)
@@ -83,14 +83,14 @@ GRAVITY = 9.81
 def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "thin",
                     gravity_axis: str = "y", model: str | None = None, rotation: str = "euler_xyz",
                     **model_options):
-    """The paper's pendulum as a :class:`~skfem_crbf.system.BeamSystem`.
+    """The paper's pendulum as a :class:`~skfem_crbf.model.system.BeamSystem`.
 
     Beam along +X, spherical joint at x = 0, released from rest horizontal,
     gravity 9.81 m/s^2 along ``-gravity_axis`` (``'y'``, the vertical axis
     of the paper, or ``'z'``, which swings the beam about Y and drives Euler
     angles into their singularity).
     """
-    from .system import BeamSystem
+    from ..model.system import BeamSystem
     if isinstance(preset, dict):  # a user scene: the keys of a PENDULUM entry
         missing = set(PENDULUM["thin"]) - set(preset)
         if missing:
@@ -123,7 +123,7 @@ def run_pendulum(element: str = "ancf24", elements: int = 5, preset: str = "thin
     a failed run raises :class:`~skfem_crbf.solvers.dynamic.IntegrationError`
     carrying the samples so far.
     """
-    from .solvers.dynamic import simulate
+    from ..solvers.dynamic import simulate
     system = pendulum_system(element, elements, preset, gravity_axis, model, rotation,
                              **(model_options or {}))
     result = simulate(system, t_end, dt_out, integrator, callback=callback, progress=progress,

@@ -3,7 +3,7 @@
 :class:`BeamModel` answers what solvers ask (internal force and tangent in
 reduced coordinates, the mass, loads) without the solver knowing which of
 the five elements it runs.  Forces, tangents and mass are computed once in
-ANCF coordinates by :mod:`skfem_crbf.kernels` and mapped through the nodal
+ANCF coordinates by :mod:`skfem_crbf.forces.kernels` and mapped through the nodal
 maps (Q_p = B^T Q_e, K_p = B^T K_e B + geometric term, M_p = B^T M B).
 """
 from __future__ import annotations
@@ -14,15 +14,15 @@ from skfem import CellBasis, ElementVector
 from skfem.assembly import Dofs
 
 from .assembly import Assembler
-from .elements import PARENTS
-from .geometry import Beam
-from . import gram
-from .kernels import internal_forces, strain_energy, consistent_mass, body_force
-from .layout import NodalLayout
-from .maps import ELEMENTS, element_map
-from .material import Material, MODELS, ecm_split
+from ..elements import PARENTS
+from ..kinematics.geometry import Beam
+from ..forces import gram
+from ..forces.kernels import internal_forces, strain_energy, consistent_mass, body_force
+from ..kinematics.layout import NodalLayout
+from ..kinematics.maps import ELEMENTS, element_map
+from ..forces.material import Material, MODELS, ecm_split
 from .reduced import ReducedMap, node_blocks_of, split_node_local
-from .quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
+from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
                          build_rule, centerline_rule, section_rule, translation_coefficients)
 
 
@@ -32,16 +32,16 @@ class BeamModel:
     Parameters
     ----------
     beam
-        Geometry (:func:`~skfem_crbf.geometry.straight_beam`, ``arc_beam``).
+        Geometry (:func:`~skfem_crbf.kinematics.geometry.straight_beam`, ``arc_beam``).
     element
         ``'ancf24'``, ``'crbf18'``, ``'crbf14'``, ``'linbeam18'`` or ``'crbf12'``.
     material
-        :class:`~skfem_crbf.material.Material`.
+        :class:`~skfem_crbf.forces.material.Material`.
     model
         ``'gcm'`` (general continuum mechanics, Eq. 25) or ``'ecm'``
         (enhanced continuum mechanics, Eq. 26).
     maps
-        Optional list of one :class:`~skfem_crbf.maps.NodalMap` per node
+        Optional list of one :class:`~skfem_crbf.kinematics.maps.NodalMap` per node
         (mixed meshes); overrides ``element``'s map but must share its parent.
     rotation
         Rotation parametrisation of the CRBF maps (``'euler_xyz'``).
@@ -54,9 +54,9 @@ class BeamModel:
     kernel
         ``'gram'`` (default): forces and tangents from the energy's quadratic
         form in the Gram matrix of the nodal vectors, integrated once
-        (:mod:`skfem_crbf.gram`; its cost does not depend on the
+        (:mod:`skfem_crbf.forces.gram`; its cost does not depend on the
         quadrature); ``'points'``: point-by-point integration
-        (:mod:`skfem_crbf.kernels`).  Both give the same numbers to round-off.
+        (:mod:`skfem_crbf.forces.kernels`).  Both give the same numbers to round-off.
     """
 
     def __init__(self, beam: Beam, element: str = "ancf24", material: Material | None = None,
@@ -200,7 +200,7 @@ class BeamModel:
             ``dF_ext/de`` (sparse, node-local: nodal moments) or None; loads
             that couple different nodes need :meth:`reduced_residual`.
         reduced
-            :class:`~skfem_crbf.reduced.ReducedMap` of the coordinates to keep
+            :class:`~skfem_crbf.model.reduced.ReducedMap` of the coordinates to keep
             (default: all).
 
         Returns

@@ -1,6 +1,6 @@
 """Mesh-level nodal maps: e = f(p), the block-diagonal B and gamma (Eq. 14-15).
 
-A :class:`NodalLayout` holds one :class:`~skfem_crbf.maps.NodalMap` per
+A :class:`NodalLayout` holds one :class:`~skfem_crbf.kinematics.maps.NodalMap` per
 node (maps may differ between nodes of one mesh as long as they share the
 parent basis), numbers the reduced coordinates node by node, and evaluates
 the mesh-level quantities with one vectorised call per map group.  B is

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .rotations import skew
+from ..kinematics.rotations import skew
 
 
 def _vector(v, name):

@@ -26,7 +26,7 @@ class ReducedMap:
     Parameters
     ----------
     model
-        :class:`~skfem_crbf.model.BeamModel`.
+        :class:`~skfem_crbf.model.beam.BeamModel`.
     free
         Reduced DOF indices that are kept (default: all); the others are
         constrained and dropped.

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 from skfem import CellBasis
 
-from .kernels import deformation_gradient, green_lagrange
-from .quadrature import build_rule
+from ..forces.kernels import deformation_gradient, green_lagrange
+from ..forces.quadrature import build_rule
 
 
 class StrainProbe:
@@ -19,7 +19,7 @@ class StrainProbe:
     Parameters
     ----------
     model
-        :class:`~skfem_crbf.model.BeamModel`.
+        :class:`~skfem_crbf.model.beam.BeamModel`.
     s
         Arc length in [0, L] (the mesh coordinate).
     y, z

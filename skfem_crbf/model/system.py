@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kernels import consistent_mass
-from .probes import StrainProbe
+from ..forces.kernels import consistent_mass
+from ..output.sensors import StrainProbe
 from .reduced import ReducedMap
-from .solvers.linalg import BandedLU, CSRProduct
+from .linalg import BandedLU, CSRProduct
 
 
 class BeamSystem:
-    """Second-order dynamics ``r(q, q', q'') = 0`` of a :class:`~skfem_crbf.model.BeamModel`.
+    """Second-order dynamics ``r(q, q', q'') = 0`` of a :class:`~skfem_crbf.model.beam.BeamModel`.
 
     Parameters
     ----------
@@ -36,7 +36,7 @@ class BeamSystem:
     gravity
         Gravitational acceleration vector (3,) in m/s^2.
     loads
-        Optional dead :class:`~skfem_crbf.loads.Loads` (constant ANCF forces).
+        Optional dead :class:`~skfem_crbf.forces.loads.Loads` (constant ANCF forces).
     probe_s
         Arc length of the strain probe (default: mid-length) on the centreline.
     """
@@ -212,7 +212,7 @@ class BeamSystem:
         naming the node, the time and the remedy.
         """
         if not np.isfinite(q).all():
-            from .solvers.genalpha import StepFailure
+            from ..solvers.genalpha import StepFailure
             raise StepFailure(f"non-finite state at t = {t:.6g} s")
         if not self._rotations and not element_rotation:
             return
@@ -221,7 +221,7 @@ class BeamSystem:
             measure = rot.singularity_measure(p[idx])
             k = int(np.argmin(measure))
             if measure[k] < rot.singularity_threshold:
-                from .solvers.genalpha import RotationSingularityError
+                from ..solvers.genalpha import RotationSingularityError
                 raise RotationSingularityError(
                     f"node {int(nodes[k])}: the {rot.name} rotation parameters are close to their "
                     f"singularity at t = {t:.6g} s (measure {measure[k]:.3g} < {rot.singularity_threshold}); "

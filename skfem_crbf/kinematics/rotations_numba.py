@@ -1,4 +1,4 @@
-"""Compiled derivatives of the rotation parametrisations (same formulas as :mod:`skfem_crbf.rotations`).
+"""Compiled derivatives of the rotation parametrisations (same formulas as :mod:`skfem_crbf.kinematics.rotations`).
 
 The NumPy versions spend most of their time in Python overhead of many
 small (m, 3, 3) products; these loops do the same arithmetic per node.
