@@ -2,22 +2,34 @@
 
 Two parent ANCF bases (ANCF24, LINBEAM18) and nodal coordinate maps give
 the five elements of Kulkarni & Shabana, "Spatial ANCF/CRBF beam elements".
+
+The layers, each importing only those before it:
+kinematics -> elements -> forces -> model -> solvers -> output -> scenes -> solid -> studies -> cli.
+This module exports the user API (geometry, elements, material, model,
+loads, statics, dynamics, output); the paper's scenes are in
+:mod:`skfem_crbf.scenes`.
 """
-from .elements import ElementLineANCF24, ElementLineLINBEAM18
 from .kinematics.geometry import Beam, straight_beam, arc_beam
+from .kinematics.maps import NodalMap, identity_map, crbf18_map, crbf14_map, crbf12_map
+from .kinematics.rotations import ROTATIONS, RotationParametrisation
+from .elements import ElementLineANCF24, ElementLineLINBEAM18
+from .elements.registry import ELEMENTS, ElementSpec, element_map, element_spec, register_element
 from .forces.material import Material, ecm_split
-from .kinematics.maps import NodalMap, ELEMENTS, element_map, identity_map, crbf18_map, crbf14_map, crbf12_map
+from .forces.loads import Load, AffineLoad, LoadSum, point_load, nodal_moment, gravity, scaled
 from .model.beam import BeamModel
-from .forces.loads import Loads, point_load, nodal_moment, gravity
-from .solvers import solve_static, StaticResult, StaticSolveError
-from .scenes.paper import solve_cantilever, cantilever_model
+from .model.system import BeamSystem
+from .solvers import (StaticResult, StaticSolveError, solve_static, DynamicResult, IntegrationError,
+                      simulate)
+from .output import sensors
+from .output.vtk import FrameWriter, write_beam_vtu
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "ElementLineANCF24", "ElementLineLINBEAM18", "Beam", "straight_beam", "arc_beam",
-    "Material", "ecm_split", "NodalMap", "ELEMENTS", "element_map", "identity_map",
-    "crbf18_map", "crbf14_map", "crbf12_map", "BeamModel", "Loads", "point_load",
-    "nodal_moment", "gravity", "solve_static", "StaticResult", "StaticSolveError",
-    "solve_cantilever", "cantilever_model",
+    "Beam", "straight_beam", "arc_beam", "NodalMap", "identity_map", "crbf18_map", "crbf14_map",
+    "crbf12_map", "ROTATIONS", "RotationParametrisation", "ElementLineANCF24", "ElementLineLINBEAM18",
+    "ELEMENTS", "ElementSpec", "element_map", "element_spec", "register_element", "Material",
+    "ecm_split", "Load", "AffineLoad", "LoadSum", "point_load", "nodal_moment", "gravity", "scaled", "BeamModel",
+    "BeamSystem", "StaticResult", "StaticSolveError", "solve_static", "DynamicResult",
+    "IntegrationError", "simulate", "sensors", "FrameWriter", "write_beam_vtu",
 ]

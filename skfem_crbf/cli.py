@@ -6,7 +6,8 @@ import json
 import sys
 from pathlib import Path
 
-from .kinematics.maps import ELEMENTS
+from .elements.registry import ELEMENTS, element_spec
+from .solvers.dynamic import INTEGRATORS
 from .forces.material import MODELS
 from .output.fields import FIELDS
 from .kinematics.rotations import ROTATIONS
@@ -57,7 +58,7 @@ def cmd_cantilever(args) -> int:
         print(json.dumps(_public(r)))
     else:
         ux, uy, uz = r["tip_displacement"]
-        print(f"{ELEMENTS[args.element][0]} {args.model.upper()} n={args.elements} P={args.load:g} N: "
+        print(f"{element_spec(args.element).display_name} {args.model.upper()} n={args.elements} P={args.load:g} N: "
               f"tip u = [{ux:.6e}, {uy:.9e}, {uz:.3e}] m, {r['newton_iterations']} Newton iterations, "
               f"{r['wall_time_s']:.3f} s")
     return 0
@@ -94,7 +95,7 @@ def cmd_paper(args) -> int:
 
 
 def cmd_solid(args) -> int:
-    from .solid.hexa import solid_cantilever
+    from .solid import solid_cantilever
     if args.load_steps < 1 or args.intorder < 1:
         raise _CliError("--load-steps and --intorder must be positive integers")
     r = solid_cantilever(args.load, mesh=tuple(args.mesh), grading=args.grading, load_steps=args.load_steps,
@@ -107,72 +108,33 @@ def cmd_solid(args) -> int:
     return 0
 
 
-HISTORY_COLUMNS = ["t", "tip_x", "tip_y", "tip_z", "eps_xx", "eps_xy", "eps_xz",
-                   "energy_kinetic", "energy_strain", "energy_gravity", "energy_total"]
+def _integrator_options(args) -> dict:
+    """The chosen integrator's options from the command line (each integrator has its own)."""
+    if args.integrator == "genalpha":
+        return {"h": args.h, "rho_inf": args.rho_inf}
+    return {"rtol": args.rtol, "atol": args.atol}
 
 
 def cmd_pendulum(args) -> int:
-    import csv
-    from .scenes.paper import pendulum_system
-    from .solvers.dynamic import IntegrationError, simulate
+    from .output.record import record_run
+    from .scenes.paper import paper_sensors, pendulum_system
     out = _writable_dir(args.out)
     if args.frame_every < 1:
         raise _CliError("--frame-every must be a positive integer")
     system = pendulum_system(args.element, args.elements, args.preset, args.gravity_axis, args.model,
                              args.rotation)
-    options = {}
-    if args.integrator == "genalpha":
-        options.update(h=args.h, rho_inf=args.rho_inf)
-    else:
-        options.update(rtol=args.rtol, atol=args.atol)
-    writer, frames, gif_states, gif_times = None, None, [], []
-    if not args.no_vtk:
-        from .output.vtk import FrameWriter
-        frames = FrameWriter(out, system.model, "frames")
-    count = [0]
-    with open(out / "history.csv", "w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(HISTORY_COLUMNS)
-
-        def on_sample(t, row, q, v):
-            # written and flushed as the run goes: an interrupted run keeps its history
-            writer.writerow([repr(float(t))] + [repr(float(row[c])) for c in HISTORY_COLUMNS[1:]])
-            fh.flush()
-            if count[0] % args.frame_every == 0:
-                e = system.ancf(q)
-                if frames is not None:
-                    frames.write(t, e)
-                if args.gif:
-                    gif_states.append(e)
-                    gif_times.append(t)
-            count[0] += 1
-
-        failure = None
-        try:
-            result = simulate(system, args.t_end, args.dt_out, args.integrator, callback=on_sample,
-                              progress=not args.quiet, **options)
-        except IntegrationError as exc:
-            failure, result = str(exc), exc.result
-    if frames is not None:
-        frames.close()
+    name = element_spec(args.element).display_name
     summary = {"element": args.element, "elements": args.elements, "preset": args.preset,
-               "integrator": args.integrator, "gravity_axis": args.gravity_axis, "t_end": args.t_end,
-               "completed": result.completed, "message": result.message,
-               "t_reached": float(result.times[-1]) if result.times.size else 0.0,
-               "wall_time_s": result.wall_time_s, **result.stats, "options": options}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    if args.gif and gif_states:
-        from .output.render import render_animation
-        render_animation(out / "pendulum.gif", system.model, gif_states, gif_times, field=args.field)
-    if args.png:
-        from .output.render import render_static_png
-        render_static_png(out / "pendulum.png", system.model, system.ancf(result.q), field=args.field,
-                          title=f"{ELEMENTS[args.element][0]}, t = {summary['t_reached']:.3g} s")
+               "gravity_axis": args.gravity_axis}
+    result, failure = record_run(system, out, args.t_end, args.dt_out, args.integrator, paper_sensors(system),
+                                 _integrator_options(args), args.frame_every, vtk=not args.no_vtk,
+                                 gif=args.gif, png=args.png, field=args.field, progress=not args.quiet,
+                                 summary=summary, title=name)
     if failure is not None:
-        print(f"skfem-crbf: error: {failure}; results up to t = {summary['t_reached']:.4g} s are in {out}",
-              file=sys.stderr)
+        t = float(result.times[-1]) if result.times.size else 0.0
+        print(f"skfem-crbf: error: {failure}; results up to t = {t:.4g} s are in {out}", file=sys.stderr)
         return 1
-    print(f"{ELEMENTS[args.element][0]} n={args.elements} {args.preset} pendulum, {args.integrator}: "
+    print(f"{name} n={args.elements} {args.preset} pendulum, {args.integrator}: "
           f"{result.stats['steps']} steps, {result.wall_time_s:.2f} s; wrote {out / 'history.csv'}")
     return 0
 
@@ -234,11 +196,11 @@ def cmd_advise(args) -> int:
         return 0
     unit = "relative error" if args.scene.startswith("cantilever") else "NRMSE"
     print(f"{args.scene}, {args.quantity} within {args.tol:g} ({unit}):")
-    print(f"  use {ELEMENTS[adv.element][0]} with {adv.elements} elements ({adv.integrator}): predicted "
+    print(f"  use {element_spec(adv.element).display_name} with {adv.elements} elements ({adv.integrator}): predicted "
           f"error {adv.predicted_error:.2e}, predicted time {adv.predicted_time_s:.2f} s")
     if adv.runner_up:
         r = adv.runner_up
-        print(f"  runner-up: {ELEMENTS[r['element']][0]} with {r['elements']} elements: "
+        print(f"  runner-up: {element_spec(r['element']).display_name} with {r['elements']} elements: "
               f"{r['predicted_error']:.2e}, {r['predicted_time_s']:.2f} s")
     print(f"  probes took {adv.probe_time_s:.1f} s" + (f"; chart {chart}" if chart else ""))
     if adv.verified_error is not None:
@@ -276,8 +238,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--load-steps", type=int, default=None, help="initial load increments")
     c.add_argument("--axial-points", type=int, default=None)
     c.add_argument("--section-points", type=int, nargs=2, default=None, metavar=("NY", "NZ"))
-    c.add_argument("--rotation", choices=list(ROTATIONS), default="euler_xyz",
-                   help="rotation parameters of CRBF nodes")
+    c.add_argument("--rotation", choices=list(ROTATIONS), default=None,
+                   help="rotation parameters of CRBF nodes (default: the element's, euler_xyz)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.add_argument("--vtk", default=None, metavar="FILE.vtu", help="write the deformed beam")
     c.add_argument("--png", default=None, metavar="FILE.png", help="render the deformed beam")
@@ -302,13 +264,13 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--element", choices=list(ELEMENTS), default="ancf24")
     d.add_argument("--elements", type=int, default=5)
     d.add_argument("--preset", choices=["thin", "thick"], default="thin")
-    d.add_argument("--integrator", choices=["genalpha", "adams"], default="genalpha")
+    d.add_argument("--integrator", choices=list(INTEGRATORS), default="genalpha")
     d.add_argument("--t-end", type=float, default=2.0)
     d.add_argument("--dt-out", type=float, default=0.01, help="output interval (s)")
     d.add_argument("--gravity-axis", choices=["y", "z"], default="y")
     d.add_argument("--model", choices=list(MODELS), default=None, help="elastic model (preset's default)")
-    d.add_argument("--rotation", choices=list(ROTATIONS), default="euler_xyz",
-                   help="rotation parameters of CRBF nodes")
+    d.add_argument("--rotation", choices=list(ROTATIONS), default=None,
+                   help="rotation parameters of CRBF nodes (default: the element's, euler_xyz)")
     d.add_argument("--h", type=float, default=2e-3, help="generalized-alpha step (s)")
     d.add_argument("--rho-inf", type=float, default=0.8, help="generalized-alpha spectral radius")
     d.add_argument("--rtol", type=float, default=1e-6, help="Adams relative tolerance")
@@ -326,7 +288,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--preset", choices=["thin", "thick"], default="thin")
     v.add_argument("--counts", nargs="+", default=None, metavar="ELEMENT=N1,N2",
                    help="meshes per element (default: the paper's ranges)")
-    v.add_argument("--integrators", nargs="+", choices=["genalpha", "adams"], default=["genalpha"])
+    v.add_argument("--integrators", nargs="+", choices=list(INTEGRATORS), default=["genalpha"])
     v.add_argument("--t-end", type=float, default=2.0)
     v.add_argument("--out", required=True)
     v.set_defaults(func=cmd_convergence)
@@ -334,7 +296,7 @@ def build_parser() -> argparse.ArgumentParser:
     u = sub.add_parser("cpu-times", help="Tables 6-7: time of the 2 s pendulum, ours next to the paper's")
     u.add_argument("--presets", nargs="+", choices=["thick", "thin"], default=["thick", "thin"])
     u.add_argument("--elements", nargs="+", type=int, default=[1, 5, 15, 25, 35, 45, 55])
-    u.add_argument("--integrator", choices=["genalpha", "adams"], default="genalpha")
+    u.add_argument("--integrator", choices=list(INTEGRATORS), default="genalpha")
     u.add_argument("--out", required=True)
     u.set_defaults(func=cmd_cpu_times)
 
@@ -377,12 +339,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
-    return f"skfem-crbf: warning: {message}\n"
+    print(f"skfem-crbf: warning: {message}", file=sys.stderr)
 
 
 def main(argv=None) -> int:
     import warnings
-    warnings.formatwarning = _one_line_warning
+    with warnings.catch_warnings():  # restores showwarning: the one-line form is for this command only
+        warnings.showwarning = _one_line_warning
+        return _run(argv)
+
+
+def _run(argv) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -2,17 +2,19 @@
 import numpy as np
 import pytest
 
-from skfem_crbf import BeamModel, Material, straight_beam, arc_beam
+from skfem_crbf.elements.registry import ELEMENTS as REGISTRY
+
+from skfem_crbf import BeamModel, Material, straight_beam, arc_beam, gravity
 from skfem_crbf.model.linalg import band_to_dense
 from skfem_crbf.model.system import BeamSystem
 
-ELEMENTS = ["ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"]
+ELEMENTS = list(REGISTRY)  # every registered element
 
 
 def _system(element, curved=False, **kw):
     beam = arc_beam(1.0, 0.8, 3, 0.05, 0.04) if curved else straight_beam(1.0, 3, 0.05, 0.04)
     m = BeamModel(beam, element, Material(2e6, 0.3, 1000.0), "gcm")
-    return BeamSystem(m, m.spherical_joint(0), gravity=(0.0, -9.81, 0.0), **kw)
+    return BeamSystem(m, m.spherical_joint(0), loads=gravity(m, (0.0, -9.81, 0.0)), **kw)
 
 
 def _state(s, rng, scale=0.05):

@@ -2,10 +2,13 @@
 import numpy as np
 import pytest
 
-from skfem_crbf import (BeamModel, Material, straight_beam, arc_beam, solve_cantilever,
+from skfem_crbf.elements.registry import ELEMENTS as REGISTRY
+
+from skfem_crbf.scenes.paper import solve_cantilever
+from skfem_crbf import (BeamModel, Material, straight_beam, arc_beam,
                         solve_static, nodal_moment, point_load)
 
-ELEMENTS = ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")
+ELEMENTS = list(REGISTRY)  # every registered element
 
 
 @pytest.mark.parametrize("element", ELEMENTS)

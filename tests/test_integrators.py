@@ -1,14 +1,16 @@
 """Time integration: energy conservation, the rigid pendulum, integrator agreement, failures."""
 import numpy as np
 import pytest
+
+from skfem_crbf.elements.registry import ELEMENTS as REGISTRY
 from scipy.special import ellipk
 
-from skfem_crbf import BeamModel, Material, straight_beam, point_load, solve_static
-from skfem_crbf.scenes.paper import pendulum_system
+from skfem_crbf import BeamModel, Material, straight_beam, point_load, solve_static, gravity
+from skfem_crbf.scenes.paper import paper_sensors, pendulum_system
 from skfem_crbf.model.system import BeamSystem
 from skfem_crbf.solvers.dynamic import IntegrationError, simulate
 
-ELEMENTS = ["ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"]
+ELEMENTS = list(REGISTRY)  # every registered element
 
 
 def nrmse(x, ref):
@@ -28,7 +30,7 @@ def test_genalpha_without_damping_conserves_energy(element):
     # released from a large static deflection (tip moves ~0.7 m), no gravity:
     # T + U must stay constant; rho_inf = 1 is the (energy-consistent) trapezoidal rule
     s, p = _predeformed(element)
-    r = simulate(s, 2.0, 0.01, "genalpha", p_start=p, h=1e-3, rho_inf=1.0)
+    r = simulate(s, 2.0, 0.01, "genalpha", p_start=p, h=1e-3, rho_inf=1.0, sensors=paper_sensors(s))
     E = r.history["energy_total"]
     assert np.ptp(r.history["tip_y"]) > 0.5  # it really vibrates
     assert np.abs(E - E[0]).max() <= 1e-3 * E[0]
@@ -36,7 +38,7 @@ def test_genalpha_without_damping_conserves_energy(element):
 
 def test_adams_at_tight_tolerance_conserves_energy():
     s, p = _predeformed("crbf12", E=2e5)
-    r = simulate(s, 2.0, 0.01, "adams", p_start=p, rtol=1e-8, atol=1e-10)
+    r = simulate(s, 2.0, 0.01, "adams", p_start=p, rtol=1e-8, atol=1e-10, sensors=paper_sensors(s))
     E = r.history["energy_total"]
     assert np.abs(E - E[0]).max() <= 1e-3 * E[0]
 
@@ -47,9 +49,9 @@ def test_stiff_pendulum_follows_the_rigid_bar(element):
     # the vertical is sqrt(I / (m g L/2)) K(sin 45 deg), I = m (L^2/3 + W^2/12).
     L, W, g = 1.0, 0.02, 9.81
     m = BeamModel(straight_beam(L, 4, W, W), element, Material(2e11, 0.3, 7200.0), "gcm")
-    s = BeamSystem(m, m.spherical_joint(0), gravity=(0.0, -g, 0.0))
+    s = BeamSystem(m, m.spherical_joint(0), loads=gravity(m, (0.0, -g, 0.0)))
     quarter = np.sqrt((L**2 / 3 + W**2 / 12) / (g * L / 2)) * ellipk(np.sin(np.pi / 4) ** 2)
-    r = simulate(s, 0.55, 0.005, "genalpha", h=1e-3)
+    r = simulate(s, 0.55, 0.005, "genalpha", h=1e-3, sensors=paper_sensors(s))
     x = L + r.history["tip_x"]  # tip position along X crosses 0 at the vertical
     k = np.nonzero(x < 0)[0][0]
     t_cross = r.times[k - 1] + (r.times[k] - r.times[k - 1]) * x[k - 1] / (x[k - 1] - x[k])
@@ -58,20 +60,20 @@ def test_stiff_pendulum_follows_the_rigid_bar(element):
 
 def test_spherical_joint_node_stays_fixed_and_energy_is_balanced():
     s = pendulum_system("crbf18", 4, "thick")
-    r = simulate(s, 0.5, 0.01, "genalpha", keep_states=True)
+    r = simulate(s, 0.5, 0.01, "genalpha", keep_states=True, sensors=paper_sensors(s))
     for q in r.states:
         np.testing.assert_array_equal(s.model.node_position(s.ancf(q), 0), np.zeros(3))
     E = r.history["energy_total"]
-    scale = np.abs(r.history["energy_gravity"]).max()
+    scale = np.abs(r.history["energy_potential"]).max()
     # with gravity the total only loses what generalized-alpha damps (rho_inf = 0.8)
     assert np.all(E <= 1e-6 * scale) and E.min() >= -0.02 * scale
 
 
 def test_adams_and_genalpha_agree():
     s = pendulum_system("ancf24", 3, "thick")
-    ref = simulate(s, 1.0, 0.01, "adams", rtol=1e-8, atol=1e-10)
+    ref = simulate(s, 1.0, 0.01, "adams", rtol=1e-8, atol=1e-10, sensors=paper_sensors(s))
     s2 = pendulum_system("ancf24", 3, "thick")
-    ga = simulate(s2, 1.0, 0.01, "genalpha", h=2e-3)
+    ga = simulate(s2, 1.0, 0.01, "genalpha", h=2e-3, sensors=paper_sensors(s2))
     for key in ("tip_x", "tip_y"):
         assert nrmse(ga.history[key], ref.history[key]) < 5e-3
 
@@ -80,7 +82,7 @@ def test_failure_keeps_the_results_so_far():
     s = pendulum_system("ancf24", 3, "thin")
     with pytest.raises(IntegrationError) as info:
         # one Newton iteration and no room to cut the step: must fail early, cleanly
-        simulate(s, 1.0, 0.01, "genalpha", h=0.01, max_iter=1, h_min=0.009)
+        simulate(s, 1.0, 0.01, "genalpha", h=0.01, max_iter=1, h_min=0.009, sensors=paper_sensors(s))
     res = info.value.result
     assert not res.completed and res.times.size >= 1 and res.times[0] == 0.0
     assert "Newton" in str(info.value)
@@ -91,13 +93,13 @@ def test_failure_keeps_the_results_so_far():
 def test_bad_input_is_rejected():
     s = pendulum_system("linbeam18", 2, "thick")
     with pytest.raises(ValueError, match="integrator"):
-        simulate(s, 1.0, 0.01, "euler")
+        simulate(s, 1.0, 0.01, "euler", sensors=paper_sensors(s))
     with pytest.raises(ValueError, match="t_end"):
-        simulate(s, -1.0)
+        simulate(s, -1.0, sensors=paper_sensors(s))
     with pytest.raises(ValueError, match="preset"):
         pendulum_system("ancf24", 2, "medium")
     with pytest.raises(ValueError, match="rho_inf"):
-        simulate(s, 0.1, 0.01, "genalpha", rho_inf=2.0)
+        simulate(s, 0.1, 0.01, "genalpha", rho_inf=2.0, sensors=paper_sensors(s))
     massless = BeamModel(straight_beam(1.0, 2, 0.1, 0.1), "ancf24", Material(2e6, 0.3), "gcm")
     with pytest.raises(ValueError, match="density"):
         BeamSystem(massless, massless.spherical_joint(0))

@@ -107,7 +107,7 @@ def test_load_coupling_two_nodes_in_the_tangent_and_in_statics(rng):
     # a linear spring between the positions of nodes 1 and 3 couples different nodes: the mapped
     # tangent takes the global sparse path; check it by finite differences, then solve statics with it
     import scipy.sparse as sp
-    from skfem_crbf import Loads, point_load, solve_static
+    from skfem_crbf import AffineLoad, point_load, solve_static
     model = _model("crbf18", n=4)
     k = model.n_e // model.beam.nnodes
     rows, cols, vals = [], [], []
@@ -116,7 +116,7 @@ def test_load_coupling_two_nodes_in_the_tangent_and_in_statics(rng):
         rows += [a, a, b, b]
         cols += [a, b, b, a]
         vals += [-1e5, 1e5, -1e5, 1e5]
-    spring = Loads(np.zeros(model.n_e), sp.csr_matrix((vals, (rows, cols)), shape=(model.n_e, model.n_e)))
+    spring = AffineLoad(np.zeros(model.n_e), sp.csr_matrix((vals, (rows, cols)), shape=(model.n_e, model.n_e)))
     p = _random_state(model, rng)
 
     def r(q):

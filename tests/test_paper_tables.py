@@ -8,7 +8,7 @@ quoted in the CRBF issue from an independent implementation.
 import numpy as np
 import pytest
 
-from skfem_crbf import solve_cantilever
+from skfem_crbf.scenes.paper import solve_cantilever
 from skfem_crbf.studies.paper_data import static_cells
 from skfem_crbf.studies.static_tables import richardson_limit
 

@@ -3,8 +3,8 @@
 Independent values: scikit-fem's own vector ``linear_elasticity`` form,
 finite differences of the residual and of the potential energy, the 1 N
 traction resultant, exact reproduction of a quadratic displacement field,
-Eq. 27 (Timoshenko & Goodier) and the paper's Table 4 (ANCF24 ECM, 40
-elements).
+Eq. 27 (Timoshenko & Goodier), the paper's Table 4 (ANCF24 ECM, 40
+elements) and, for the study's files, a fresh direct solve.
 """
 import numpy as np
 import pytest
@@ -12,15 +12,24 @@ from skfem import Basis, ElementHex2, ElementVector
 from skfem.models.elasticity import lame_parameters, linear_elasticity
 
 from skfem_crbf.studies.paper_data import static_cells
-from skfem_crbf.scenes.paper import ANALYTIC_SMALL_TIP, LARGE_LOAD, SMALL_LOAD
-from skfem_crbf.solid.hexa import (LENGTH, POISSON, YOUNG, _SolidModel, graded_nodes,
-                              solid_cantilever)
+from skfem_crbf.scenes.paper import ANALYTIC_SMALL_TIP, CANTILEVER, LARGE_LOAD, SMALL_LOAD
+from skfem_crbf.solid import SolidModel, graded_nodes, solid_cantilever
+
+YOUNG, POISSON, LENGTH = CANTILEVER["E"], CANTILEVER["nu"], CANTILEVER["length"]
+#: the section: W along the load (y), H along z
+W, H = CANTILEVER["width"], CANTILEVER["height"]
+
+
+def _eq27(P):
+    """Eq. 27: Euler-Bernoulli + the shear term P (4 + 5 nu) W^2 L / (24 E I), along -y."""
+    EI = YOUNG * H * W**3 / 12
+    return -P / (6 * EI) * ((4 + 5 * POISSON) * W**2 * LENGTH / 4 + 2 * LENGTH**3)
 
 
 @pytest.fixture(scope="module")
 def tiny():
     """Two graded elements along x: every operator is checked on it."""
-    return _SolidModel((2, 1, 1), grading=3.0)
+    return SolidModel((2, 1, 1), grading=3.0)
 
 
 def _random_state(model, rng, size):
@@ -115,10 +124,9 @@ def test_bad_input(kwargs):
 def test_linear_beam_theory_against_eq27():
     """Eq. 27 = Euler-Bernoulli + the shear term P (4 + 5 nu) W^2 L / (24 E I)."""
     from skfem_crbf.studies.solid_study import linear_beam_theory
-    E, nu, L, W, H, P = YOUNG, POISSON, LENGTH, 0.5, 0.1, SMALL_LOAD
+    E, L, P = YOUNG, LENGTH, SMALL_LOAD
     EI = E * H * W**3 / 12
-    eq27 = -P / (6 * EI) * ((4 + 5 * nu) * W**2 * L / 4 + 2 * L**3)
-    assert abs(eq27 / ANALYTIC_SMALL_TIP - 1) < 1e-5          # the paper prints 6 digits
+    assert abs(_eq27(P) / ANALYTIC_SMALL_TIP - 1) < 1e-5      # the paper prints 6 digits
     t = linear_beam_theory(P)
     assert abs(t["euler_bernoulli"] / (-P * L**3 / (3 * EI)) - 1) < 1e-14
     assert abs((t["timoshenko"] - t["euler_bernoulli"]) / (-P * L * 2.6 * 6 / (5 * E * W * H)) - 1) < 1e-14
@@ -138,7 +146,16 @@ def test_solid_study_files_and_richardson(tmp_path):
     limit = u3 + (u3 - u2) / (2**p - 1)
     s = res["summary"][SMALL_LOAD]
     assert abs(s["limit"] / limit - 1) < 1e-9 and abs(s["order"] - p) < 1e-6
-    assert abs(float(next(r["uy_m"] for r in rows if r["kind"] == "analytic")) / ANALYTIC_SMALL_TIP - 1) < 1e-15
+    # the CSV holds the solver's answer: a fresh direct solve of the finest mesh with the
+    # study's default grading 4 (round-off of the CSV text: 17 digits)
+    fresh = solid_cantilever(SMALL_LOAD, meshes[-1], grading=4.0)
+    finest = next(r for r in rows if r["kind"] == "solid" and r["mesh"] == "8x4x4")
+    assert abs(float(finest["uy_m"]) / fresh["tip_displacement"][1] - 1) < 1e-12
+    assert int(finest["dofs"]) == fresh["dofs"] == 3 * 17 * 9 * 9       # (2n + 1) nodes per direction
+    # its target is Eq. 27 recomputed here (the paper's constant has 6 digits: 2e-5)
+    eq27 = _eq27(SMALL_LOAD)
+    assert abs(float(finest["rel_diff_target"]) - (fresh["tip_displacement"][1] / eq27 - 1)) < 2e-5
+    assert abs(float(next(r["uy_m"] for r in rows if r["kind"] == "analytic")) / eq27 - 1) < 1e-5
     assert "Acceptance" in res["markdown"].read_text()
     # the Poisson check repeats the middle mesh: the nu = 0.3 solve is the same one
     check = {r["poisson"]: r for r in res["poisson"]}
@@ -147,8 +164,8 @@ def test_solid_study_files_and_richardson(tmp_path):
     paper = next(c[-1] for c in static_cells("table2") if c[1:4] == ("ancf24", "ecm", 40))
     assert abs(check[0.3]["beam_uy_m"] / paper - 1) < 5e-5
     # nu = 0: the ECM beam is the Timoshenko beam with k = 5/6, G = E / 2 (0.03 % measured)
-    EI = YOUNG * 0.1 * 0.5**3 / 12
-    timoshenko = -SMALL_LOAD * (LENGTH**3 / (3 * EI) + LENGTH / (5 / 6 * YOUNG / 2 * 0.05))
+    EI = YOUNG * H * W**3 / 12
+    timoshenko = -SMALL_LOAD * (LENGTH**3 / (3 * EI) + LENGTH / (5 / 6 * YOUNG / 2 * (W * H)))
     assert abs(check[0.0]["beam_uy_m"] / timoshenko - 1) < 1e-3
 
 

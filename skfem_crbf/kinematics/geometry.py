@@ -16,7 +16,8 @@ import numpy as np
 from skfem import MeshLine1
 
 
-def _finite_vector(v, name) -> np.ndarray:
+def finite_vector(v, name: str) -> np.ndarray:
+    """``v`` as a float 3-vector, or a ValueError naming ``name``."""
     v = np.asarray(v, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ValueError(f"{name} must be three finite numbers, got {v!r}")
@@ -114,9 +115,9 @@ def straight_beam(length: float, n_elements: int, width: float, height: float,
     _check_positive(length, "beam length")
     _check_positive(width, "section width")
     _check_positive(height, "section height")
-    origin = _finite_vector(origin, "origin")
-    direction = _finite_vector(direction, "direction")
-    normal = _finite_vector(normal, "normal")
+    origin = finite_vector(origin, "origin")
+    direction = finite_vector(direction, "direction")
+    normal = finite_vector(normal, "normal")
     if np.linalg.norm(direction) == 0:
         raise ValueError("beam direction must be non-zero")
     if nodes is None:
@@ -147,9 +148,9 @@ def arc_beam(radius: float, angle: float, n_elements: int, width: float, height:
     if not np.isfinite(angle) or angle == 0:
         raise ValueError(f"arc angle must be finite and non-zero, got {angle!r}")
     n = _check_elements(n_elements)
-    center = _finite_vector(center, "center")
-    u = _finite_vector(start, "start")
-    k = _finite_vector(plane_normal, "plane_normal")
+    center = finite_vector(center, "center")
+    u = finite_vector(start, "start")
+    k = finite_vector(plane_normal, "plane_normal")
     k = k / np.linalg.norm(k)
     u = u - np.dot(u, k) * k
     u /= np.linalg.norm(u)

@@ -189,21 +189,3 @@ def crbf12_map(rotation: str = "euler_xyz") -> NodalMap:
     """CRBF12 on LINBEAM18: p = [r, theta], r_y = a2, r_z = a3 (Eq. 23-24)."""
     return NodalMap("crbf12", "linbeam18", [("copy", "r"), ("col", 1), ("col", 2)],
                     [("r", 3), ("theta", 3)], rotation)
-
-
-#: element name -> (display name, parent basis, map factory)
-ELEMENTS = {
-    "ancf24": ("ANCF24", "ancf24", lambda rotation="euler_xyz": identity_map("ancf24")),
-    "crbf18": ("ANCF/CRBF18", "ancf24", crbf18_map),
-    "crbf14": ("ANCF/CRBF14", "ancf24", crbf14_map),
-    "linbeam18": ("LINBEAM18", "linbeam18", lambda rotation="euler_xyz": identity_map("linbeam18")),
-    "crbf12": ("CRBF12", "linbeam18", crbf12_map),
-}
-
-
-def element_map(element: str, rotation: str = "euler_xyz") -> NodalMap:
-    """The nodal map of a named element (``ancf24``, ``crbf18``, ...)."""
-    try:
-        return ELEMENTS[element][2](rotation)
-    except KeyError:
-        raise ValueError(f"unknown element {element!r}; choose from {', '.join(ELEMENTS)}") from None

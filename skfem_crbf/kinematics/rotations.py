@@ -11,7 +11,39 @@ check ``dA/dtheta_n a_j = -skew(a_j) G[:, n]``.
 """
 from __future__ import annotations
 
+from typing import Protocol, runtime_checkable
+
 import numpy as np
+
+
+@runtime_checkable
+class RotationParametrisation(Protocol):
+    """What a nodal map needs of rotation parameters (register a new one in :data:`ROTATIONS`).
+
+    ``theta`` arrays have shape (m, size).
+    """
+
+    #: name used by ``BeamModel(rotation=...)`` and the CLI's ``--rotation``
+    name: str
+    #: number of parameters (the nodal maps need 3)
+    size: int
+    #: value of :meth:`singularity_measure` below which solvers stop
+    singularity_threshold: float
+
+    def matrix(self, theta: np.ndarray) -> np.ndarray:
+        """Rotation matrices A, (m, 3, 3)."""
+
+    def derivatives(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A (m, 3, 3), dA/dtheta (m, 3, 3, size) and d2A/dtheta2 (m, 3, 3, size, size)."""
+
+    def G(self, theta: np.ndarray) -> np.ndarray:
+        """``omega = G theta'`` (m, 3, size), omega in the global frame."""
+
+    def singularity_measure(self, theta: np.ndarray) -> np.ndarray:
+        """Per node a number in [0, 1] that vanishes at the parametrisation's singularity."""
+
+    def from_matrix(self, A: np.ndarray) -> np.ndarray:
+        """Parameters of rotation matrices (m, 3, 3)."""
 
 _K = np.zeros((3, 3, 3))  # _K[i] = skew(e_i)
 _K[0, 2, 1], _K[0, 1, 2] = 1.0, -1.0
@@ -234,10 +266,11 @@ class RotationVector:
         return Rotation.from_matrix(np.asarray(A).reshape(-1, 3, 3)).as_rotvec()
 
 
+#: name -> class of a :class:`RotationParametrisation`
 ROTATIONS = {"euler_xyz": EulerXYZ, "rotation_vector": RotationVector}
 
 
-def get_rotation(name: str):
+def get_rotation(name: str) -> RotationParametrisation:
     """Rotation parametrisation by name (``'euler_xyz'``, ``'rotation_vector'``)."""
     try:
         return ROTATIONS[name]()

@@ -19,7 +19,7 @@ from ..kinematics.geometry import Beam
 from ..forces import gram
 from ..forces.kernels import internal_forces, strain_energy, consistent_mass, body_force
 from ..kinematics.layout import NodalLayout
-from ..kinematics.maps import ELEMENTS, element_map
+from ..elements.registry import element_spec
 from ..forces.material import Material, MODELS, ecm_split
 from .reduced import ReducedMap, node_blocks_of, split_node_local
 from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
@@ -44,7 +44,8 @@ class BeamModel:
         Optional list of one :class:`~skfem_crbf.kinematics.maps.NodalMap` per node
         (mixed meshes); overrides ``element``'s map but must share its parent.
     rotation
-        Rotation parametrisation of the CRBF maps (``'euler_xyz'``).
+        Rotation parametrisation of the CRBF maps (default: the element's
+        ``default_rotation`` in the registry, ``'euler_xyz'`` for the paper's).
     k2, k3
         ECM shear correction factors (default 5/6).
     axial_points, section_points, centerline_points
@@ -60,23 +61,22 @@ class BeamModel:
     """
 
     def __init__(self, beam: Beam, element: str = "ancf24", material: Material | None = None,
-                 model: str = "gcm", maps=None, rotation: str = "euler_xyz",
+                 model: str = "gcm", maps=None, rotation: str | None = None,
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
                  section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
                  kernel: str = "gram"):
         if kernel not in ("gram", "points"):
             raise ValueError(f"unknown force kernel {kernel!r}; choose 'gram' or 'points'")
-        if element not in ELEMENTS:
-            raise ValueError(f"unknown element {element!r}; choose from {', '.join(ELEMENTS)}")
+        self.spec = element_spec(element)
         if model not in MODELS:
             raise ValueError(f"unknown elastic model {model!r}; choose from {', '.join(MODELS)}")
         if not isinstance(material, Material):
             raise ValueError("material must be a skfem_crbf.Material")
         self.beam, self.element, self.material, self.model = beam, element, material, model
         self.k2, self.k3 = k2, k3
-        self.display_name, self.parent, _ = ELEMENTS[element]
+        self.display_name, self.parent = self.spec.display_name, self.spec.parent
         if maps is None:
-            m = element_map(element, rotation)
+            m = self.spec.nodal_map(rotation)
             maps = [m] * beam.nnodes
         if len(maps) != beam.nnodes:
             raise ValueError(f"need one nodal map per node ({beam.nnodes}), got {len(maps)}")
@@ -131,6 +131,18 @@ class BeamModel:
             CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(centerline_points))
         return [build_rule(sbasis, E0, y, z, w, D0),
                 build_rule(cbasis, E0, *centerline_rule(beam.width, beam.height), Dv)]
+
+    @property
+    def basis(self) -> CellBasis:
+        """scikit-fem vector basis (3 components) of the parent element, built on first use.
+
+        For user forms (``skfem.asm``) on the beam's centreline mesh; the
+        package's own integration does not need it.
+        """
+        if self._basis is None:
+            self._basis = CellBasis(self.beam.mesh, self._vector_elem,
+                                    intorder=axial_intorder(self.quadrature["axial"]))
+        return self._basis
 
     # ----------------------------------------------------------------- sizes
     @property
@@ -254,7 +266,7 @@ class BeamModel:
         """
         if callable(where):
             dofs = self._dofs.get_facet_dofs(self.beam.mesh.facets_satisfying(where)).all()
-            return np.unique(dofs // (self.n_e // self.beam.nnodes))
+            return np.unique(dofs // self.layout.ne)
         nodes = np.atleast_1d(np.asarray(where, dtype=int))
         if np.any(nodes < 0) or np.any(nodes >= self.beam.nnodes):
             raise ValueError(f"node indices must lie in [0, {self.beam.nnodes - 1}], got {nodes.tolist()}")
@@ -288,5 +300,5 @@ class BeamModel:
 
     def node_position(self, e: np.ndarray, node: int) -> np.ndarray:
         """Position r of a node from an ANCF vector."""
-        k = self.n_e // self.beam.nnodes
+        k = self.layout.ne
         return e[node * k:node * k + 3]

@@ -11,20 +11,29 @@ band storage on the free unknowns.  Both cases run through the same code:
 the identity map is a map whose B is the unit matrix.
 
 Constraints (clamp, spherical joint) are eliminated: the listed reduced
-coordinates keep their reference values and zero velocity.
+coordinates keep their reference values and zero velocity.  External loads
+follow the load protocol of :mod:`skfem_crbf.forces.loads` (gravity is one
+of them); what a run records is chosen by the sensors passed to
+:func:`~skfem_crbf.solvers.dynamic.simulate`, and the run's monitors
+(:mod:`skfem_crbf.solvers.monitors`) read :meth:`BeamSystem.rotation_singularity`
+and :meth:`BeamSystem.element_rotation_angles`.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..forces.kernels import consistent_mass
-from ..output.sensors import StrainProbe
-from .reduced import ReducedMap
+from ..forces.loads import total_load
+from .reduced import ReducedMap, node_blocks_of
 from .linalg import BandedLU, CSRProduct
 
 
+#: the columns of :meth:`BeamSystem.energies` and their unit
+ENERGY_COLUMNS = {"energy_kinetic": "J", "energy_strain": "J", "energy_potential": "J", "energy_total": "J"}
+
+
 class BeamSystem:
-    """Second-order dynamics ``r(q, q', q'') = 0`` of a :class:`~skfem_crbf.model.beam.BeamModel`.
+    """Second-order dynamics ``r(q, q', q'', t) = 0`` of a :class:`~skfem_crbf.model.beam.BeamModel`.
 
     Parameters
     ----------
@@ -33,15 +42,13 @@ class BeamSystem:
     fixed
         Reduced DOF indices held at their reference values (e.g.
         ``model.spherical_joint(0)`` or ``model.clamp(...)``).
-    gravity
-        Gravitational acceleration vector (3,) in m/s^2.
     loads
-        Optional dead :class:`~skfem_crbf.forces.loads.Loads` (constant ANCF forces).
-    probe_s
-        Arc length of the strain probe (default: mid-length) on the centreline.
+        A load or a list of loads (:mod:`skfem_crbf.forces.loads`), e.g.
+        ``gravity(model, (0, -9.81, 0))``; time-dependent and node-local
+        configuration-dependent loads (nodal moments) are allowed.
     """
 
-    def __init__(self, model, fixed=(), gravity=(0.0, 0.0, 0.0), loads=None, probe_s: float | None = None):
+    def __init__(self, model, fixed=(), loads=None):
         if not model.material.rho > 0:
             raise ValueError("dynamics needs a positive density: give Material(..., rho=...)")
         self.model = model
@@ -59,15 +66,9 @@ class BeamSystem:
         self.identity = layout.is_identity
         self.layout = layout
 
-        g = np.asarray(gravity, dtype=float)
-        if g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise ValueError(f"gravity must be three finite numbers, got {gravity!r}")
-        self.F_gravity = model.gravity_force(g)
-        self.F_ext = self.F_gravity.copy()
-        if loads is not None:
-            if loads.linear is not None:
-                raise ValueError("dynamics supports dead loads only (no configuration-dependent moments)")
-            self.F_ext += loads.constant
+        self.loads = total_load(loads)
+        # a dead, steady load is one constant vector: evaluate it once
+        self._F_steady = self.loads.force(model.e0, 0.0) if self.loads.dead and self.loads.steady else None
 
         self.reduced = ReducedMap(model, self.free)
         self.assembler = self.reduced.assembler
@@ -78,19 +79,16 @@ class BeamSystem:
             self._mass_lu = BandedLU(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
             # ANCF: the residual lives on the free coordinates only (fixed ones do not accelerate)
             self._M_free = CSRProduct(self.M[self.free][:, self.free])
-
-        self.tip = int(np.argmax(model.beam.mesh.p[0]))
-        self.tip_ref = model.node_position(model.e0, self.tip)
-        length = float(np.ptp(model.beam.mesh.p[0]))
-        self.length = length
-        self.probe = StrainProbe(model, 0.5 * length if probe_s is None else probe_s)
-        self.force_evaluations = 0
-        self.tangent_evaluations = 0
+        self.length = float(np.ptp(model.beam.mesh.p[0]))
+        self.reset_counters()
         # rotation parameters per map group, for the singularity monitor
         self._rotations = [(m.rotation, nodes, pidx[:, m.slices["theta"]])
                            for m, nodes, pidx, _ in layout.groups if m.rotation is not None]
-        self._warned = set()
-        self.max_element_rotation_deg = 30.0
+
+    def reset_counters(self) -> None:
+        """Zero the force and tangent evaluation counters (``simulate`` does at the start of a run)."""
+        self.force_evaluations = 0
+        self.tangent_evaluations = 0
 
     # ------------------------------------------------------------ kinematics
     def full(self, q: np.ndarray, v: np.ndarray | None = None):
@@ -142,41 +140,57 @@ class BeamSystem:
             self.force_evaluations += 1
         return self.model.element_forces(E, tangent=tangent)
 
+    def external_force(self, e: np.ndarray, t: float) -> np.ndarray:
+        """Generalized ANCF force of the loads at ``e`` and time ``t``."""
+        return self._F_steady if self._F_steady is not None else self.loads.force(e, t)
+
+    def _load_blocks(self, e, t, scale):
+        """``-scale dF/de`` as node blocks (None for dead loads)."""
+        if self.loads.dead:
+            return None
+        K = self.loads.stiffness(e, t)
+        return None if K is None else -scale * node_blocks_of(K, self.layout.nnodes, self.layout.ne)
+
     # ------------------------------------------------------------ equations
-    def acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def acceleration(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> np.ndarray:
         """q'' from ``M_p q'' = B^T (F_ext - f_int - M gamma)`` (explicit integrators)."""
         e, Bn, Hn, pdn, gamma = self._kinematics(q, v)
         f = self.model._assemble_vector(self._elastic(e, False))
+        F = self.external_force(e, t)
         if self.identity:
-            return self._mass_lu.solve((self.F_ext - f)[self.free])
-        R = f - self.F_ext
+            return self._mass_lu.solve((F - f)[self.free])
+        R = f - F
         if gamma is not None:
             R = R + self.M @ gamma
         Mp = self.reduced.tangent(Bn, None, self.M_el)
         lu = BandedLU(self.assembler.band(Mp), self.assembler.kl, self.assembler.ku)
         return lu.solve(-self.reduced.reduce(Bn, R))
 
-    def residual(self, q, v, qdd, tangent: bool = False, beta_p: float = 0.0, gamma_p: float = 0.0):
-        """Dynamic residual ``r = B^T (M e'' + f_int - F_ext)`` with ``e'' = B q'' + gamma``.
+    def residual(self, q, v, qdd, t: float = 0.0, tangent: bool = False, beta_p: float = 0.0,
+                 gamma_p: float = 0.0):
+        """Dynamic residual ``r = B^T (M e'' + f_int - F_ext(e, t))`` with ``e'' = B q'' + gamma``.
 
         With ``tangent`` also the band-stored iteration matrix
         ``S = dr/dq'' + beta_p dr/dq + gamma_p dr/dq'`` of Newmark-type
         integrators (``q`` and ``q'`` depending linearly on ``q''`` with
         slopes beta_p and gamma_p):
 
-            S = B^T M B + beta_p (B^T K B + sum_i R_i d2e_i/dp2 + B^T M H[q''])
+            S = B^T M B + beta_p (B^T (K - K_ext) B + sum_i R_i d2e_i/dp2 + B^T M H[q''])
                 + gamma_p 2 B^T M H[q'],
 
-        ``H[x] = (d2e/dp2)[., x]``; the derivative of gamma with respect to
-        q (third derivatives of the map) is left out (modified Newton).
+        ``H[x] = (d2e/dp2)[., x]``, ``K_ext = dF_ext/de`` (nodal moments);
+        the derivative of gamma with respect to q (third derivatives of the
+        map) is left out (modified Newton).
         """
         if self.identity:
-            out = self._elastic(self.full(q), tangent)
+            e = self.full(q)
+            out = self._elastic(e, tangent)
             fel, Kel = out if tangent else (out, None)
-            r = self._M_free @ qdd + self.assembler.vector(fel) - self.F_ext[self.free]
+            r = self._M_free @ qdd + self.assembler.vector(fel) - self.external_force(e, t)[self.free]
             if not tangent:
                 return r
-            return r, self.assembler.band(self.M_el + beta_p * Kel)
+            nb = self._load_blocks(e, t, beta_p)
+            return r, self.assembler.band(self.reduced.tangent(None, None, self.M_el + beta_p * Kel, None, nb))
         e, Bn, Hn, pdn, gamma = self._kinematics(q, v)
         out = self._elastic(e, tangent)
         fel, Kel = out if tangent else (out, None)
@@ -187,12 +201,12 @@ class BeamSystem:
         edd = np.einsum("kam,km->ka", Bn, pddn).ravel()
         if gamma is not None:
             edd += gamma
-        R = self.M @ edd + f - self.F_ext
+        R = self.M @ edd + f - self.external_force(e, t)
         red = self.reduced
         r = red.reduce(Bn, R)
         if not tangent:
             return r
-        S = red.tangent(Bn, Hn, self.M_el + beta_p * Kel, beta_p * R)
+        S = red.tangent(Bn, Hn, self.M_el + beta_p * Kel, beta_p * R, self._load_blocks(e, t, beta_p))
         if Hn is not None:
             # mass times the derivative of e'' = B q'' + gamma with respect to q and q'
             Bel = red.blockdiag(Bn)
@@ -201,41 +215,27 @@ class BeamSystem:
         return r, self.assembler.band(S)
 
     # ------------------------------------------------------------ monitors
-    def check(self, q: np.ndarray, t: float, element_rotation: bool = True) -> None:
-        """Stop near a rotation singularity; warn where one element turns by more than 30 degrees.
+    def rotation_singularity(self, q: np.ndarray):
+        """``(node, measure, threshold, name)`` of the node nearest its rotation singularity, if past the threshold.
 
-        Integrators call it after every step with ``element_rotation=False``
-        (the cheap singularity monitor); the driver adds the element-rotation
-        warning at every output sample.
-
-        Raises :class:`~skfem_crbf.solvers.genalpha.RotationSingularityError`
-        naming the node, the time and the remedy.
+        None while every node's :meth:`singularity_measure` is above its
+        parametrisation's ``singularity_threshold`` (and for ANCF meshes).
         """
-        if not np.isfinite(q).all():
-            from ..solvers.genalpha import StepFailure
-            raise StepFailure(f"non-finite state at t = {t:.6g} s")
-        if not self._rotations and not element_rotation:
-            return
+        if not self._rotations:
+            return None
         p = self.full(q)
         for rot, nodes, idx in self._rotations:
             measure = rot.singularity_measure(p[idx])
             k = int(np.argmin(measure))
             if measure[k] < rot.singularity_threshold:
-                from ..solvers.genalpha import RotationSingularityError
-                raise RotationSingularityError(
-                    f"node {int(nodes[k])}: the {rot.name} rotation parameters are close to their "
-                    f"singularity at t = {t:.6g} s (measure {measure[k]:.3g} < {rot.singularity_threshold}); "
-                    "rerun with rotation='rotation_vector' (CLI: --rotation rotation_vector) or an ANCF element")
-        if element_rotation:
-            self._check_element_rotation(p, t)
+                return int(nodes[k]), float(measure[k]), rot.singularity_threshold, rot.name
+        return None
 
-    def _check_element_rotation(self, p, t):
-        # the linear interpolation of nodal unit vectors (paper section 2.1) degrades
-        # when neighbouring nodal frames differ by more than about 30 degrees
-        e = p if self.identity else self.layout.to_ancf(p)
+    def element_rotation_angles(self, q: np.ndarray) -> np.ndarray:
+        """Angle (degrees) between the cross-section frames of each element's two nodes."""
+        e = self.ancf(q)
         names = self.model.elem.dofnames
-        nk = e.size // self.layout.nnodes // 3
-        E = e.reshape(self.layout.nnodes, nk, 3)
+        E = e.reshape(self.layout.nnodes, -1, 3)
         a2, a3 = E[:, names.index("r_y")], E[:, names.index("r_z")]
         a2 = a2 / np.linalg.norm(a2, axis=1)[:, None]
         a3 = a3 - np.einsum("ki,ki->k", a3, a2)[:, None] * a2
@@ -243,39 +243,24 @@ class BeamSystem:
         A = np.stack([np.cross(a2, a3), a2, a3], axis=2)
         t0, t1 = self.model.beam.mesh.t
         c = (np.einsum("kij,kij->k", A[t0], A[t1]) - 1.0) / 2.0
-        ang = np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
-        for el in np.nonzero(ang > self.max_element_rotation_deg)[0]:
-            if el not in self._warned:
-                import warnings
-                self._warned.add(int(el))
-                warnings.warn(f"element {int(el)} turns its cross-section by {ang[el]:.0f} degrees between its "
-                              f"nodes at t = {t:.4g} s (> {self.max_element_rotation_deg:.0f}): the interpolated "
-                              "section vectors lose accuracy, refine the mesh", RuntimeWarning, stacklevel=3)
+        return np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
 
     # ------------------------------------------------------------ outputs
-    def energies(self, q: np.ndarray, v: np.ndarray) -> dict:
-        """Kinetic, strain and gravitational energy and their sum (J)."""
+    def velocities(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """ANCF coordinates and velocities ``e, e' = B p'`` of the whole mesh."""
         p, pd = self.full(q, v)
         if self.identity:
-            e, ed = p, pd
-        else:
-            e, Bn, _ = self.layout.evaluate_nodes(p, second=False)
-            ed = np.einsum("kam,km->ka", Bn, self.layout.padded(pd)).ravel()
+            return p, pd
+        e, Bn, _ = self.layout.evaluate_nodes(p, second=False)
+        return e, np.einsum("kam,km->ka", Bn, self.layout.padded(pd)).ravel()
+
+    def energies(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict:
+        """Kinetic, strain and load potential energy (gravity, dead forces) and their sum (J)."""
+        e, ed = self.velocities(q, v)
         T = 0.5 * float(ed @ (self.M @ ed))
         U = self.model.strain_energy(e)
-        V = -float(self.F_gravity @ e)
-        return {"energy_kinetic": T, "energy_strain": U, "energy_gravity": V, "energy_total": T + U + V}
-
-    def outputs(self, q: np.ndarray, v: np.ndarray) -> dict:
-        """Sampled outputs: tip displacement, centre strains, energies."""
-        p = self.full(q)
-        e = p if self.identity else self.layout.to_ancf(p)
-        tip = self.model.node_position(e, self.tip) - self.tip_ref
-        eps = self.probe.strain(e)
-        row = {"tip_x": tip[0], "tip_y": tip[1], "tip_z": tip[2],
-               "eps_xx": eps[0], "eps_xy": 0.5 * eps[3], "eps_xz": 0.5 * eps[4]}
-        row.update(self.energies(q, v))
-        return row
+        V = self.loads.potential(e, t)
+        return {"energy_kinetic": T, "energy_strain": U, "energy_potential": V, "energy_total": T + U + V}
 
     def ancf(self, q: np.ndarray) -> np.ndarray:
         """ANCF coordinates of the whole mesh from the free coordinates."""

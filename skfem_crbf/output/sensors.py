@@ -1,11 +1,95 @@
-"""Strain at a material point of the beam (e.g. the centre, for the paper's Figs. 6-11)."""
+"""Sensors: what a dynamic run records at every sample (``simulate(..., sensors=[...])``).
+
+A sensor is any object with ``columns() -> {column: unit}`` and
+``measure(system, q, v, t) -> {column: value}``; the history and
+``history.csv`` are named after the columns.  The paper's outputs are two
+of them: :class:`NodeDisplacement` at the tip and :class:`Strain` at
+mid-span (:func:`skfem_crbf.scenes.paper.paper_sensors`).
+"""
 from __future__ import annotations
+
+from typing import Protocol
 
 import numpy as np
 from skfem import CellBasis
 
+from ..model.system import ENERGY_COLUMNS
+
 from ..forces.kernels import deformation_gradient, green_lagrange
 from ..forces.quadrature import build_rule
+
+
+class Sensor(Protocol):
+    """The sensor protocol."""
+
+    def columns(self) -> dict[str, str]:
+        """Column names and their units, in recording order."""
+
+    def measure(self, system, q: np.ndarray, v: np.ndarray, t: float) -> dict[str, float]:
+        """Values of the columns at a sample (free coordinates q, velocities v, time t)."""
+
+
+AXES = ("x", "y", "z")
+
+
+class NodePosition:
+    """Position r of a node (m), columns ``<name>_x``, ``<name>_y``, ``<name>_z``."""
+
+    unit = "m"
+
+    def __init__(self, node: int, name: str = "node"):
+        self.node, self.name = int(node), str(name)
+
+    def columns(self) -> dict[str, str]:
+        return {f"{self.name}_{a}": self.unit for a in AXES}
+
+    def _position(self, system, q):
+        model = system.model
+        return model.node_position(system.ancf(q), model.nodes(self.node)[0])
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        return dict(zip(self.columns(), self._position(system, q)))
+
+
+class NodeDisplacement(NodePosition):
+    """Displacement of a node from its reference position (m)."""
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        model = system.model
+        u = self._position(system, q) - model.node_position(model.e0, model.nodes(self.node)[0])
+        return dict(zip(self.columns(), u))
+
+
+class Strain:
+    """Green-Lagrange tensor strains ``eps_xx``, ``eps_xy``, ``eps_xz`` (-) at a material point.
+
+    ``prefix`` names the columns (``<prefix>_xx``, ...); see :class:`StrainProbe`
+    for ``s``, ``y``, ``z``.
+    """
+
+    def __init__(self, s: float, y: float = 0.0, z: float = 0.0, prefix: str = "eps"):
+        self.s, self.y, self.z, self.prefix = float(s), float(y), float(z), str(prefix)
+        self._model = self._probe = None
+
+    def columns(self) -> dict[str, str]:
+        return {f"{self.prefix}_{c}": "-" for c in ("xx", "xy", "xz")}
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        if self._model is not system.model:  # built on first use, for the model it measures
+            self._model = system.model
+            self._probe = StrainProbe(system.model, self.s, self.y, self.z)
+        eps = self._probe.strain(system.ancf(q))
+        return dict(zip(self.columns(), (eps[0], 0.5 * eps[3], 0.5 * eps[4])))
+
+
+class Energy:
+    """Kinetic, strain and load-potential energy and their sum (J)."""
+
+    def columns(self) -> dict[str, str]:
+        return dict(ENERGY_COLUMNS)
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        return system.energies(q, v, t)
 
 
 class StrainProbe:

@@ -6,7 +6,9 @@ import time
 import numpy as np
 
 from ..kinematics.geometry import straight_beam
-from ..forces.loads import point_load
+from ..forces.loads import gravity, point_load
+from ..model.system import BeamSystem
+from ..output.sensors import Energy, NodeDisplacement, Strain
 from ..forces.material import Material
 from ..model.beam import BeamModel
 from ..solvers.static import solve_static
@@ -81,8 +83,8 @@ GRAVITY = 9.81
 
 
 def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "thin",
-                    gravity_axis: str = "y", model: str | None = None, rotation: str = "euler_xyz",
-                    **model_options):
+                    gravity_axis: str = "y", model: str | None = None, rotation: str | None = None,
+                    **model_options) -> BeamSystem:
     """The paper's pendulum as a :class:`~skfem_crbf.model.system.BeamSystem`.
 
     Beam along +X, spherical joint at x = 0, released from rest horizontal,
@@ -90,7 +92,6 @@ def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "t
     of the paper, or ``'z'``, which swings the beam about Y and drives Euler
     angles into their singularity).
     """
-    from ..model.system import BeamSystem
     if isinstance(preset, dict):  # a user scene: the keys of a PENDULUM entry
         missing = set(PENDULUM["thin"]) - set(preset)
         if missing:
@@ -110,12 +111,23 @@ def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "t
                   rotation=rotation, **model_options)
     g = np.zeros(3)
     g[axes[gravity_axis]] = -GRAVITY
-    return BeamSystem(m, m.spherical_joint(0), gravity=g)
+    return BeamSystem(m, m.spherical_joint(0), loads=gravity(m, g))
+
+
+def paper_sensors(system: BeamSystem) -> list:
+    """The paper's outputs: tip displacement (``tip_x``, ...), centre strains (``eps_xx``, ...), energies.
+
+    The tip is the node farthest along the beam axis; the strains are taken
+    at mid-span on the centreline (Figs. 6-11).
+    """
+    mesh = system.model.beam.mesh
+    tip = int(np.argmax(mesh.p[0]))
+    return [NodeDisplacement(tip, "tip"), Strain(0.5 * float(np.ptp(mesh.p[0]))), Energy()]
 
 
 def run_pendulum(element: str = "ancf24", elements: int = 5, preset: str = "thin", t_end: float = 2.0,
                  dt_out: float = 0.01, integrator: str = "genalpha", gravity_axis: str = "y",
-                 model: str | None = None, rotation: str = "euler_xyz", callback=None,
+                 model: str | None = None, rotation: str | None = None, callback=None,
                  progress: bool = False, model_options: dict | None = None, **integrator_options):
     """Build and integrate the pendulum; returns ``(system, result)``.
 
@@ -127,5 +139,5 @@ def run_pendulum(element: str = "ancf24", elements: int = 5, preset: str = "thin
     system = pendulum_system(element, elements, preset, gravity_axis, model, rotation,
                              **(model_options or {}))
     result = simulate(system, t_end, dt_out, integrator, callback=callback, progress=progress,
-                      **integrator_options)
+                      sensors=paper_sensors(system), **integrator_options)
     return system, result

@@ -15,7 +15,8 @@ import warnings
 import numpy as np
 from scipy.integrate import ode
 
-from .genalpha import StepFailure
+from .errors import StepFailure
+from .monitors import check_state
 
 _VODE_MESSAGES = {
     -1: "too many steps (excess work)", -2: "tolerances too small for machine precision",
@@ -59,7 +60,6 @@ class Adams:
         self._ode.set_initial_value(np.concatenate([q0, v0]), 0.0)
         self.t = 0.0
         self.q, self.v = np.array(q0, float), np.array(v0, float)
-        self._stats0 = (0, 0, 0)
 
     def align(self, dt_out: float) -> None:
         """Nothing to align: VODE interpolates to the output times."""
@@ -69,13 +69,13 @@ class Adams:
             return np.zeros_like(y)
         q, v = y[:self.n], y[self.n:]
         try:
-            self.system.check(q, t, element_rotation=False)
+            check_state(self.system, q, t)
         except StepFailure as exc:
             self._error = str(exc)
             self._error_type = type(exc)
             return np.zeros_like(y)
         try:
-            a = self.system.acceleration(q, v)
+            a = self.system.acceleration(q, v, t)
         except np.linalg.LinAlgError as exc:
             self._error = f"singular mass matrix at t = {t:.6g} s ({exc})"
             return np.zeros_like(y)

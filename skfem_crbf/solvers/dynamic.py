@@ -1,25 +1,72 @@
-"""Time integration driver: one interface for every integrator, sampled outputs, kept results.
+"""Time integration driver: one interface for every integrator, sensors, kept results.
 
 ``simulate`` advances an integrator from one output time to the next,
-records :meth:`BeamSystem.outputs` there and hands every sample to an
-optional callback (CSV writers, VTK frame writers) as it is produced, so
-an interrupted or failed run keeps everything computed so far.  Failure
+records what its sensors measure there (:mod:`skfem_crbf.output.sensors`)
+and hands every sample to an optional callback (CSV writers, VTK frame
+writers) as it is produced, so an interrupted or failed run keeps
+everything computed so far.  Failure
 (Newton divergence at the smallest step, a VODE error, NaN or blow-up)
 raises :class:`IntegrationError`, whose ``result`` holds the samples up to
 the last good time.
 """
 from __future__ import annotations
 
+import inspect
 import sys
 import time
 from dataclasses import dataclass, field
+from typing import Protocol, Sequence
 
 import numpy as np
 
+from ..model.system import ENERGY_COLUMNS
 from .adams import Adams
-from .genalpha import GeneralizedAlpha, StepFailure
+from .errors import IntegrationError, StepFailure
+from .genalpha import GeneralizedAlpha
+from .monitors import ElementRotationMonitor, check_state
 
+
+class Integrator(Protocol):
+    """What :func:`simulate` needs of a time integrator (register it in :data:`INTEGRATORS`).
+
+    Constructed as ``cls(system, q0, v0, **options)``; raises
+    :class:`~skfem_crbf.solvers.errors.StepFailure` (keeping its last good
+    state) when it cannot go on.
+    """
+
+    #: name in :data:`INTEGRATORS` and on the command line
+    name: str
+    #: current time and free coordinates and velocities
+    t: float
+    q: np.ndarray
+    v: np.ndarray
+
+    def align(self, dt_out: float) -> None:
+        """Adapt to the output interval (e.g. a step that divides it)."""
+
+    def advance(self, t_target: float) -> None:
+        """Integrate up to ``t_target``."""
+
+    @property
+    def stats(self) -> dict:
+        """Counters: ``steps``, ``rejected_steps`` and integrator-specific ones."""
+
+
+#: name -> integrator class
 INTEGRATORS = {"genalpha": GeneralizedAlpha, "adams": Adams}
+
+
+def integrator_options(name: str) -> list[str]:
+    """The keyword options an integrator accepts (its constructor's, after the state)."""
+    params = list(inspect.signature(_integrator_class(name)).parameters)
+    return [p for p in params if p not in ("system", "q0", "v0")]
+
+
+def _integrator_class(name):
+    try:
+        return INTEGRATORS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown integrator {name!r}; choose from {', '.join(INTEGRATORS)}") from None
 
 
 @dataclass
@@ -31,7 +78,9 @@ class DynamicResult:
     times : ndarray
         Output times (s).
     history : dict of ndarray
-        One array per output (``tip_x``, ``eps_xx``, ``energy_total``, ...).
+        One array per sensor column (``tip_x``, ``eps_xx``, ``energy_total``, ...).
+    units : dict
+        Unit of every column of ``history``.
     q, v : ndarray
         Free coordinates and velocities at the last sample.
     stats : dict
@@ -53,28 +102,32 @@ class DynamicResult:
     completed: bool = True
     message: str = ""
     states: list = field(default_factory=list, repr=False)
+    units: dict = field(default_factory=dict)
 
 
-class IntegrationError(RuntimeError):
-    """The integration stopped; ``result`` holds the samples up to the failure."""
-
-    def __init__(self, message: str, result: DynamicResult):
-        super().__init__(message)
-        self.result = result
-
-
-def make_integrator(name: str, system, q0, v0, **options):
-    """Construct integrator ``name`` (``'genalpha'`` or ``'adams'``)."""
-    try:
-        cls = INTEGRATORS[name]
-    except KeyError:
-        raise ValueError(f"unknown integrator {name!r}; choose from {', '.join(INTEGRATORS)}") from None
+def make_integrator(name: str, system, q0, v0, **options) -> Integrator:
+    """Construct integrator ``name`` (a key of :data:`INTEGRATORS`), checking its options."""
+    cls = _integrator_class(name)
+    unknown = sorted(set(options) - set(integrator_options(name)))
+    if unknown:
+        raise ValueError(f"integrator {name!r} has no option {', '.join(unknown)}; "
+                         f"it takes {', '.join(integrator_options(name))}")
     return cls(system, q0, v0, **options)
+
+
+class _SystemEnergies:
+    """The default sensor: the system's energies (J)."""
+
+    def columns(self) -> dict:
+        return dict(ENERGY_COLUMNS)
+
+    def measure(self, system, q, v, t) -> dict:
+        return system.energies(q, v, t)
 
 
 def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "genalpha", v0=None,
              p_start=None, callback=None, keep_states: bool = False, progress: bool = False,
-             blowup: float = 1e3, **options) -> DynamicResult:
+             blowup: float = 1e3, sensors: Sequence | None = None, **options) -> DynamicResult:
     """Integrate ``system`` from rest (or ``v0``) over [0, t_end].
 
     Parameters
@@ -89,8 +142,12 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
     integrator
         ``'genalpha'`` (implicit; options ``h``, ``rho_inf``, ``tol``, ...) or
         ``'adams'`` (explicit VODE Adams; options ``rtol``, ``atol``, ``max_step``).
+    sensors
+        What to record at every sample: objects with ``columns() -> {name:
+        unit}`` and ``measure(system, q, v, t) -> {name: value}``
+        (:mod:`skfem_crbf.output.sensors`).  Default: the energies.
     callback
-        ``callback(t, row, q, v)`` after every sample (``row`` the outputs dict).
+        ``callback(t, row, q, v)`` after every sample (``row`` the sensors' values).
     keep_states
         Also keep the free coordinates of every sample in ``result.states``.
     progress
@@ -102,8 +159,14 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         raise ValueError(f"t_end must be positive, got {t_end!r}")
     if not (np.isfinite(dt_out) and 0 < dt_out <= t_end):
         raise ValueError(f"output interval must lie in (0, t_end], got {dt_out!r}")
+    sensors = [_SystemEnergies()] if sensors is None else list(sensors)
+    units = {}
+    for sensor in sensors:
+        units.update(sensor.columns())
     q0, v = system.initial_state(v0, p_start)
+    system.reset_counters()
     integ = make_integrator(integrator, system, q0, v, **options)
+    rotation_monitor = ElementRotationMonitor(system)
     integ.align(dt_out)
     nout = int(round(t_end / dt_out))
     times = [min(k * dt_out, t_end) for k in range(nout + 1)]
@@ -117,7 +180,9 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         bar = tqdm(total=len(times) - 1, desc=f"{integrator} t", unit="sample", file=sys.stderr, leave=False)
 
     def record(t, q, vel):
-        row = system.outputs(q, vel)
+        row = {}
+        for sensor in sensors:
+            row.update(sensor.measure(system, q, vel, t))
         rows.append(row)
         done.append(t)
         if keep_states:
@@ -126,16 +191,17 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
             callback(t, row, q, vel)
 
     def result(completed, message, wall):
-        history = {k: np.array([r[k] for r in rows]) for k in (rows[0] if rows else {})}
+        history = {k: np.array([r[k] for r in rows]) for k in units}
         stats = dict(integ.stats)
         stats.update(force_evaluations=system.force_evaluations,
                      tangent_evaluations=system.tangent_evaluations)
         return DynamicResult(integrator, np.array(done), history, integ.q.copy(), integ.v.copy(),
-                             stats, wall, completed, message, states)
+                             stats, wall, completed, message, states, units)
 
     t0 = time.perf_counter()
     try:
-        system.check(integ.q, 0.0)
+        check_state(system, integ.q, 0.0)
+        rotation_monitor(integ.q, 0.0)
         record(0.0, integ.q, integ.v)
         for t in times[1:]:
             integ.advance(t)
@@ -144,7 +210,8 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
             if np.max(np.abs(integ.q)) > limit:
                 raise StepFailure(f"{integrator}: solution blew up at t = {t:.6g} s "
                                   f"(a coordinate exceeds {limit:g})")
-            system.check(integ.q, t)
+            check_state(system, integ.q, t)
+            rotation_monitor(integ.q, t)
             record(t, integ.q, integ.v)
             if bar is not None:
                 bar.update(1)

@@ -24,14 +24,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.linalg import BandedLU, SingularMatrixError
-
-
-class StepFailure(RuntimeError):
-    """A step could not be completed; the integrator state is the last accepted one."""
-
-
-class RotationSingularityError(StepFailure):
-    """Rotation parameters reached (the neighbourhood of) their singularity."""
+from .errors import StepFailure
+from .monitors import check_state
 
 
 def genalpha_coefficients(rho_inf: float):
@@ -89,7 +83,7 @@ class GeneralizedAlpha:
         self.t = 0.0
         self.q = np.array(q0, dtype=float)
         self.v = np.array(v0, dtype=float)
-        self.qdd = system.acceleration(self.q, self.v)  # consistent initial acceleration
+        self.qdd = system.acceleration(self.q, self.v, 0.0)  # consistent initial acceleration
         self.a = self.qdd.copy()
         self.steps = self.rejected_steps = self.newton_iterations = self.factorizations = 0
         self._lu, self._lu_h, self._rebuild = None, None, True
@@ -113,7 +107,7 @@ class GeneralizedAlpha:
             h = min(self.h, t_target - self.t)
             if self._step(h):
                 self.t = t_target if abs(t_target - self.t - h) <= 1e-9 * self.h_nominal else self.t + h
-                self.system.check(self.q, self.t, element_rotation=False)
+                check_state(self.system, self.q, self.t)
                 self.steps += 1
                 self._good += 1
                 if self.h < self.h_nominal and self._good >= 4:
@@ -130,6 +124,7 @@ class GeneralizedAlpha:
     def _step(self, h: float) -> bool:
         s, am, af, beta, gamma = self.system, self.am, self.af, self.beta, self.gamma
         c = (1.0 - af) / (1.0 - am)
+        t1 = self.t + h
         bp, gp = h * h * beta * c, h * gamma * c
         a_base = (af * self.qdd - am * self.a) / (1.0 - am)
         q_base = self.q + h * self.v + h * h * (0.5 - beta) * self.a
@@ -149,12 +144,12 @@ class GeneralizedAlpha:
                 break
             try:
                 if self._rebuild:
-                    r, ab = s.residual(q, v, qdd, tangent=True, beta_p=bp, gamma_p=gp)
+                    r, ab = s.residual(q, v, qdd, t1, tangent=True, beta_p=bp, gamma_p=gp)
                     self._lu = BandedLU(ab, s.assembler.kl, s.assembler.ku)
                     self._lu_h, self._rebuild, fresh, prev = h, False, True, None
                     self.factorizations += 1
                 else:
-                    r = s.residual(q, v, qdd)
+                    r = s.residual(q, v, qdd, t1)
             except SingularMatrixError:
                 break
             if not np.isfinite(r).all():

@@ -1,7 +1,8 @@
 """Static equilibrium: Newton-Raphson with adaptive load stepping.
 
-Solves ``B^T (f_int(f(p)) - lambda F_ext) = 0`` on the free reduced
-coordinates for lambda going from 0 to 1.  An increment whose Newton
+Solves ``B^T (f_int(f(p)) - lambda F_ext(f(p), t)) = 0`` on the free reduced
+coordinates for lambda going from 0 to 1, with loads that follow the load
+protocol of :mod:`skfem_crbf.forces.loads` (evaluated at a fixed time t).  An increment whose Newton
 iterations diverge or do not converge is halved (cut-back) and retried;
 after an easy increment the next one grows.  Failure raises
 :class:`StaticSolveError` carrying the last converged state.
@@ -15,17 +16,10 @@ import numpy as np
 
 import scipy.sparse.linalg as spla
 
+from ..forces.loads import total_load
 from ..model.reduced import ReducedMap, split_node_local
 from ..model.linalg import BandedLU
-
-
-class StaticSolveError(RuntimeError):
-    """Newton failed; ``p`` and ``load_factor`` are the last converged state."""
-
-    def __init__(self, message, p=None, load_factor=0.0):
-        super().__init__(message)
-        self.p = p
-        self.load_factor = load_factor
+from .errors import StaticSolveError
 
 
 @dataclass
@@ -58,7 +52,8 @@ class StaticResult:
 
 
 def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, tol: float = 1e-10,
-                 max_iter: int = 25, min_increment: float = 1e-4, p_start=None) -> StaticResult:
+                 max_iter: int = 25, min_increment: float = 1e-4, p_start=None,
+                 t: float = 0.0) -> StaticResult:
     """Solve the static problem of ``model`` under ``loads``.
 
     Parameters
@@ -66,7 +61,8 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     model
         :class:`~skfem_crbf.model.beam.BeamModel`.
     loads
-        :class:`~skfem_crbf.forces.loads.Loads` (ANCF coordinates).
+        A load or a list of loads (:mod:`skfem_crbf.forces.loads`), scaled
+        by the load factor.
     fixed
         Reduced DOF indices held fixed (e.g. ``model.clamp(...)``).
     fixed_values
@@ -75,14 +71,17 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         Initial number of equal load increments.
     tol
         Convergence when the free residual satisfies
-        ``|R_free| <= tol * max(|F_ext|, 1)`` (or the Newton correction is
-        at round-off level).
+        ``|R_free| <= tol * max(|F_ext(e_start)|, 1)``, the full external
+        force of every load at the start state (or the Newton correction
+        is at round-off level).
     max_iter
         Newton iterations per increment before cut-back.
     min_increment
         Smallest load increment before giving up.
     p_start
         Initial guess (default the reference).
+    t
+        Time at which time-dependent loads are evaluated.
     """
     if int(load_steps) != load_steps or load_steps < 1:
         raise ValueError(f"load_steps must be a positive integer, got {load_steps}")
@@ -94,10 +93,14 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     else:
         p[fixed] = model.p0[fixed]
     free = np.setdiff1d(np.arange(model.n_p), fixed)
-    if not np.all(np.isfinite(loads.constant)):
+    loads = total_load(loads)
+    e_start = model.to_ancf(p)
+    f_start = loads.force(e_start, t)
+    if not np.all(np.isfinite(f_start)):
         raise ValueError("the external load contains NaN or infinite values")
-    fscale = max(np.linalg.norm(loads.constant), 1.0)
-    linearise = _linearisation(model, loads, free)
+    fscale = max(np.linalg.norm(f_start), 1.0)
+    linearise = _linearisation(model, loads.stiffness(e_start, t), free)
+    external = _external(model, loads, t)
 
     lam, dlam = 0.0, 1.0 / load_steps
     iterations = cutbacks = 0
@@ -106,7 +109,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         dlam = min(dlam, 1.0 - lam)
         target = lam + dlam
         trial = p.copy()
-        ok, it = _newton(model, loads, trial, free, linearise, target, tol, max_iter, fscale)
+        ok, it = _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale)
         iterations += it
         if ok:
             p, lam = trial, target
@@ -126,7 +129,20 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
                         wall_time_s=time.perf_counter() - t0, history=history)
 
 
-def _linearisation(model, loads, free):
+def _external(model, loads, t):
+    """``external(p, lam) -> (F, K)``: the scaled external force and its stiffness at a state."""
+    if loads.dead:
+        F0 = loads.force(model.e0, t)
+        return lambda p, lam: (lam * F0, None)
+
+    def evaluate(p, lam):
+        e = model.to_ancf(p)
+        K = loads.stiffness(e, t)
+        return lam * loads.force(e, t), (None if K is None else lam * K)
+    return evaluate
+
+
+def _linearisation(model, K_load, free):
     """``linearise(p, fext, Kext) -> (R_free, solve)``: the free residual and a lazy Newton solver.
 
     The tangent goes straight into band storage on the free unknowns
@@ -134,7 +150,7 @@ def _linearisation(model, loads, free):
     that couples different nodes breaks the band and takes the global sparse
     tangent and LU instead.
     """
-    if loads.linear is not None and split_node_local(loads.linear, model.layout.ne)[1] is not None:
+    if K_load is not None and split_node_local(K_load, model.layout.ne)[1] is not None:
         def sparse(p, fext, Kext):
             R, K = model.reduced_residual(p, fext, Kext)
             return R[free], lambda b: spla.splu(K[free][:, free].tocsc()).solve(b)
@@ -148,12 +164,12 @@ def _linearisation(model, loads, free):
     return banded
 
 
-def _newton(model, loads, p, free, linearise, lam, tol, max_iter, fscale):
+def _newton(model, external, p, free, linearise, lam, tol, max_iter, fscale):
     """Newton iterations in place on ``p``; returns (converged, iterations)."""
     r0 = None
     for it in range(1, max_iter + 1):
-        fext = loads.force(None if loads.linear is None else model.to_ancf(p), lam)
-        Rf, solve = linearise(p, fext, loads.stiffness(lam))
+        fext, Kext = external(p, lam)
+        Rf, solve = linearise(p, fext, Kext)
         rn = np.linalg.norm(Rf)
         if not np.isfinite(rn):
             return False, it

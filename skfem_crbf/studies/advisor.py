@@ -36,14 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..kinematics.maps import ELEMENTS
+from ..elements.registry import ELEMENTS, element_spec
 from .static_tables import observed_order, richardson_extrapolate
 
 SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thick")
-PROBES = {"ancf24": (6, 12, 18), "crbf18": (6, 12, 18), "crbf14": (6, 12, 18),
-          "linbeam18": (12, 24, 36), "crbf12": (12, 24, 36)}
-STATIC_PROBES = {"ancf24": (8, 16), "crbf18": (8, 16), "crbf14": (8, 16),
-                 "linbeam18": (8, 16), "crbf12": (8, 16)}
 PROBE_STEP = 5e-3
 SAFETY = 0.7  # aim below the tolerance: the error model is an estimate
 Q_MIN = 2.0  # coarse probes are pre-asymptotic and understate the order (both parents converge at >= 2)
@@ -172,7 +168,6 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
         import tempfile
         cache_dir = tempfile.mkdtemp(prefix="skfem-crbf-advise-")
     cache = Path(cache_dir)
-    probes_n = STATIC_PROBES if kind == "static" else PROBES
     integrator = "newton" if kind == "static" else "genalpha"
     # Dynamic probes run with 5 ms steps: their time error (about 0.2 % NRMSE on the
     # thin pendulum) largely cancels in the differences between probes that drive the
@@ -185,7 +180,7 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
     probes = {}
     for el in ELEMENTS:
         probes[el] = [(n, *_evaluate(kind, params, el, n, quantity, cache, probe_options))
-                      for n in probes_n[el]]
+                      for n in (element_spec(el).static_probes if kind == "static" else element_spec(el).probes)]
     probe_time = time.perf_counter() - t_start
 
     a = probes["ancf24"]
@@ -244,17 +239,17 @@ def reference_value(kind, params, quantity, cache):
 
 
 def _chart(path, adv, candidates):
-    from .dynamics import _plt, _save
-    plt = _plt()
+    from ..output.charts import pyplot, save_chart
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for el in ELEMENTS:
         pts = sorted((r["error"], r["time_s"]) for r in adv.probes if r["element"] == el and np.isfinite(r["error"]))
         if pts:
-            ax.loglog(*zip(*pts), "o-", label=f"{ELEMENTS[el][0]} probes")
+            ax.loglog(*zip(*pts), "o-", label=f"{element_spec(el).display_name} probes")
     for c in candidates:
         ax.loglog(c["predicted_error"], c["predicted_time_s"], "x", color="k")
     ax.loglog(adv.predicted_error, adv.predicted_time_s, "*", ms=14, color="tab:red", label="recommended")
     ax.axvline(adv.tol, color="grey", ls="--", lw=0.8)
     ax.set(xlabel=f"estimated error of {adv.quantity}", ylabel="wall time (s)",
            title=f"{adv.scene}: probes and predictions (x) for tol {adv.tol:g}")
-    _save(fig, ax, path, legend_size=7)
+    save_chart(fig, ax, path, legend_size=7)

@@ -14,8 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .versioning import code_version
+
 DEFAULTS = {"preset": "thin", "element": "ancf24", "elements": 5, "integrator": "genalpha",
-            "t_end": 2.0, "dt_out": 0.01, "gravity_axis": "y", "model": None, "rotation": "euler_xyz",
+            "t_end": 2.0, "dt_out": 0.01, "gravity_axis": "y", "model": None, "rotation": None,
             "options": {}}
 
 
@@ -31,9 +33,9 @@ def normalize(case: dict) -> dict:
 
 
 def case_key(case: dict) -> str:
-    """File-name key: readable prefix plus a hash of every parameter."""
+    """File-name key: readable prefix plus a hash of every parameter and of the code version."""
     c = normalize(case)
-    blob = json.dumps(c, sort_keys=True, default=str)
+    blob = json.dumps({**c, "code": code_version()}, sort_keys=True, default=str)
     digest = hashlib.sha1(blob.encode()).hexdigest()[:10]
     name = c["preset"] if isinstance(c["preset"], str) else "scene"
     return f"{name}-{c['element']}-n{c['elements']}-{c['integrator']}-{digest}"

@@ -5,9 +5,8 @@ import json
 from functools import lru_cache
 from importlib import resources
 
-#: the paper's element labels -> our element names
-PAPER_NAMES = {"ANCF24": "ancf24", "ANCF/CRBF18": "crbf18", "ANCF/CRBF14": "crbf14",
-               "LINBEAM18": "linbeam18", "CRBF12": "crbf12"}
+from ..elements.registry import element_for_paper_label
+
 
 
 @lru_cache(maxsize=1)
@@ -24,6 +23,6 @@ def static_cells(table: str | None = None):
         if table is not None and name != table:
             continue
         for c in tab["cells"]:
-            out.append((name, PAPER_NAMES[c["element"]], c["model"].lower(), int(c["elements"]),
+            out.append((name, element_for_paper_label(c["element"]), c["model"].lower(), int(c["elements"]),
                         float(tab["load_N"]), float(c["tip_uy_m"])))
     return out

@@ -15,7 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
-from ..kinematics.maps import ELEMENTS
+from ..elements.registry import ELEMENTS
 
 CASES = [{"preset": "thick", "element": el, "elements": 3, "integrator": "genalpha", "t_end": 0.5,
           "dt_out": 0.02, "options": {"h": 2e-3}} for el in ELEMENTS]

@@ -1,6 +1,6 @@
 """Convergence study of the 3D solid cross-check against the beam values.
 
-Solves the clamped block (:func:`skfem_crbf.solid.hexa.solid_cantilever`) on a
+Solves the clamped block (:func:`skfem_crbf.solid.solid_cantilever`) on a
 family of meshes refined by the same factor in all three directions, for
 the small load (linear elasticity) and the large load (St. Venant-Kirchhoff,
 Newton with load steps), extrapolates the end-face centroid deflection by
@@ -16,7 +16,6 @@ with nu = 0, which isolates the Poisson effects (docs/solid.md).
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 import time
 from pathlib import Path
@@ -30,9 +29,10 @@ from ..forces.material import Material
 from ..model.beam import BeamModel
 from ..solvers.static import solve_static
 
+from ..output.tables import markdown_table, write_csv
 from ..scenes.paper import (ANALYTIC_SMALL_TIP, CANTILEVER, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD,
-                      solve_cantilever)
-from ..solid.hexa import solid_cantilever
+                            solve_cantilever)
+from ..solid import solid_cantilever
 from .static_tables import richardson_limit
 
 #: Three meshes, each twice as fine as the last in x, y and z.
@@ -71,7 +71,7 @@ def linear_beam_theory(load: float, shear_factor: float = 5 / 6) -> dict:
     W = 0.5 m along the load).
     """
     E, nu, L, W, H = (CANTILEVER[k] for k in ("E", "nu", "length", "width", "height"))
-    G = E / (2 * (1 + nu))
+    G = Material(E, nu).mu
     bending = -load * L**3 / (3 * E * H * W**3 / 12)
     return {"euler_bernoulli": bending, "timoshenko": bending - load * L / (shear_factor * G * W * H)}
 
@@ -116,15 +116,6 @@ def _target(load: float, beam_uy: float) -> tuple[str, float]:
 def _row(load, kind, label, uy, target, mesh="", dofs="", ux="", iters="", wall=""):
     return dict(load_N=load, kind=kind, label=label, mesh=mesh, dofs=dofs, uy_m=uy, ux_m=ux,
                 rel_diff_target=uy / target - 1.0, newton_iterations=iters, wall_time_s=wall)
-
-
-def _write_csv(rows: list[dict], path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    tmp.replace(path)
 
 
 def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRADING,
@@ -177,7 +168,7 @@ def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRA
                 rows.append(_row(load, "solid", "solid " + ("SVK Newton" if r["nonlinear"] else "linear"),
                                  r["tip_displacement"][1], target, "x".join(map(str, mesh)), r["dofs"],
                                  r["tip_displacement"][0], r["newton_iterations"], round(r["wall_time_s"], 3)))
-                _write_csv(rows, csv_path)
+                write_csv(csv_path, rows, COLUMNS)
                 bar.update(1)
             limit, order = richardson_limit([m[0] for m in meshes], [r["tip_displacement"][1] for r in solids])
             rows.append(_row(load, "richardson", f"Richardson (order {order:.2f})", limit, target))
@@ -194,7 +185,7 @@ def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRA
             summary[load] = dict(limit=limit, order=order, target=target, target_label=label,
                                  rel_diff=rel, finest_rel_diff=solids[-1]["tip_displacement"][1] / target - 1,
                                  passed=abs(rel) <= TOLERANCE)
-            _write_csv(rows, csv_path)
+            write_csv(csv_path, rows, COLUMNS)
         # the middle mesh: converged enough to show the trend, fast enough to solve twice more
         poisson = poisson_check(loads, meshes[1], grading)
         bar.update(len(loads))
@@ -217,25 +208,23 @@ def solid_markdown(rows: list[dict], summary: dict, meshes, grading: float, wall
              "deflection u_y; the relative difference is to the target value of each load.", ""]
     for load, s in summary.items():
         regime = "linear elasticity" if load == SMALL_LOAD else "St. Venant-Kirchhoff, Newton with load steps"
+        cells = [(r["label"], r["mesh"], r["dofs"], f"{r['uy_m']:.6e}", _fmt(r["ux_m"], ".4e"),
+                  f"{100 * r['rel_diff_target']:+.3f} %", r["newton_iterations"],
+                  _fmt(r["wall_time_s"], ".2f")) for r in rows if r["load_N"] == load]
         lines += [f"#### P = {load:g} N ({regime}); target: {s['target_label']}", "",
-                  "| source | mesh | DOFs | u_y (m) | u_x (m) | vs target | Newton it. | wall time (s) |",
-                  "|---|---|---:|---:|---:|---:|---:|---:|"]
-        for r in (r for r in rows if r["load_N"] == load):
-            lines.append(f"| {r['label']} | {r['mesh']} | {r['dofs']} | {r['uy_m']:.6e} | "
-                         f"{_fmt(r['ux_m'], '.4e')} | {100 * r['rel_diff_target']:+.3f} % | "
-                         f"{r['newton_iterations']} | {_fmt(r['wall_time_s'], '.2f')} |")
+                  markdown_table(["source", "mesh", "DOFs", "u_y (m)", "u_x (m)", "vs target", "Newton it.",
+                                  "wall time (s)"], cells, "llrrrrrr")]
         verdict = "met" if s["passed"] else "NOT met"
         lines += ["", f"Acceptance: Richardson limit {s['limit']:.6e} m is {100 * s['rel_diff']:+.3f} % "
                   f"from the target (finest mesh {100 * s['finest_rel_diff']:+.3f} %); "
                   f"tolerance {100 * TOLERANCE:.1f} %: **{verdict}**.", ""]
     if poisson:
+        cells = [(f"{r['load_N']:g}", f"{r['poisson']:g}", f"{r['solid_uy_m']:.6e}",
+                  f"{r['beam_uy_m']:.6e}", f"{100 * r['rel_diff']:+.3f} %") for r in poisson]
         lines += [f"#### Poisson's ratio check: solid ({poisson[0]['mesh']}) against ANCF24 ECM "
                   f"{BEAM_ELEMENTS} el. with the same nu", "",
-                  "| P (N) | nu | solid u_y (m) | beam u_y (m) | solid / beam - 1 |",
-                  "|---:|---:|---:|---:|---:|"]
-        lines += [f"| {r['load_N']:g} | {r['poisson']:g} | {r['solid_uy_m']:.6e} | {r['beam_uy_m']:.6e} | "
-                  f"{100 * r['rel_diff']:+.3f} % |" for r in poisson]
-        lines.append("")
+                  markdown_table(["P (N)", "nu", "solid u_y (m)", "beam u_y (m)", "solid / beam - 1"],
+                                 cells, "rrrrr"), ""]
     return "\n".join(lines)
 
 
