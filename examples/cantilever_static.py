@@ -4,8 +4,9 @@ Builds each beam with the scikit-fem-style API (mesh, element, material,
 clamp, load, solve) and prints the tip deflection beside the paper's
 Tables 2-5 (enhanced continuum mechanics, ECM).
 
-    python examples/cantilever_static.py            # small load, Tables 2-3
-    python examples/cantilever_static.py --large    # large load, Tables 4-5
+    python examples/cantilever_static.py                     # small load, Tables 2-3
+    python examples/cantilever_static.py --large             # large load, Tables 4-5
+    python examples/cantilever_static.py --element crbf18    # one element type
 
 For the large load the CRBF elements come out about 0.4 % (20 elements)
 and 0.1 % (80 elements) more flexible than the paper's cells; the gap
@@ -36,18 +37,22 @@ def tip_deflection(element: str, n: int, load: float) -> float:
     return float(model.node_position(result.e, tip)[1] - beam.X[tip, 1])
 
 
-def main(argv=None) -> list[dict]:
-    args = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    args.add_argument("--large", action="store_true", help="P = 62.5 MN instead of 62.5 kN")
-    large = args.parse_args(argv).large
-    rows = []
+def main(argv=None) -> dict:
+    """Run the cantilever; returns ``{element: {elements, load, ours, paper}}`` (tip u_y in m)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--large", action="store_true", help="P = 62.5 MN instead of 62.5 kN")
+    parser.add_argument("--element", nargs="+", choices=list(CASES), default=list(CASES),
+                        help="element types to run (default: all five)")
+    args = parser.parse_args(argv)
+    rows = {}
     print(f"{'element':10s} {'n':>4s} {'ours (m)':>14s} {'paper (m)':>14s} {'rel. diff':>10s}")
-    for element, (small_table, large_table, n) in CASES.items():
-        table = large_table if large else small_table
+    for element in args.element:
+        small_table, large_table, n = CASES[element]
+        table = large_table if args.large else small_table
         _, _, _, _, load, paper = next(c for c in static_cells(table)
                                        if c[1] == element and c[2] == "ecm" and c[3] == n)
         ours = tip_deflection(element, n, load)
-        rows.append(dict(element=element, elements=n, load=load, ours=ours, paper=paper))
+        rows[element] = dict(elements=n, load=load, ours=ours, paper=paper)
         print(f"{element:10s} {n:4d} {ours:14.6e} {paper:14.6e} {ours / paper - 1:+10.2e}")
     return rows
 

@@ -10,9 +10,9 @@ Writes into OUT (default ``cantilever_out``):
 * ``cantilever.png`` (von Mises, undeformed outline in gray) and
   ``loading.gif`` (eps_xx over the load levels).
 
-    python examples/cantilever_vtk.py [OUT]
+    python examples/cantilever_vtk.py [OUT] [--elements N]
 """
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +22,15 @@ from skfem_crbf.output import FrameWriter, render_animation, render_static_png, 
 
 
 def main(argv=None) -> dict:
-    argv = sys.argv[1:] if argv is None else argv
-    out = Path(argv[0] if argv else "cantilever_out")
+    """Run the load levels and write the files; returns the levels (N), tip u_y (m) and paths."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", nargs="?", default="cantilever_out", help="output folder")
+    parser.add_argument("--elements", type=int, default=10, help="CRBF18 elements (default 10)")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
-    beam = straight_beam(length=2.0, n_elements=10, width=0.5, height=0.1)
+    beam = straight_beam(length=2.0, n_elements=args.elements, width=0.5, height=0.1)
     model = BeamModel(beam, "crbf18", Material(E=2.07e11, nu=0.3), model="ecm")
     tip = beam.nnodes - 1
     clamp = model.clamp(lambda x: np.isclose(x[0], 0.0))
@@ -37,7 +41,7 @@ def main(argv=None) -> dict:
     states, tips, p = [model.e0], [0.0], None
     with FrameWriter(out, model, stem="loading") as frames:
         frames.write(0.0, model.e0)
-        for k, load in enumerate(levels[1:], start=1):
+        for load in levels[1:]:
             result = solve_static(model, point_load(model, tip, (0.0, -load, 0.0)), clamp, p_start=p)
             p = result.p
             states.append(result.e)
@@ -52,7 +56,7 @@ def main(argv=None) -> dict:
                            label="P = {t:.1f} MN")
     for path in (vtu, frames.pvd, png, gif):
         print("wrote", path)
-    return dict(levels=levels, tips=tips, vtu=vtu, pvd=frames.pvd, png=png, gif=gif)
+    return dict(levels=levels, tips=np.array(tips), vtu=vtu, pvd=frames.pvd, png=png, gif=gif)
 
 
 if __name__ == "__main__":

@@ -15,10 +15,11 @@ The converged study (three meshes and a Richardson limit) is
 import argparse
 
 from skfem_crbf.scenes.paper import ANALYTIC_SMALL_TIP, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD, solve_cantilever
-from skfem_crbf.solid.hexa import solid_cantilever
+from skfem_crbf.solid import solid_cantilever
 
 
 def main(argv=None) -> dict:
+    """Solve both loads; returns ``{load: {solid, nonlinear, dofs, references}}`` (u_y in m)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mesh", type=int, nargs=3, default=[16, 4, 2], metavar=("NX", "NY", "NZ"))
     parser.add_argument("--grading", type=float, default=4.0,
@@ -37,7 +38,7 @@ def main(argv=None) -> dict:
             refs["analytic Eq. 27"] = ANALYTIC_SMALL_TIP
         for name, value in refs.items():
             print(f"    {name:18s} {value:.6e} m   solid / it - 1 = {uy / value - 1:+.3%}")
-        out[load] = dict(solid=uy, **refs)
+        out[load] = dict(solid=uy, nonlinear=bool(solid["nonlinear"]), dofs=solid["dofs"], references=refs)
     return out
 
 

@@ -27,3 +27,27 @@ def random_rotation(rng):
     if np.linalg.det(q) < 0:
         q[:, 0] *= -1
     return q
+
+
+@pytest.fixture
+def cli_error(capsys):
+    """``cli_error(argv, code=2) -> message``: run the command line in-process on bad input.
+
+    Asserts that ``skfem_crbf.cli.main(argv)`` returns ``code`` (2 for bad
+    arguments, 1 for input the library rejects) and writes exactly one line,
+    ``skfem-crbf: error: <message>``, to stderr and nothing to stdout; an
+    uncaught exception (a traceback for the user) fails the test.  Returns
+    the message.
+    """
+    from skfem_crbf.cli import main
+
+    def run(argv, code=2):
+        capsys.readouterr()  # drop what earlier calls printed
+        rc = main([str(a) for a in argv])
+        out, err = capsys.readouterr()
+        assert rc == code, f"exit code {rc}, expected {code}; stderr: {err!r}"
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("skfem-crbf: error: "), err
+        assert out == "", out
+        return lines[0][len("skfem-crbf: error: "):]
+    return run

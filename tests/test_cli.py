@@ -1,7 +1,5 @@
 """The command line: JSON output and one-line errors."""
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -17,13 +15,11 @@ def test_cantilever_json(capsys):
     assert abs(out["tip_displacement"][1] / -8.0201e-4 - 1) < 2e-5  # Table 2
 
 
-@pytest.mark.parametrize("argv", [
-    ["cantilever", "--element", "nope"], ["cantilever", "--elements", "0"],
-    ["cantilever", "--load", "nan"], ["cantilever", "--model", "abc"], ["frobnicate"],
-    ["tables", "--out", "/proc/forbidden/dir"],
+@pytest.mark.parametrize("argv, code, names", [
+    (["cantilever", "--element", "nope"], 2, "'nope'"), (["cantilever", "--elements", "0"], 1, "got 0"),
+    (["cantilever", "--load", "nan"], 1, "got nan"), (["cantilever", "--model", "abc"], 2, "'abc'"),
+    (["frobnicate"], 2, "'frobnicate'"), (["tables", "--out", "/proc/forbidden/dir"], 2, "/proc/forbidden/dir"),
 ])
-def test_bad_input_is_one_line_error(argv):
-    r = subprocess.run([sys.executable, "-m", "skfem_crbf.cli", *argv], capture_output=True, text=True)
-    assert r.returncode != 0
-    assert "Traceback" not in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1 and r.stderr.startswith("skfem-crbf: error:")
+def test_bad_input_is_one_line_error(argv, code, names, cli_error):
+    # code 2: the arguments are malformed; 1: the library rejects their values
+    assert names in cli_error(argv, code)

@@ -1,8 +1,6 @@
 """The pendulum and study commands: files written, columns, one-line errors."""
 import csv
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -17,13 +15,15 @@ def test_pendulum_writes_history_summary_and_frames(tmp_path, capsys):
     assert (out / "pendulum.png").stat().st_size > 10_000
     with open(out / "history.csv") as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) == 11 and float(rows[-1]["t"]) == pytest.approx(0.1)
-    assert {"t", "tip_x", "tip_y", "tip_z", "eps_xx", "eps_xy", "eps_xz", "energy_total"} <= set(rows[0])
+    assert len(rows) == 11 and float(rows[-1]["t [s]"]) == pytest.approx(0.1)
+    assert {"t [s]", "tip_x [m]", "tip_y [m]", "tip_z [m]", "eps_xx [-]", "eps_xy [-]", "eps_xz [-]",
+            "energy_total [J]"} <= set(rows[0])
     # released from rest under gravity along -y: the tip falls, nothing moves out of plane
-    assert float(rows[1]["tip_y"]) < 0 and abs(float(rows[-1]["tip_z"])) < 1e-12
+    assert float(rows[1]["tip_y [m]"]) < 0 and abs(float(rows[-1]["tip_z [m]"])) < 1e-12
     summary = json.loads((out / "summary.json").read_text())
     assert summary["completed"] and summary["steps"] > 0
     assert {"wall_time_s", "steps", "rejected_steps", "force_evaluations"} <= set(summary)
+    assert summary["units"]["tip_x"] == "m" and summary["force_evaluations"] > 0
     import pyvista as pv
     reader = pv.get_reader(str(out / "frames.pvd"))
     assert len(reader.time_values) == 6  # samples 0, 2, ..., 10
@@ -46,16 +46,15 @@ def test_convergence_command_writes_tables_and_charts(tmp_path):
     assert len(list((out / "cases").glob("*.npz"))) == n_cases
 
 
-@pytest.mark.parametrize("argv", [
-    ["pendulum", "--out", "/proc/forbidden/dir"], ["pendulum", "--preset", "medium", "--out", "x"],
-    ["pendulum", "--elements", "0", "--out", "{tmp}"], ["pendulum", "--t-end", "-1", "--out", "{tmp}"],
-    ["pendulum", "--integrator", "rk4", "--out", "{tmp}"],
-    ["convergence", "--counts", "ancf25=1", "--out", "{tmp}"],
-    ["cpu-times", "--presets", "huge", "--out", "{tmp}"],
+@pytest.mark.parametrize("argv, code, names", [
+    (["pendulum", "--out", "/proc/forbidden/dir"], 2, "/proc/forbidden/dir"),
+    (["pendulum", "--preset", "medium", "--out", "{tmp}"], 2, "'medium'"),
+    (["pendulum", "--elements", "0", "--out", "{tmp}"], 1, "got 0"),
+    (["pendulum", "--t-end", "-1", "--out", "{tmp}"], 1, "got -1"),
+    (["pendulum", "--integrator", "rk4", "--out", "{tmp}"], 2, "'rk4'"),
+    (["convergence", "--counts", "ancf25=1", "--out", "{tmp}"], 2, "'ancf25=1'"),
+    (["cpu-times", "--presets", "huge", "--out", "{tmp}"], 2, "'huge'"),
 ])
-def test_bad_input_is_one_line_error(argv, tmp_path):
-    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
-    r = subprocess.run([sys.executable, "-m", "skfem_crbf.cli", *argv], capture_output=True, text=True)
-    assert r.returncode != 0
-    assert "Traceback" not in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1 and r.stderr.startswith("skfem-crbf: error:")
+def test_bad_input_is_one_line_error(argv, code, names, tmp_path, cli_error):
+    # code 2: the arguments are malformed; 1: the library rejects their values
+    assert names in cli_error([a.replace("{tmp}", str(tmp_path)) for a in argv], code)

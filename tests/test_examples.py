@@ -1,9 +1,11 @@
-"""The examples run as written, and the docs' Python snippets run as printed.
+"""The examples work as a user runs them, and the docs' Python snippets run as printed.
 
-Each example is started as a script in a fresh process (``python
-examples/x.py``) in a temporary folder; its printed numbers are checked
-against the paper's tables, Eq. 27 or the files it wrote.
+Each example is imported from its file and its ``main([...])`` called with
+quick options; the numbers it returns are checked against the paper's
+tables, Eq. 27, an independent rigid-bar integration or the files it
+wrote.  One example also runs as a script in a fresh process.
 """
+import importlib.util
 import re
 import subprocess
 import sys
@@ -11,72 +13,120 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
+from skfem_crbf.scenes.paper import ANALYTIC_SMALL_TIP
 from skfem_crbf.studies.paper_data import static_cells
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _run(script, *args, cwd):
-    r = subprocess.run([sys.executable, str(ROOT / "examples" / script), *map(str, args)], cwd=cwd,
-                       capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-    return r.stdout
+def _example(name):
+    """The module ``examples/<name>.py``, imported from its file (examples/ is no package)."""
+    spec = importlib.util.spec_from_file_location(f"example_{name}", ROOT / "examples" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def _paper(table, element, n):
     return next(c[-1] for c in static_cells(table) if c[1:4] == (element, "ecm", n))
 
 
-def test_cantilever_static_five_elements(tmp_path):
-    out = _run("cantilever_static.py", cwd=tmp_path)
-    rows = [line.split() for line in out.splitlines()[1:]]
-    assert [r[0] for r in rows] == ["ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"]
-    for element, n, ours, _, _ in rows:
+def test_cantilever_static_five_elements():
+    rows = _example("cantilever_static").main([])
+    assert list(rows) == ["ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"]
+    for element, row in rows.items():
         table = "table3" if element in ("linbeam18", "crbf12") else "table2"
         # the paper prints 5 digits; measured agreement 6e-6
-        assert abs(float(ours) / _paper(table, element, int(n)) - 1) < 5e-5
+        assert abs(row["ours"] / _paper(table, element, row["elements"]) - 1) < 5e-5
+        # Timoshenko's tip (Eq. 27): the ECM beams lie 0.28 % (CRBF14) to 0.47 % (ANCF24) from it
+        assert abs(row["ours"] / ANALYTIC_SMALL_TIP - 1) < 5e-3
+
+
+def test_cantilever_static_runs_as_a_script(tmp_path):
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "cantilever_static.py"), "--element", "ancf24"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    (row,) = [line.split() for line in r.stdout.splitlines()[1:]]
+    assert row[:2] == ["ancf24", "20"]
+    assert abs(float(row[2]) / _paper("table2", "ancf24", 20) - 1) < 5e-5  # printed to 7 digits
 
 
 def test_cantilever_vtk_files(tmp_path):
     pv = pytest.importorskip("pyvista")
     from PIL import Image
-    out = _run("cantilever_vtk.py", tmp_path / "o", cwd=tmp_path)
-    tips = [float(v) for v in re.findall(r"tip u_y = +(\S+) m", out)]
-    assert len(tips) == 5
+    out = _example("cantilever_vtk").main([str(tmp_path / "o")])
+    assert out["levels"] == pytest.approx([0.0, 1.25e7, 2.5e7, 3.75e7, 5e7, 6.25e7])
     # the last level is the paper's large load: ANCF/CRBF18 ECM with 10 elements
     # is 0.7 % more flexible than Table 4 (the known CRBF gap, static_tables.py)
-    assert abs(tips[-1] / _paper("table4", "crbf18", 10) - 1) < 1e-2
-    reader = pv.get_reader(str(tmp_path / "o" / "loading.pvd"))
+    assert abs(out["tips"][-1] / _paper("table4", "crbf18", 10) - 1) < 1e-2
+    reader = pv.get_reader(str(out["pvd"]))
     assert reader.time_values == pytest.approx([0.0, 12.5, 25.0, 37.5, 50.0, 62.5])
-    final = pv.read(tmp_path / "o" / "cantilever.vtu")
+    final = pv.read(out["vtu"])
     reference = final.points - final.point_data["displacement"]
     i = np.nonzero(np.all(np.abs(reference - [2.0, 0.0, 0.0]) < 1e-12, axis=1))[0]
-    assert abs(final.point_data["displacement"][i[0], 1] - tips[-1]) < 1e-5  # printed to 5 decimals
-    with Image.open(tmp_path / "o" / "loading.gif") as gif:
+    assert abs(final.point_data["displacement"][i[0], 1] / out["tips"][-1] - 1) < 1e-12
+    with Image.open(out["gif"]) as gif:
         assert gif.n_frames == 6
-    assert (tmp_path / "o" / "cantilever.png").stat().st_size > 10_000
+    assert out["png"].stat().st_size > 10_000
 
 
-def test_solid_crosscheck_coarse(tmp_path):
-    out = _run("solid_crosscheck.py", cwd=tmp_path)
-    ratios = {m.group(1).strip(): float(m.group(2)) / 100
-              for m in re.finditer(r"^ +(.+?) +\S+ m +solid / it - 1 = ([+-][\d.]+)%", out, re.M)}
-    # 16 x 4 x 2 graded mesh: -0.37 % from Eq. 27 and -0.38 % from the beam at the large load
-    # (the study's fine-mesh limits: -0.26 % and -0.27 %, docs/solid.md)
-    assert abs(ratios["analytic Eq. 27"]) < 5e-3
-    assert abs(ratios["ANCF24 ECM 40 el."]) < 1e-2
-    assert "St. Venant-Kirchhoff" in out
+def test_solid_crosscheck_coarse():
+    out = _example("solid_crosscheck").main(["--mesh", "8", "2", "1"])
+    small, large = out.values()
+    assert not small["nonlinear"] and large["nonlinear"]  # St. Venant-Kirchhoff for the large load
+    # 8 x 2 x 1 graded mesh: -0.65 % from Eq. 27 and -0.63 % from the beam at the large load;
+    # a coarse displacement mesh is stiffer, so both lie below (the study's fine-mesh limits:
+    # -0.26 % and -0.27 %, docs/solid.md)
+    assert -1e-2 < small["solid"] / ANALYTIC_SMALL_TIP - 1 < 0
+    assert -1e-2 < large["solid"] / large["references"]["ANCF24 ECM 40 el."] - 1 < 0
 
 
-def _snippet(doc):
+def _rigid_bar_quarter_swing(length, width, g):
+    """Time for a rigid bar pinned at one end, released horizontal, to hang vertical.
+
+    Integrates ``k^2 theta'' = g d cos(theta)`` (angle below the horizontal,
+    d = L/2, k^2 = L^2/3 + W^2/12 about the pivot) to theta = pi/2, with no
+    elliptic integral: an independent check of the example's closed form.
+    """
+    k2, d = length**2 / 3 + width**2 / 12, length / 2
+
+    def vertical(t, y):
+        return y[0] - np.pi / 2
+    vertical.terminal = True
+    sol = solve_ivp(lambda t, y: [y[1], g * d / k2 * np.cos(y[0])], (0.0, 2.0), [0.0, 0.0],
+                    events=vertical, rtol=1e-11, atol=1e-12)
+    return float(sol.t_events[0][0])
+
+
+def test_pendulum_example(tmp_path):
+    import csv
+    out = _example("pendulum").main(["crbf18", "5", "0.6", str(tmp_path / "p")])
+    rigid = _rigid_bar_quarter_swing(1.0, 0.02, 9.81)
+    assert abs(out["rigid"] / rigid - 1) < 1e-8
+    # a flexible beam whips ahead of the rigid bar but not by much in the first quarter swing
+    # (measured: 0.4679 s against 0.4834 s)
+    assert 0.8 * rigid < out["t_cross"] < rigid
+    # generalized-alpha dissipates a little: measured 1.0e-4 of the gravitational swing
+    assert out["energy_drift"] < 1e-3 * out["energy_swing"]
+    # the swing is about the rigid bar's: its centre drops L/2 to hanging, m g L/2 =
+    # 7200 * 0.02^2 * 9.81 / 2 = 14.126 J (measured 13.96 J: the bent beam never hangs straight)
+    assert abs(out["energy_swing"] / 14.126 - 1) < 0.05
+    with open(out["history"]) as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == out["samples"] == 61 and float(rows[-1]["t"]) == pytest.approx(0.6)
+    assert out["pvd"].exists()
+
+
+def _snippet(doc, count=1, index=0):
     blocks = re.findall(r"```python\n(.*?)```", (ROOT / "docs" / doc).read_text(), re.S)
-    assert len(blocks) == 1
-    return blocks[0]
+    assert len(blocks) == count
+    return blocks[index]
 
 
 def test_getting_started_snippet(tmp_path, monkeypatch, capsys):
-    code = _snippet("getting-started.md")
+    code = _snippet("getting-started.md", 2, 0)
     assert len(code.strip().splitlines()) < 20
     monkeypatch.chdir(tmp_path)
     ns = {}
@@ -84,6 +134,18 @@ def test_getting_started_snippet(tmp_path, monkeypatch, capsys):
     assert abs(ns["u_tip"][1] / _paper("table2", "crbf18", 10) - 1) < 5e-5
     assert "tip deflection" in capsys.readouterr().out
     assert (tmp_path / "cantilever.vtu").is_file() and (tmp_path / "cantilever.png").is_file()
+
+
+def test_getting_started_pendulum_snippet(capsys):
+    ns = {}
+    exec(compile(_snippet("getting-started.md", 2, 1), "getting-started.md", "exec"), ns)
+    r = ns["result"]
+    assert capsys.readouterr().out.split() == [str(r.history["tip_y"][-1]), "m"]
+    # released from rest: the tip falls, and kinetic + strain + potential energy stays constant
+    # (rho_inf = 0.8 damps only unresolved modes) within 1 % of the potential energy released
+    assert np.all(np.diff(r.history["tip_y"]) < 0)
+    E, V = r.history["energy_total"], r.history["energy_potential"]
+    assert np.ptp(E) <= 0.01 * np.ptp(V) and np.ptp(V) > 0
 
 
 def test_output_snippet(tmp_path, monkeypatch):
@@ -97,16 +159,3 @@ def test_output_snippet(tmp_path, monkeypatch):
     # the last frame is the large load: ANCF24 ECM, 10 elements, Table 4
     tip = ns["model"].node_position(ns["states"][-1], 10)[1]
     assert abs(tip / _paper("table4", "ancf24", 10) - 1) < 1e-6
-
-
-def test_pendulum_example(tmp_path):
-    import csv
-    out = _run("pendulum.py", "crbf18", 5, 0.6, tmp_path / "p", cwd=tmp_path)
-    assert "tip crosses the vertical" in out
-    t_cross = float(re.search(r"vertical at t = (\S+) s", out).group(1))
-    rigid = float(re.search(r"rigid bar: (\S+) s", out).group(1))
-    # a flexible beam whips ahead of the rigid bar but not by much in the first quarter swing
-    assert 0.8 * rigid < t_cross < rigid
-    with open(tmp_path / "p" / "history.csv") as fh:
-        assert len(list(csv.reader(fh))) == 62
-    assert (tmp_path / "p" / "frames.pvd").exists()

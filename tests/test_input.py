@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from skfem_crbf import BeamModel, Material, straight_beam, arc_beam, solve_cantilever, point_load
+from skfem_crbf import BeamModel, Material, straight_beam, arc_beam, point_load
+from skfem_crbf.scenes.paper import solve_cantilever
 
 
 @pytest.mark.parametrize("kwargs,match", [

@@ -6,9 +6,8 @@ import pytest
 
 from skfem_crbf import BeamModel, Material, straight_beam, point_load, solve_static, StaticSolveError
 from skfem_crbf.kinematics.rotations import RotationVector
-from skfem_crbf.scenes.paper import pendulum_system
-from skfem_crbf.solvers.dynamic import IntegrationError, simulate
-from skfem_crbf.solvers.genalpha import RotationSingularityError
+from skfem_crbf.scenes.paper import paper_sensors, pendulum_system
+from skfem_crbf.solvers import IntegrationError, simulate
 
 
 def test_rotation_vector_derivatives_and_series_branch(rng):
@@ -35,7 +34,7 @@ def test_euler_angles_stop_at_the_singularity_and_keep_results():
     s = pendulum_system("crbf12", 4, "thin", gravity_axis="z")
     with pytest.raises(IntegrationError) as info, warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        simulate(s, 1.0, 0.01, "genalpha")
+        simulate(s, 1.0, 0.01, "genalpha", sensors=paper_sensors(s))
     msg = str(info.value)
     assert "node" in msg and "rotation_vector" in msg and "t = " in msg
     res = info.value.result
@@ -51,8 +50,11 @@ def test_rotation_vector_swings_through_where_euler_angles_fail(element):
     # unstable - perturbations grow ~3x per step while it whips - so it is not used here.)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        z = simulate(pendulum_system(element, 4, "thick", "z", rotation="rotation_vector"), 1.0, 0.01)
-        y = simulate(pendulum_system(element, 4, "thick", "y"), 1.0, 0.01)
+        runs = {}
+        for axis, rotation in (("z", "rotation_vector"), ("y", "euler_xyz")):
+            s = pendulum_system(element, 4, "thick", axis, rotation=rotation)
+            runs[axis] = simulate(s, 1.0, 0.01, sensors=paper_sensors(s))
+    z, y = runs["z"], runs["y"]
     assert z.completed
     np.testing.assert_allclose(z.history["tip_x"], y.history["tip_x"], rtol=0, atol=1e-10)
     np.testing.assert_allclose(z.history["tip_z"], y.history["tip_y"], rtol=0, atol=1e-10)
@@ -71,12 +73,22 @@ def test_coarse_mesh_rotation_warns_with_element_and_angle():
 def test_static_divergence_cuts_back_then_fails_clearly():
     m = BeamModel(straight_beam(2.0, 4, 0.1, 0.1), "crbf12", Material(2e7, 0.3), "gcm")
     fixed = m.clamp(lambda x: np.isclose(x[0], 0.0))
+    free = np.setdiff1d(np.arange(m.n_p), fixed)
+    # a compressive tip load 100 times the Euler load pi^2 EI / (4 L^2) = 103 N, pushed slightly
+    # sideways: the first increments converge, Newton with 5 iterations cannot follow further
+    load = point_load(m, m.beam.nnodes - 1, [-1e4, 1e2, 0.0])
     with pytest.raises(StaticSolveError) as info:
-        # an absurd compressive tip load with too few iterations cannot converge
-        solve_static(m, point_load(m, m.beam.nnodes - 1, [-1e9, 1e7, 0.0]), fixed, max_iter=3,
-                     min_increment=0.05)
-    assert info.value.load_factor < 1.0 and info.value.p is not None
+        solve_static(m, load, fixed, max_iter=5, min_increment=0.01)
     assert "increment" in str(info.value) or "converge" in str(info.value)
+    lam, p = info.value.load_factor, info.value.p
+    assert 0.0 < lam < 1.0  # measured 0.078
+    # the kept state is an equilibrium at its load factor: the static residual there is at the
+    # solver's tolerance (1e-10 of the load; measured 1e-12), while the reference is far from it
+    fext = lam * load.force(m.e0, 0.0)
+    residual = m.reduced_residual(p, fext, tangent=False)[free]
+    unloaded = m.reduced_residual(m.p0, fext, tangent=False)[free]
+    assert np.linalg.norm(residual) <= 1e-10 * np.linalg.norm(load.force(m.e0, 0.0))
+    assert np.linalg.norm(unloaded) > 0.5 * np.linalg.norm(fext)
 
 
 def test_explicit_adams_forced_past_its_stable_step_is_reported():
@@ -102,9 +114,16 @@ def test_nan_stops_at_once_and_keeps_results(monkeypatch):
 
     monkeypatch.setattr(s, "_elastic", poisoned)
     with pytest.raises(IntegrationError, match="non-finite") as info:
-        simulate(s, 1.0, 0.01, "genalpha")
-    assert info.value.result.times.size > 1
+        simulate(s, 1.0, 0.01, "genalpha", sensors=paper_sensors(s))
+    kept = info.value.result
     assert calls["n"] < 210  # stopped at once, no cut-back cascade
+    # the kept samples are those of an unpoisoned run up to the last good time, bit for bit
+    assert kept.times.size > 1 and not kept.completed
+    clean = pendulum_system("ancf24", 3, "thick")
+    ref = simulate(clean, float(kept.times[-1]), 0.01, "genalpha", sensors=paper_sensors(clean))
+    np.testing.assert_array_equal(kept.times, ref.times)
+    for column in ("tip_x", "tip_y", "eps_xx", "energy_total"):
+        np.testing.assert_array_equal(kept.history[column], ref.history[column])
     with pytest.raises(ValueError, match="NaN"):
         simulate(pendulum_system("ancf24", 3, "thick"), 0.1, 0.01, v0=np.full(s.n, np.nan))
 

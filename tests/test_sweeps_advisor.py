@@ -78,16 +78,27 @@ def test_mixed_mesh_lies_between_the_pure_ones_and_converges(load):
 
 def test_advisor_recommendation_meets_the_tolerance(capsys):
     from skfem_crbf.cli import main
+    from skfem_crbf.scenes.paper import solve_cantilever
+    from skfem_crbf.studies.paper_data import static_cells
     assert main(["advise", "--scene", "cantilever-large", "--tol", "0.005", "--verify", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"element", "elements", "integrator", "predicted_error", "predicted_time_s", "probe_time_s",
             "verified_error", "verified_time_s"} <= set(out)
-    assert out["verified_error"] <= 0.005 and out["predicted_error"] <= 0.005
+    assert out["verified_error"] <= 0.005
+    # independently: the recommended beam against the paper's finest ANCF24 GCM cell (Table 4, 80
+    # elements; the advisor's own reference is our 80-element ANCF24, not the paper)
+    paper = next(c[-1] for c in static_cells("table4") if c[1:4] == ("ancf24", "gcm", 80))
+    tip = solve_cantilever(out["element"], out["elements"], LARGE_LOAD, "gcm")["tip_displacement"][1]
+    error = abs(tip / paper - 1)
+    assert error <= 0.005
+    # and the error model is honest: its prediction within a factor 1.5 of that error
+    # (measured: ANCF24 with 9 elements, predicted 3.4e-3, actual 3.8e-3)
+    assert error / 1.5 <= out["predicted_error"] <= 1.5 * error
 
 
-@pytest.mark.parametrize("argv", [["advise", "--scene", "nope"], ["advise", "--scene", "cantilever-small", "--tol", "2"],
-                                  ["sweep", "--cases", "/nonexistent.json", "--out", "x"]])
-def test_bad_advise_and_sweep_input_is_one_line_error(argv):
-    r = subprocess.run([sys.executable, "-m", "skfem_crbf.cli", *argv], capture_output=True, text=True)
-    assert r.returncode != 0 and "Traceback" not in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
+@pytest.mark.parametrize("argv, code, names", [
+    (["advise", "--scene", "nope"], 1, "'nope'"), (["advise", "--scene", "cantilever-small", "--tol", "2"], 1, "got 2"),
+    (["sweep", "--cases", "/nonexistent.json", "--out", "{tmp}"], 2, "/nonexistent.json"),
+])
+def test_bad_advise_and_sweep_input_is_one_line_error(argv, code, names, tmp_path, cli_error):
+    assert names in cli_error([a.replace("{tmp}", str(tmp_path)) for a in argv], code)

@@ -42,9 +42,6 @@ _AXIAL = {
                  lambda s: np.zeros_like(s), False),
 }
 
-#: cross-section factor c(y, z) and its gradient (d/dy, d/dz), by name
-SECTION_FACTORS = ("1", "y", "z")
-
 
 class ElementLineBeam(Element):
     """Scalar two-node beam parent element on ``MeshLine1``.

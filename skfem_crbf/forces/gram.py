@@ -190,12 +190,11 @@ def internal_forces(E: np.ndarray, form: GramForm, tangent: bool = True):
         raise ValueError(f"nodal matrices of shape {E.shape} do not fit the form's {form.E0.shape}")
     E = np.ascontiguousarray(E, dtype=float)
     f = np.empty((nel, 3 * nsh))
-    args = (E, form.E0, form.H, form.cls, form.pairs, form.index, form.translation, f)
     if not tangent:
-        _forces(*args)
+        _forces(E, form.E0, form.H, form.cls, form.pairs, form.translation, f)
         return f
     K = np.empty((nel, 3 * nsh, 3 * nsh))
-    _forces_and_tangent(*args, form.Hx, K)
+    _forces_and_tangent(E, form.E0, form.H, form.cls, form.pairs, form.index, form.translation, f, form.Hx, K)
     return f, K
 
 
@@ -271,7 +270,7 @@ def _add_force(Es, P, f, e):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _forces(E, E0, H, cls, pairs, index, t, f):
+def _forces(E, E0, H, cls, pairs, t, f):
     nsh = E.shape[2]
     Es = np.empty((3, nsh))
     D = np.empty((3, nsh))

@@ -202,8 +202,8 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
         if budget <= 0 or not np.isfinite(e3):
             continue
         q = max(q, Q_MIN)
-        n_need = max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q)))) if e3 > budget else \
-            max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q))))
+        # err(n) = floor + e3 (n3 / n)^q <= SAFETY tol  <=>  n >= n3 (e3 / budget)^(1/q)
+        n_need = max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q))))
         if n_need > max_elements:
             continue
         err_n = floor + e3 * (ns[-1] / n_need) ** q
