@@ -40,6 +40,12 @@ def test_sixth_element_runs_every_command_and_study(sixth_element, tmp_path, cap
     out = json.loads(capsys.readouterr().out)
     assert out["element"] == "crbf18rv" and out["tip_displacement"][1] < 0
 
+    assert main(["pendulum", "--element", "crbf18rv", "--elements", "2", "--t-end", "0.04", "--quiet",
+                 "--no-vtk", "--out", str(tmp_path / "run")]) == 0
+    assert main(["convergence", "--preset", "thick", "--counts", "crbf18rv=2", "--t-end", "0.1",
+                 "--out", str(tmp_path / "conv")]) == 0
+    assert "crbf18rv" in (tmp_path / "conv" / "convergence_thick.csv").read_text()
+
     adv = advise("cantilever-small", "tip", 0.05, cache_dir=tmp_path / "advise")
     assert {r["element"] for r in adv.probes} == set(ELEMENTS)  # probed with the others
 
