@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .elements.registry import ELEMENTS, element_spec
 from .solvers.dynamic import INTEGRATORS
+from .forces.integration import INTEGRATIONS
 from .forces.material import MODELS
 from .output.fields import FIELDS
 from .kinematics.rotations import ROTATIONS
@@ -40,7 +41,7 @@ def _public(d: dict) -> dict:
 
 def cmd_cantilever(args) -> int:
     from .scenes.paper import solve_cantilever
-    options = {"rotation": args.rotation}
+    options = {"rotation": args.rotation, "integration": args.integration}
     if args.axial_points is not None:
         options["axial_points"] = args.axial_points
     if args.section_points is not None:
@@ -122,10 +123,10 @@ def cmd_pendulum(args) -> int:
     if args.frame_every < 1:
         raise _CliError("--frame-every must be a positive integer")
     system = pendulum_system(args.element, args.elements, args.preset, args.gravity_axis, args.model,
-                             args.rotation)
+                             args.rotation, integration=args.integration)
     name = element_spec(args.element).display_name
     summary = {"element": args.element, "elements": args.elements, "preset": args.preset,
-               "gravity_axis": args.gravity_axis}
+               "gravity_axis": args.gravity_axis, "integration": args.integration}
     result, failure = record_run(system, out, args.t_end, args.dt_out, args.integrator, paper_sensors(system),
                                  _integrator_options(args), args.frame_every, vtk=not args.no_vtk,
                                  gif=args.gif, png=args.png, field=args.field, progress=not args.quiet,
@@ -240,6 +241,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--section-points", type=int, nargs=2, default=None, metavar=("NY", "NZ"))
     c.add_argument("--rotation", choices=list(ROTATIONS), default=None,
                    help="rotation parameters of CRBF nodes (default: the element's, euler_xyz)")
+    c.add_argument("--integration", choices=list(INTEGRATIONS), default="full",
+                   help="full: the paper's rules; selective: locking-free (default: full)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.add_argument("--vtk", default=None, metavar="FILE.vtu", help="write the deformed beam")
     c.add_argument("--png", default=None, metavar="FILE.png", help="render the deformed beam")
@@ -271,6 +274,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--model", choices=list(MODELS), default=None, help="elastic model (preset's default)")
     d.add_argument("--rotation", choices=list(ROTATIONS), default=None,
                    help="rotation parameters of CRBF nodes (default: the element's, euler_xyz)")
+    d.add_argument("--integration", choices=list(INTEGRATIONS), default="full",
+                   help="full: the paper's rules; selective: locking-free (default: full)")
     d.add_argument("--h", type=float, default=2e-3, help="generalized-alpha step (s)")
     d.add_argument("--rho-inf", type=float, default=0.8, help="generalized-alpha spectral radius")
     d.add_argument("--rtol", type=float, default=1e-6, help="Adams relative tolerance")

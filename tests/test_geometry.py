@@ -59,12 +59,6 @@ def test_tip_moment_matches_euler_bernoulli():
     assert abs(np.arctan2(rx[1], rx[0]) / (M * L / (E * I)) - 1) < 1e-3
 
 
-def test_moment_rejected_on_linbeam():
-    model = BeamModel(straight_beam(1.0, 2, 0.1, 0.1), "linbeam18", Material(1e9, 0.3))
-    with pytest.raises(ValueError, match="force couple"):
-        nodal_moment(model, 2, (0, 0, 1.0))
-
-
 def test_fine_mesh_far_from_the_origin_solves_as_at_the_origin():
     # 1 mm elements 3 km from the origin: the reference geometry and the Gram form are built
     # from element-relative positions, so the solution equals the one at the origin

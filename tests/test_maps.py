@@ -84,7 +84,7 @@ def test_reduced_tangent_against_finite_differences(element, rng):
 
 @pytest.mark.parametrize("element", ["ancf24", "crbf18", "crbf14"])
 def test_reduced_tangent_with_a_follower_moment(element, rng):
-    # a nodal moment acts through the gradients, F = L e(p): its stiffness -B^T L B enters
+    # a nodal moment acts through the section vectors, F(e(p)): its stiffness -B^T dF/de B enters
     # the mapped tangent node by node (statics' element-level path); check against FD of r(p)
     from skfem_crbf import nodal_moment
     model = _model(element, geom=arc_beam(1.0, 1.2, 3, 0.1, 0.05))
@@ -93,7 +93,7 @@ def test_reduced_tangent_with_a_follower_moment(element, rng):
 
     def r(q):
         return model.reduced_residual(q, loads.force(model.to_ancf(q)), tangent=False)
-    _, K = model.reduced_residual(p, loads.force(model.to_ancf(p)), loads.stiffness())
+    _, K = model.reduced_residual(p, loads.force(model.to_ancf(p)), loads.stiffness(model.to_ancf(p)))
     K = K.toarray()
     h = 1e-6
     fd = np.column_stack([(r(p + h * d) - r(p - h * d)) / (2 * h) for d in np.eye(model.n_p)])

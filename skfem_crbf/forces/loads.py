@@ -148,31 +148,90 @@ def point_load(model, node: int, force) -> AffineLoad:
     return AffineLoad(f, potential=True)
 
 
-def nodal_moment(model, node: int, moment) -> AffineLoad:
-    """Concentrated moment (3,) in N m at a node, through its gradient coordinates.
+class NodalMoment:
+    """A concentrated moment on the cross-section of a node (dead or follower).
 
-    With the gradients ``a_i = r_x, r_y, r_z`` of the node, the virtual work
-    ``M . dtheta`` with ``dtheta = 1/2 sum_i a_i x da_i`` (exact for a rigid
-    rotation of an orthonormal triad) gives ``Q_{a_i} = 1/2 M x a_i``, linear
-    in the gradients.  This needs all three gradients, i.e. an ANCF24-parent
-    node; on LINBEAM18 meshes apply a force couple instead.
+    It works through the node's section vectors ``a2 = r_y``, ``a3 = r_z``
+    (every element has them: ANCF coordinates or, for CRBF nodes, the
+    columns of A), never through ``r_x``, which differs from the section
+    normal by the shear angle.  With ``a1 = a2 x a3``, the virtual rotation
+    of the section is
+
+        dtheta = a1 (a3 . da2 - a2 . da3) / 2 + a2 (a1 . da3) - a3 (a1 . da2),
+
+    exact for a rigid rotation of an orthonormal section (then
+    ``da_i = dtheta x a_i``).  The virtual work ``M . dtheta`` with the
+    moment's section components ``m_i = M . a_i`` gives the generalized
+    forces
+
+        Q_{a2} = m1 a3 / 2 - m3 a1,        Q_{a3} = m2 a1 - m1 a2 / 2.
+
+    A dead moment keeps its global vector M (``m_i`` change with the
+    section); a follower moment keeps its section components, those of M in
+    the reference section.  The stiffness dQ/de is exact (unsymmetric).
     """
-    moment = finite_vector(moment, "moment")
-    names = model.elem.dofnames
-    if not {"r_x", "r_y", "r_z"} <= set(names):
-        raise ValueError("a concentrated moment needs r_x, r_y and r_z at the node (ANCF24-parent "
-                         "elements); on LINBEAM18/CRBF12 meshes apply a force couple instead")
-    k = _node_offset(model, node)
-    half_skew = 0.5 * skew(moment)
-    rows, cols, vals = [], [], []
-    for kind in ("r_x", "r_y", "r_z"):
-        idx = k + 3 * names.index(kind) + np.arange(3)
-        rows.append(np.repeat(idx, 3))
-        cols.append(np.tile(idx, 3))
-        vals.append(half_skew.ravel())
-    lin = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                        shape=(model.n_e, model.n_e))
-    return AffineLoad(np.zeros(model.n_e), lin)
+
+    def __init__(self, model, node: int, moment, follower: bool = False):
+        moment = finite_vector(moment, "moment")
+        names = model.elem.dofnames
+        k = _node_offset(model, node)
+        self.idx = [k + 3 * names.index(kind) + np.arange(3) for kind in ("r_y", "r_z")]
+        self.n_e = model.n_e
+        self.follower = bool(follower)
+        a2, a3 = (model.e0[i] for i in self.idx)
+        A0 = np.column_stack([np.cross(a2, a3), a2, a3])
+        self.moment = moment
+        self.local = A0.T @ moment  # section components in the reference
+        self.dead = False
+        self.steady = True
+
+    def _section(self, e):
+        a2, a3 = (np.asarray(e)[i] for i in self.idx)
+        a1 = np.cross(a2, a3)
+        m = self.local if self.follower else np.array([self.moment @ a1, self.moment @ a2, self.moment @ a3])
+        return a1, a2, a3, m
+
+    def force(self, e, t=0.0):
+        a1, a2, a3, (m1, m2, m3) = self._section(e)
+        F = np.zeros(self.n_e)
+        F[self.idx[0]] = 0.5 * m1 * a3 - m3 * a1
+        F[self.idx[1]] = m2 * a1 - 0.5 * m1 * a2
+        return F
+
+    def stiffness(self, e, t=0.0) -> sp.csr_matrix:
+        a1, a2, a3, (m1, m2, m3) = self._section(e)
+        S2, S3, I = skew(a2), skew(a3), np.eye(3)
+        # the part with the components m_i held fixed (the whole of it for a follower moment)
+        K22, K23 = m3 * S3, 0.5 * m1 * I - m3 * S2
+        K32, K33 = -m2 * S3 - 0.5 * m1 * I, m2 * S2
+        if not self.follower:  # dead: m1 = M.(a2 x a3), m2 = M.a2, m3 = M.a3 vary too
+            M = self.moment
+            dm1_2, dm1_3 = np.cross(a3, M), np.cross(M, a2)
+            K22 = K22 + 0.5 * np.outer(a3, dm1_2)
+            K23 = K23 + 0.5 * np.outer(a3, dm1_3) - np.outer(a1, M)
+            K32 = K32 + np.outer(a1, M) - 0.5 * np.outer(a2, dm1_2)
+            K33 = K33 - 0.5 * np.outer(a2, dm1_3)
+        i2, i3 = self.idx
+        rows, cols, vals = [], [], []
+        for ri, ci, blk in ((i2, i2, K22), (i2, i3, K23), (i3, i2, K32), (i3, i3, K33)):
+            rows.append(np.repeat(ri, 3))
+            cols.append(np.tile(ci, 3))
+            vals.append(blk.ravel())
+        return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                             shape=(self.n_e, self.n_e))
+
+    def __add__(self, other):
+        return LoadSum([self, other])
+
+
+def nodal_moment(model, node: int, moment, follower: bool = False) -> NodalMoment:
+    """Concentrated moment (3,) in N m on the cross-section of a node, any element.
+
+    ``follower=True`` turns the moment with the section (its components in
+    the section frame stay those at the reference); otherwise it keeps its
+    global direction.  See :class:`NodalMoment` for the virtual work.
+    """
+    return NodalMoment(model, node, moment, follower)
 
 
 def gravity(model, g) -> AffineLoad:

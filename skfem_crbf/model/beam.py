@@ -20,6 +20,7 @@ from ..forces import gram
 from ..forces.kernels import internal_forces, strain_energy, consistent_mass, body_force
 from ..kinematics.layout import NodalLayout
 from ..elements.registry import element_spec
+from ..forces.integration import INTEGRATIONS, energy_rules
 from ..forces.material import Material, MODELS, ecm_split
 from .reduced import ReducedMap, node_blocks_of, split_node_local
 from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
@@ -52,6 +53,13 @@ class BeamModel:
         Gauss points along x (default 5 for ANCF24, 3 for LINBEAM18), over
         the section (default 3 x 3) and along the ECM centreline (default:
         ``axial_points``).
+    integration
+        ``'full'`` (default: the paper's rules, Tables 2-5) or
+        ``'selective'``: each strain group on the rule that does not lock
+        (transverse normal and in-section shear at the nodes, transverse
+        shear of the linear parents at mid-element; see
+        :mod:`skfem_crbf.forces.integration`).  It costs nothing per
+        evaluation: the Gram form integrates any set of rules once.
     kernel
         ``'gram'`` (default): forces and tangents from the energy's quadratic
         form in the Gram matrix of the nodal vectors, integrated once
@@ -64,7 +72,7 @@ class BeamModel:
                  model: str = "gcm", maps=None, rotation: str | None = None,
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
                  section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
-                 kernel: str = "gram"):
+                 kernel: str = "gram", integration: str = "full"):
         if kernel not in ("gram", "points"):
             raise ValueError(f"unknown force kernel {kernel!r}; choose 'gram' or 'points'")
         self.spec = element_spec(element)
@@ -72,7 +80,10 @@ class BeamModel:
             raise ValueError(f"unknown elastic model {model!r}; choose from {', '.join(MODELS)}")
         if not isinstance(material, Material):
             raise ValueError("material must be a skfem_crbf.Material")
+        if integration not in INTEGRATIONS:
+            raise ValueError(f"unknown integration {integration!r}; choose from {', '.join(INTEGRATIONS)}")
         self.beam, self.element, self.material, self.model = beam, element, material, model
+        self.integration = integration
         self.k2, self.k3 = k2, k3
         self.display_name, self.parent = self.spec.display_name, self.spec.parent
         if maps is None:
@@ -120,17 +131,24 @@ class BeamModel:
         self._reduced = None
 
     def _build_rules(self, E0, axial_points, section_points, centerline_points):
-        """Integration rules of the elastic energy (one for GCM, volume + centreline for ECM)."""
+        """Integration rules of the elastic energy (:func:`~skfem_crbf.forces.integration.energy_rules`).
+
+        GCM: the volume with D (Eq. 25); ECM: the volume with D0 and the
+        centreline with Dv (Eq. 26); ``selective`` splits them by strain group.
+        """
         beam, elem_cls = self.beam, PARENTS[self.parent]
-        sbasis = CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(axial_points))
-        y, z, w = section_rule(beam.width, beam.height, *section_points)
-        if self.model == "gcm":
-            return [build_rule(sbasis, E0, y, z, w, self.material.D())]
-        D0, Dv = ecm_split(self.material, self.k2, self.k3)
-        cbasis = sbasis if centerline_points == axial_points else \
-            CellBasis(beam.mesh, elem_cls(), intorder=axial_intorder(centerline_points))
-        return [build_rule(sbasis, E0, y, z, w, D0),
-                build_rule(cbasis, E0, *centerline_rule(beam.width, beam.height), Dv)]
+        axial_intorder(axial_points), axial_intorder(centerline_points)  # checks the counts
+        parts = [self.material.D()] if self.model == "gcm" else list(ecm_split(self.material, self.k2, self.k3))
+        sections = {"volume": section_rule(beam.width, beam.height, *section_points),
+                    "centerline": centerline_rule(beam.width, beam.height)}
+        bases = {}
+        rules = []
+        for axial, section, D in energy_rules(self.parent, self.model, parts, self.integration,
+                                              axial_points, centerline_points):
+            if axial not in bases:  # scikit-fem evaluates the parent's functions at the axial points
+                bases[axial] = axial.basis(beam.mesh, elem_cls())
+            rules.append(build_rule(bases[axial], E0, *sections[section], D))
+        return rules
 
     @property
     def basis(self) -> CellBasis:

@@ -186,6 +186,8 @@ def _newton(model, external, p, free, linearise, lam, tol, max_iter, fscale):
         if not np.all(np.isfinite(dp)):
             return False, it
         p[free] += dp
-        if np.linalg.norm(dp) <= 1e-14 * max(np.linalg.norm(p[free]), 1.0):
+        # a correction at round-off level: 1e-12 of the coordinates (a 1e9 condition number, as in
+        # slender beams, leaves residuals of 1e-8 N however many more iterations are made)
+        if np.linalg.norm(dp) <= 1e-12 * max(np.linalg.norm(p[free]), 1.0):
             return True, it
     return False, max_iter

@@ -1,0 +1,154 @@
+"""Integration options of the elastic energy: ``full`` (the paper's) and ``selective`` (locking-free).
+
+The energy density ``1/2 eps^T D eps`` is split into strain groups, each
+integrated along the axis with the rule that does not lock:
+
+=============  ==================  ===========================  ===================
+group          Voigt rows          ANCF24 parent                LINBEAM18 parent
+=============  ==================  ===========================  ===================
+axial          xx                  Gauss (the axial default)    Gauss (default)
+shear          2xy, 2xz            Gauss                        1 point (mid-element)
+transverse     yy, zz, 2yz (+ xx   2-point Lobatto (the nodes)  2-point Lobatto
+               coupling)
+=============  ==================  ===========================  ===================
+
+*Transverse terms at the nodes.*  The section vectors r_y, r_z are
+interpolated linearly between the nodes, so between two nodal sections that
+differ by a rotation dtheta they shrink to about cos(dtheta/2): a spurious
+transverse strain of order dtheta^2/8 whose energy grows like
+(l^2 kappa / h)^2 against bending (curvature-thickness locking; Gerstmayr,
+Matikainen & Mikkola 2008; Nachbagauer 2014).  At the nodes the
+interpolation is exact (CRBF sections are rigid there), so these terms are
+sampled there only, as assumed-strain "tying points".
+
+*Transverse shear of the linear parents at mid-element.*  With r_x constant
+and r_y linear along a LINBEAM18 element, bending forces shear at every
+Gauss point but the middle one (the shear locking of linear Timoshenko
+elements); one point samples the shear where it is exact, as in selective
+reduced integration of Timoshenko beams.
+
+*Coupling without loss of positivity.*  With a = {xx}, b = {yy, zz, 2yz}
+the density is split by static condensation
+
+    eps^T D eps = eps_a^T (D_aa - D_ab D_bb^+ D_ba) eps_a
+                  + (eps_b + D_bb^+ D_ba eps_a)^T D_bb (eps_b + D_bb^+ D_ba eps_a),
+
+the first part (E for an isotropic D: no Poisson coupling) on the axial
+rule, the second on the nodes; both are positive semi-definite where D is.
+The ECM's centreline term ``Dv`` (the Poisson coupling of the normal
+strains) goes to the nodes whole: r_y and r_z do not vary over the section,
+so there the nodal volume term ``E (eps_yy^2 + eps_zz^2)`` and ``Dv`` add up
+to ``D_normal - E e_xx e_xx^T`` at the centreline, which is positive
+semi-definite (its Schur complement on xx is E - E = 0).
+
+Each part is an ordinary (rule, D) pair, so the Gram form integrates the
+option once and it costs nothing per evaluation.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from skfem import CellBasis
+
+from .quadrature import axial_intorder
+
+INTEGRATIONS = ("full", "selective")
+
+AXIAL, SHEAR, TRANSVERSE = (0,), (3, 4), (1, 2, 5)
+
+
+@dataclass(frozen=True)
+class AxialRule:
+    """A rule along the element axis on the reference interval [0, 1]."""
+
+    kind: str  # "gauss", "lobatto" (the two nodes) or "midpoint"
+    points: int
+
+    def basis(self, mesh, elem) -> CellBasis:
+        """The scalar scikit-fem basis of ``elem`` evaluated at this rule's points."""
+        if self.kind == "gauss":  # scikit-fem's own Gauss-Legendre rule, as the full integration uses
+            return CellBasis(mesh, elem, intorder=axial_intorder(self.points))
+        return CellBasis(mesh, elem, quadrature=self.quadrature())
+
+    def quadrature(self):
+        """``(X, W)``: points (1, n) and weights (n,) on [0, 1] for scikit-fem (Lobatto, midpoint)."""
+        if self.kind == "lobatto" and self.points == 2:
+            return np.array([[0.0, 1.0]]), np.array([0.5, 0.5])
+        if self.kind == "lobatto" and self.points == 3:  # Simpson's rule
+            return np.array([[0.0, 0.5, 1.0]]), np.array([1.0, 4.0, 1.0]) / 6.0
+        if self.kind == "midpoint":
+            return np.array([[0.5]]), np.array([1.0])
+        raise ValueError(f"unknown axial rule {self.kind!r}")
+
+
+def _embed(D, rows):
+    out = np.zeros((6, 6))
+    ix = np.ix_(rows, rows)
+    out[ix] = D[ix]
+    return out
+
+
+def split_groups(D: np.ndarray):
+    """``(D_axial, D_shear, D_transverse)`` with ``D = D_axial + D_shear + D_transverse`` (see module doc)."""
+    D = np.asarray(D, dtype=float)
+    a, s, b = list(AXIAL), list(SHEAR), list(TRANSVERSE)
+    if np.any(D[np.ix_(s, a + b)]):
+        raise ValueError("selective integration needs shear rows uncoupled from the normal strains "
+                         "(true for isotropic materials)")
+    Dbb, Dab = D[np.ix_(b, b)], D[np.ix_(a, b)]
+    C = np.linalg.pinv(Dbb, rcond=1e-12, hermitian=True) @ Dab.T  # D_bb^+ D_ba
+    D_axial = np.zeros((6, 6))
+    D_axial[0, 0] = D[0, 0] - float((Dab @ C).item())
+    D_trans = _embed(D, a + b)
+    D_trans[0, 0] -= D_axial[0, 0]
+    return D_axial, _embed(D, s), D_trans
+
+
+def energy_rules(parent: str, model: str, D_parts, integration: str, axial_points: int,
+                 centerline_points: int):
+    """The (axial rule, section, D) triples of the elastic energy.
+
+    Parameters
+    ----------
+    parent
+        ``'ancf24'`` or ``'linbeam18'``.
+    model
+        ``'gcm'`` or ``'ecm'``.
+    D_parts
+        ``[D]`` (GCM) or ``[D0, Dv]`` (ECM volume and centreline).
+    integration
+        ``'full'`` or ``'selective'``.
+    axial_points, centerline_points
+        Gauss points of the volume and the ECM centreline rules.
+
+    Returns
+    -------
+    list of (AxialRule, section, D)
+        ``section`` is ``'volume'`` or ``'centerline'``; the first entry is
+        always the full volume Gauss rule (mass and gravity use it).
+    """
+    if integration not in INTEGRATIONS:
+        raise ValueError(f"unknown integration {integration!r}; choose from {', '.join(INTEGRATIONS)}")
+    sections = ["volume", "centerline"][:len(D_parts)]
+    points = {"volume": axial_points, "centerline": centerline_points}
+    if integration == "full":
+        return [(AxialRule("gauss", points[s]), s, D) for s, D in zip(sections, D_parts)]
+    shear = AxialRule("midpoint", 1) if parent == "linbeam18" else AxialRule("lobatto", 3)
+    out = []
+    nodes = AxialRule("lobatto", 2)
+    for s, D in zip(sections, D_parts):
+        if s == "centerline":  # the ECM's Poisson coupling: it involves transverse strains throughout
+            if np.any(D):
+                out.append((nodes, s, D))
+            continue
+        gauss = AxialRule("gauss", points[s])
+        D_axial, D_shear, D_trans = split_groups(D)
+        for rule, part in ((gauss, D_axial), (shear or gauss, D_shear), (nodes, D_trans)):
+            if np.any(part):
+                out.append((rule, s, part))
+    # one Gauss volume rule with the axial and the shear part first (mass, gravity), merged when they share it
+    main = AxialRule("gauss", axial_points)
+    on_main = [r[0] == main and r[1] == "volume" for r in out]
+    first = (main, "volume", sum((r[2] for r, m in zip(out, on_main) if m), np.zeros((6, 6))))
+    return [first] + [r for r, m in zip(out, on_main) if not m]
