@@ -20,6 +20,13 @@ class NodalLayout:
     ----------
     maps
         One ``NodalMap`` per node, all on the same parent basis.
+
+    Rotation parameters of CRBF nodes are measured from each node's own
+    reference section frame A0 (``A = A0 R(theta)``, theta = 0 at the
+    reference) once :meth:`set_reference` has been called, so that their
+    singularity is always 90 degrees of rotation (Euler angles) away from
+    the start, whatever the beam's orientation.  Where A0 is the unit matrix
+    (beams along X) nothing changes, to the last bit.
     """
 
     def __init__(self, maps):
@@ -59,6 +66,40 @@ class NodalLayout:
             self.padded_dofs[k, :sizes[k]] = self.node_dofs(k)
         # one map on every node (no mixing): node-level arrays are plain reshapes
         self._uniform = len(self.groups) == 1
+        self.frames = [None] * len(self.groups)  # per group: reference frames A0, None = identity
+
+    def set_reference(self, e0: np.ndarray) -> None:
+        """Take each CRBF node's section frame in ``e0`` as its rotation reference A0."""
+        for i, (m, nodes, pidx, eidx) in enumerate(self.groups):
+            if m.rotation is None:
+                continue
+            vec = {kind: e0[eidx][:, 3 * k:3 * k + 3] for k, kind in enumerate(m.kinds)}
+            a2, a3 = vec["r_y"], vec["r_z"]
+            A0 = np.stack([np.cross(a2, a3), a2, a3], axis=2)
+            # the unit matrix multiplies exactly, but skipping it keeps X-axis beams as cheap as before
+            self.frames[i] = None if np.array_equal(A0, np.broadcast_to(np.eye(3), A0.shape)) else A0
+
+    def rotation_singularity(self, p: np.ndarray, free: np.ndarray | None = None):
+        """``(node, measure, threshold, name)`` of the first node past its parametrisation's threshold, or None.
+
+        ``free``: reduced DOF indices that move; nodes whose rotation
+        parameters are all fixed (a clamp) are not watched.
+        """
+        moving = None
+        if free is not None:
+            moving = np.zeros(self.n_p, dtype=bool)
+            moving[free] = True
+        for m, nodes, pidx, eidx in self.groups:
+            if m.rotation is None:
+                continue
+            theta = pidx[:, m.slices["theta"]]
+            measure = m.rotation.singularity_measure(p[theta])
+            if moving is not None:
+                measure = np.where(moving[theta].any(axis=1), measure, np.inf)
+            k = int(np.argmin(measure))
+            if measure[k] < m.rotation.singularity_threshold:
+                return int(nodes[k]), float(measure[k]), m.rotation.singularity_threshold, m.rotation.name
+        return None
 
     def node_dofs(self, node: int) -> np.ndarray:
         """Reduced DOF indices of one node."""
@@ -70,8 +111,8 @@ class NodalLayout:
     def from_ancf(self, e: np.ndarray) -> np.ndarray:
         """Reduced coordinates of an ANCF vector (e.g. p0 from e0)."""
         p = np.zeros(self.n_p)
-        for m, nodes, pidx, eidx in self.groups:
-            p[pidx] = m.from_ancf(e[eidx])
+        for (m, nodes, pidx, eidx), A0 in zip(self.groups, self.frames):
+            p[pidx] = m.from_ancf(e[eidx], A0)
         return p
 
     def evaluate(self, p: np.ndarray):
@@ -83,8 +124,8 @@ class NodalLayout:
         """
         e = np.empty(self.n_e)
         data = []
-        for m, nodes, pidx, eidx in self.groups:
-            ek, Bk, _ = m.evaluate(p[pidx], second=False)
+        for (m, nodes, pidx, eidx), A0 in zip(self.groups, self.frames):
+            ek, Bk, _ = m.evaluate(p[pidx], second=False, A0=A0)
             e[eidx] = ek
             data.append(Bk.ravel())
         B = sp.csr_matrix((np.concatenate(data), (self._b_rows, self._b_cols)),
@@ -102,15 +143,15 @@ class NodalLayout:
         """
         if self._uniform:
             m = self.maps[0]
-            ek, Bn, Hn = m.evaluate(p.reshape(self.nnodes, m.size), second=second)
+            ek, Bn, Hn = m.evaluate(p.reshape(self.nnodes, m.size), second=second, A0=self.frames[0])
             return ek.ravel(), Bn, (Hn if second and not self.is_identity else None)
         e = np.empty(self.n_e)
         Bn = np.zeros((self.nnodes, self.ne, self.s_max))
         Hn = None
         if second and not self.is_identity:
             Hn = np.zeros((self.nnodes, self.ne, self.s_max, self.s_max))
-        for m, nodes, pidx, eidx in self.groups:
-            ek, Bk, Hk = m.evaluate(p[pidx], second=second)
+        for (m, nodes, pidx, eidx), A0 in zip(self.groups, self.frames):
+            ek, Bk, Hk = m.evaluate(p[pidx], second=second, A0=A0)
             e[eidx] = ek
             Bn[nodes, :, :m.size] = Bk
             if Hn is not None and Hk is not None:
@@ -128,8 +169,8 @@ class NodalLayout:
         if self.is_identity:
             return np.array(p, dtype=float)
         e = np.empty(self.n_e)
-        for m, nodes, pidx, eidx in self.groups:
-            e[eidx] = m.evaluate(p[pidx], second=False)[0]
+        for (m, nodes, pidx, eidx), A0 in zip(self.groups, self.frames):
+            e[eidx] = m.evaluate(p[pidx], second=False, A0=A0)[0]
         return e
 
     def gamma(self, Hn: np.ndarray, pdot: np.ndarray) -> np.ndarray:

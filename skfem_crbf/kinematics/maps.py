@@ -77,12 +77,15 @@ class NodalMap:
         rot = f", rotation={self.rotation.name!r}" if self.rotation else ""
         return f"NodalMap({self.name!r}, parent={self.parent!r}{rot})"
 
-    def evaluate(self, P: np.ndarray, second: bool = True):
+    def evaluate(self, P: np.ndarray, second: bool = True, A0: np.ndarray | None = None):
         """f, B and d2e/dp2 for m nodes.
 
         Parameters
         ----------
         P : ndarray (m, size)
+        A0 : ndarray (m, 3, 3), optional
+            Reference section frames: the rotation is ``A = A0 R(theta)``,
+            theta measured from the node's own reference (None: ``A = R(theta)``).
 
         Returns
         -------
@@ -98,13 +101,18 @@ class NodalMap:
         H = np.zeros((m, self.ne, self.size, self.size) if second else (1, 1, 1, 1))
         if self.rotation is not None:
             A, dA, ddA = self.rotation.derivatives(P[:, self.slices["theta"]])
+            if A0 is not None:
+                A, dA, ddA = (np.einsum("kij,kj...->ki...", A0, X) for X in (A, dA, ddA))
         else:
             A, dA, ddA = _NO_ROTATION
         _fill(P, self._codes, self._args, self._th, self._al, A, dA, ddA, e, B, H, second)
         return e, B, (H if second else None)
 
-    def from_ancf(self, e0: np.ndarray) -> np.ndarray:
+    def from_ancf(self, e0: np.ndarray, A0: np.ndarray | None = None) -> np.ndarray:
         """Reduced coordinates of ANCF nodal coordinates (m, ne), e.g. the reference.
+
+        With reference frames ``A0`` (m, 3, 3) the rotation parameters are
+        those of ``A0^T A`` (zero at the reference).
 
         Raises ``ValueError`` if the ANCF coordinates are not representable
         (e.g. non-orthonormal transverse gradients for a CRBF map).
@@ -116,13 +124,15 @@ class NodalMap:
         if self.rotation is not None:
             a2, a3 = vec["r_y"], vec["r_z"]
             A = np.stack([np.cross(a2, a3), a2, a3], axis=2)
+            if A0 is not None:
+                A = np.einsum("kji,kjl->kil", A0, A)
             P[:, self.slices["theta"]] = self.rotation.from_matrix(A)
         for (how, arg), kind in zip(self.sources, self.kinds):
             if how == "copy":
                 P[:, self.slices[arg]] = vec[kind]
             elif how == "alpha_col":
                 P[:, self.slices["alpha"]] = np.linalg.norm(vec[kind], axis=1)[:, None]
-        back = self.evaluate(P, second=False)[0]
+        back = self.evaluate(P, second=False, A0=A0)[0]
         err = np.abs(back - e0).max()
         if not err <= 1e-8 * max(1.0, np.abs(e0).max()):
             raise ValueError(f"{self.name}: these ANCF nodal coordinates cannot be represented "

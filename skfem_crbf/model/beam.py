@@ -60,6 +60,12 @@ class BeamModel:
         shear of the linear parents at mid-element; see
         :mod:`skfem_crbf.forces.integration`).  It costs nothing per
         evaluation: the Gram form integrates any set of rules once.
+    rotation_frame
+        ``'reference'`` (default): CRBF rotation parameters measure each
+        node's rotation from its own reference section (zero at the
+        start, the Euler singularity 90 degrees of rotation away for any
+        beam orientation); ``'global'``: from the global axes, as in the
+        paper (identical for beams along X).
     kernel
         ``'gram'`` (default): forces and tangents from the energy's quadratic
         form in the Gram matrix of the nodal vectors, integrated once
@@ -72,7 +78,7 @@ class BeamModel:
                  model: str = "gcm", maps=None, rotation: str | None = None,
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
                  section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
-                 kernel: str = "gram", integration: str = "full"):
+                 kernel: str = "gram", integration: str = "full", rotation_frame: str = "reference"):
         if kernel not in ("gram", "points"):
             raise ValueError(f"unknown force kernel {kernel!r}; choose 'gram' or 'points'")
         self.spec = element_spec(element)
@@ -114,6 +120,11 @@ class BeamModel:
             raise RuntimeError("DOF numbering mismatch between scikit-fem and the nodal layout")
         e0_nodes = beam.nodal_reference(self.elem.dofnames)  # (nnodes, nk, 3)
         self.e0 = e0_nodes.reshape(-1).copy()
+        if rotation_frame not in ("reference", "global"):
+            raise ValueError(f"rotation_frame must be 'reference' or 'global', got {rotation_frame!r}")
+        self.rotation_frame = rotation_frame
+        if rotation_frame == "reference":
+            self.layout.set_reference(self.e0)
         self.p0 = self.layout.from_ancf(self.e0)
         # e[_gather] is the (nel, 3, nsh) nodal-matrix array, contiguous, in one indexing step
         nd, nel = self.element_dofs.shape

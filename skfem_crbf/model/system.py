@@ -81,9 +81,7 @@ class BeamSystem:
             self._M_free = CSRProduct(self.M[self.free][:, self.free])
         self.length = float(np.ptp(model.beam.mesh.p[0]))
         self.reset_counters()
-        # rotation parameters per map group, for the singularity monitor
-        self._rotations = [(m.rotation, nodes, pidx[:, m.slices["theta"]])
-                           for m, nodes, pidx, _ in layout.groups if m.rotation is not None]
+        self._has_rotations = any(m.rotation is not None for m, *_ in layout.groups)
 
     def reset_counters(self) -> None:
         """Zero the force and tangent evaluation counters (``simulate`` does at the start of a run)."""
@@ -218,18 +216,10 @@ class BeamSystem:
     def rotation_singularity(self, q: np.ndarray):
         """``(node, measure, threshold, name)`` of the node nearest its rotation singularity, if past the threshold.
 
-        None while every node's :meth:`singularity_measure` is above its
+        None while every node's ``singularity_measure`` is above its
         parametrisation's ``singularity_threshold`` (and for ANCF meshes).
         """
-        if not self._rotations:
-            return None
-        p = self.full(q)
-        for rot, nodes, idx in self._rotations:
-            measure = rot.singularity_measure(p[idx])
-            k = int(np.argmin(measure))
-            if measure[k] < rot.singularity_threshold:
-                return int(nodes[k]), float(measure[k]), rot.singularity_threshold, rot.name
-        return None
+        return self.layout.rotation_singularity(self.full(q), self.free) if self._has_rotations else None
 
     def element_rotation_angles(self, q: np.ndarray) -> np.ndarray:
         """Angle (degrees) between the cross-section frames of each element's two nodes."""

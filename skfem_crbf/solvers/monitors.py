@@ -28,7 +28,9 @@ def check_state(system, q: np.ndarray, t: float) -> None:
         raise RotationSingularityError(
             f"node {node}: the {name} rotation parameters are close to their singularity at "
             f"t = {t:.6g} s (measure {measure:.3g} < {threshold}); rerun with "
-            "rotation='rotation_vector' (CLI: --rotation rotation_vector) or an ANCF element")
+            "rotation='rotation_vector' (CLI: --rotation rotation_vector) or an ANCF element "
+            "(the angles are measured from each node's reference section, so this is a rotation "
+            "of about 90 degrees from the start)")
 
 
 class ElementRotationMonitor:

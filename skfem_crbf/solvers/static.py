@@ -111,6 +111,10 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         trial = p.copy()
         ok, it = _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale)
         iterations += it
+        near = model.layout.rotation_singularity(trial, free)
+        if ok and near is not None:
+            # B loses rank there: B^T R = 0 no longer means equilibrium, so this is no answer
+            raise StaticSolveError(_singular_message(near, target), p=p, load_factor=lam)
         if ok:
             p, lam = trial, target
             history.append(lam)
@@ -120,13 +124,23 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
             cutbacks += 1
             dlam *= 0.5
             if dlam < min_increment:
+                why = "" if near is None else "; " + _singular_message(near, target)
                 raise StaticSolveError(
                     f"Newton did not converge: load increment fell below {min_increment:g} at load "
-                    f"factor {lam:.6g} ({cutbacks} cut-backs); the last converged state is kept in "
+                    f"factor {lam:.6g} ({cutbacks} cut-backs){why}; the last converged state is kept in "
                     "the exception (.p, .load_factor)", p=p, load_factor=lam)
     return StaticResult(p=p, e=model.to_ancf(p), newton_iterations=iterations,
                         load_steps=len(history), cutbacks=cutbacks,
                         wall_time_s=time.perf_counter() - t0, history=history)
+
+
+def _singular_message(near, lam) -> str:
+    node, measure, threshold, name = near
+    return (f"node {node}: the {name} rotation parameters reach their singularity at load factor "
+            f"{lam:.6g} (measure {measure:.3g} < {threshold}), where the reduced equilibrium no longer "
+            "implies equilibrium; use rotation_frame='reference' (the default), rotation='rotation_vector' "
+            "(CLI: --rotation rotation_vector) "
+            "or an ANCF element")
 
 
 def _external(model, loads, t):
