@@ -47,7 +47,7 @@ def cmd_cantilever(args) -> int:
     if args.section_points is not None:
         options["section_points"] = tuple(args.section_points)
     r = solve_cantilever(args.element, args.elements, args.load, args.model,
-                         load_steps=args.load_steps, **options)
+                         load_steps=args.load_steps, critical=True, **options)
     if args.vtk or args.png:
         from .output.vtk import write_beam_vtu
         if args.vtk:
@@ -62,6 +62,9 @@ def cmd_cantilever(args) -> int:
         print(f"{element_spec(args.element).display_name} {args.model.upper()} n={args.elements} P={args.load:g} N: "
               f"tip u = [{ux:.6e}, {uy:.9e}, {uz:.3e}] m, {r['newton_iterations']} Newton iterations, "
               f"{r['wall_time_s']:.3f} s")
+        if not r["stable"]:
+            print(f"  unstable equilibrium: {r['negative_eigenvalues']} negative eigenvalue(s) of the tangent; "
+                  f"critical load {r['critical_load_N']:.4g} N, mode {r['buckling_mode']['label']}")
     return 0
 
 

@@ -11,6 +11,7 @@ from ..model.system import BeamSystem
 from ..output.sensors import Energy, NodeDisplacement, Strain
 from ..forces.material import Material
 from ..model.beam import BeamModel
+from ..solvers.buckling import critical_load
 from ..solvers.static import solve_static
 
 #: Section 7.1: E, nu, L, section 0.5 m along the load direction y, 0.1 m along z.
@@ -33,8 +34,13 @@ def cantilever_model(element: str = "ancf24", elements: int = 10, model: str = "
 
 def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = SMALL_LOAD,
                      model: str = "gcm", direction=(1.0, 0.0, 0.0), normal=(0.0, 1.0, 0.0),
-                     load_steps: int | None = None, **model_options) -> dict:
+                     load_steps: int | None = None, critical: bool = False, **model_options) -> dict:
     """Clamp at x = 0, dead tip load ``load`` in N along -y (the section's d2 axis).
+
+    The result also says whether the equilibrium is ``stable`` (and the
+    tangent's ``negative_eigenvalues``); with ``critical`` an unstable one
+    also gets ``critical_load_N`` and ``buckling_mode`` (bisection on the
+    tangent, :func:`~skfem_crbf.solvers.buckling.critical_load`).
 
     Returns a dict with ``element``, ``elements``, ``model``, ``load``,
     ``tip_displacement`` ([ux, uy, uz] in m, in the beam's own frame
@@ -55,9 +61,14 @@ def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = 
         # as 4 increments to 1e-13 m); the solver still halves it if needed
         load_steps = 1
     t1 = time.perf_counter()
-    res = solve_static(m, loads, m.clamp(lambda x: np.isclose(x[0], 0.0)), load_steps=load_steps)
+    fixed = m.clamp(lambda x: np.isclose(x[0], 0.0))
+    res = solve_static(m, loads, fixed, load_steps=load_steps)
     t2 = time.perf_counter()
     u = m.node_position(res.e, tip) - m.node_position(m.e0, tip)
+    extra = {}
+    if critical and not res.stable:
+        c = critical_load(m, loads, fixed, res)
+        extra = {"critical_load_N": c["load_factor"] * float(load), "buckling_mode": c["mode"]}
     return {
         "element": element,
         "elements": int(elements),
@@ -69,6 +80,9 @@ def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = 
         "wall_time_s": t2 - t0,
         "setup_time_s": t1 - t0,
         "solve_time_s": t2 - t1,
+        "stable": res.stable,
+        "negative_eigenvalues": res.negative_eigenvalues[-1],
+        **extra,
         "_model": m,
         "_result": res,
     }

@@ -20,6 +20,7 @@ from ..forces.loads import total_load
 from ..model.reduced import ReducedMap, split_node_local
 from ..model.linalg import BandedLU
 from .errors import StaticSolveError
+from .stability import band_inertia, dense_inertia
 
 
 @dataclass
@@ -40,6 +41,9 @@ class StaticResult:
         Solve time.
     history
         Accepted load factors.
+    negative_eigenvalues
+        At each accepted load factor, the number of negative eigenvalues of
+        the tangent on the free coordinates (0: a stable equilibrium).
     """
 
     p: np.ndarray
@@ -49,6 +53,12 @@ class StaticResult:
     cutbacks: int
     wall_time_s: float
     history: list = field(default_factory=list)
+    negative_eigenvalues: list = field(default_factory=list)
+
+    @property
+    def stable(self) -> bool:
+        """True if the final equilibrium is stable (positive definite tangent on the free coordinates)."""
+        return bool(self.negative_eigenvalues) and self.negative_eigenvalues[-1] == 0
 
 
 def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, tol: float = 1e-10,
@@ -104,12 +114,13 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
 
     lam, dlam = 0.0, 1.0 / load_steps
     iterations = cutbacks = 0
-    history = []
+    history, negative = [], []
     while lam < 1.0 - 1e-14:
         dlam = min(dlam, 1.0 - lam)
         target = lam + dlam
         trial = p.copy()
-        ok, it = _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale)
+        last = {}
+        ok, it = _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale, last)
         iterations += it
         near = model.layout.rotation_singularity(trial, free)
         if ok and near is not None:
@@ -118,6 +129,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         if ok:
             p, lam = trial, target
             history.append(lam)
+            negative.append(last["tangent"].inertia()[0])
             if it <= 4:
                 dlam *= 2.0
         else:
@@ -131,7 +143,8 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
                     "the exception (.p, .load_factor)", p=p, load_factor=lam)
     return StaticResult(p=p, e=model.to_ancf(p), newton_iterations=iterations,
                         load_steps=len(history), cutbacks=cutbacks,
-                        wall_time_s=time.perf_counter() - t0, history=history)
+                        wall_time_s=time.perf_counter() - t0, history=history,
+                        negative_eigenvalues=negative)
 
 
 def _singular_message(near, lam) -> str:
@@ -167,23 +180,46 @@ def _linearisation(model, K_load, free):
     if K_load is not None and split_node_local(K_load, model.layout.ne)[1] is not None:
         def sparse(p, fext, Kext):
             R, K = model.reduced_residual(p, fext, Kext)
-            return R[free], lambda b: spla.splu(K[free][:, free].tocsc()).solve(b)
+            return R[free], _Tangent(K[free][:, free])
         return sparse
     reduced = ReducedMap(model, free)
     kl, ku = reduced.assembler.kl, reduced.assembler.ku
 
     def banded(p, fext, Kext):
         r, S = model.reduced_forces(p, fext, Kext, reduced=reduced)
-        return r, lambda b: BandedLU(reduced.band(S), kl, ku).solve(b)
+        return r, _Tangent(reduced.band(S), kl, ku)
     return banded
 
 
-def _newton(model, external, p, free, linearise, lam, tol, max_iter, fscale):
-    """Newton iterations in place on ``p``; returns (converged, iterations)."""
+class _Tangent:
+    """The free tangent at an iterate: factorised only if a Newton step needs it."""
+
+    def __init__(self, K, kl=None, ku=None):
+        self.K, self.kl, self.ku = K, kl, ku
+
+    def __call__(self, b):
+        if self.kl is None:
+            return spla.splu(self.K.tocsc()).solve(b)
+        return BandedLU(self.K.copy(), self.kl, self.ku).solve(b)
+
+    def inertia(self) -> tuple[int, int]:
+        """Negative and zero eigenvalue counts (the stability of an equilibrium)."""
+        if self.kl is None:
+            return dense_inertia(self.K.toarray())
+        return band_inertia(self.K, self.kl, self.ku)
+
+
+def _newton(model, external, p, free, linearise, lam, tol, max_iter, fscale, out=None):
+    """Newton iterations in place on ``p``; returns (converged, iterations).
+
+    ``out["tangent"]`` receives the tangent at the last iterate (for the inertia).
+    """
     r0 = None
+    out = {} if out is None else out
     for it in range(1, max_iter + 1):
         fext, Kext = external(p, lam)
         Rf, solve = linearise(p, fext, Kext)
+        out["tangent"] = solve
         rn = np.linalg.norm(Rf)
         if not np.isfinite(rn):
             return False, it

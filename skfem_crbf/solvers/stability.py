@@ -1,0 +1,103 @@
+"""Stability of static equilibria: the inertia of the tangent, the critical load and its mode.
+
+An equilibrium is stable where the tangent on the free coordinates is
+positive definite.  Its inertia (the number of negative eigenvalues) comes
+from a pivot-free LDL^T of the band (Sylvester's law of inertia), as
+commercial codes report "negative pivots" at every converged increment; it
+costs O(n b^2), far less than one Newton iteration.  For a non-symmetric
+tangent (follower loads) the symmetric part is used.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _ldl_band(ab, kl, ku):
+    """Negative and zero pivots of the symmetric part of a gbtrf-stored band matrix, pivot-free LDL^T."""
+    n = ab.shape[1]
+    b = max(kl, ku)
+    # symmetric part in lower band storage: L[d, j] = A_sym[j + d, j]
+    L = np.zeros((b + 1, n))
+    for j in range(n):
+        for d in range(0, b + 1):
+            i = j + d
+            if i >= n:
+                break
+            lo = ab[kl + ku + i - j, j] if i - j <= kl else 0.0  # A[i, j]
+            up = ab[kl + ku + j - i, i] if i - j <= ku else 0.0  # A[j, i]
+            L[d, j] = 0.5 * (lo + up)
+    D = np.zeros(n)
+    scale = 0.0
+    for j in range(n):
+        scale = max(scale, abs(L[0, j]))
+    neg = 0
+    zero = 0
+    dmin = np.inf
+    for j in range(n):
+        dj = L[0, j]
+        for k in range(max(0, j - b), j):
+            l = L[j - k, k]
+            dj -= l * l * D[k]
+        D[j] = dj
+        if abs(dj) <= 1e-14 * scale:
+            zero += 1
+            dj = 1e-300 if dj >= 0 else -1e-300
+            D[j] = dj
+        elif dj < 0:
+            neg += 1
+        dmin = min(dmin, dj / scale)
+        for d in range(1, b + 1):
+            i = j + d
+            if i >= n:
+                break
+            s = L[d, j]
+            for k in range(max(0, i - b), j):
+                s -= L[i - k, k] * L[j - k, k] * D[k]
+            L[d, j] = s / dj
+    return neg, zero, dmin
+
+
+def band_inertia(ab: np.ndarray, kl: int, ku: int) -> tuple[int, int]:
+    """``(negative, zero)`` eigenvalue counts of the symmetric part of a band matrix."""
+    neg, zero, _ = _ldl_band(np.ascontiguousarray(ab, dtype=float), int(kl), int(ku))
+    return int(neg), int(zero)
+
+
+def dense_inertia(K: np.ndarray) -> tuple[int, int]:
+    """The same for a dense matrix (the sparse path of statics)."""
+    w = np.linalg.eigvalsh(0.5 * (K + K.T))
+    tiny = np.abs(w) <= 1e-12 * max(np.abs(w).max(), 1e-300)
+    return int(np.sum((w < 0) & ~tiny)), int(np.sum(tiny))
+
+
+def describe_mode(model, free: np.ndarray, mode: np.ndarray) -> dict:
+    """Where a mode moves the beam: shares of its nodal translation along the beam's own axes and its twist.
+
+    ``translation_share`` splits the squared nodal translations into axial,
+    d2 and d3 parts; ``twist_share`` is the share of the section twist
+    (rotation about the axis, times half the section width) in the whole.
+    A lateral-torsional mode of a beam loaded along d2 moves along d3 and
+    twists; a column's flexural mode moves along d3 (or d2) without twist.
+    """
+    dp = np.zeros(model.n_p)
+    dp[free] = mode
+    e0, B = model.layout.evaluate(model.p0)
+    de = B @ dp
+    names = model.elem.dofnames
+    ne = model.layout.ne
+    frames = model.beam.frames
+    u = np.array([frames[k].T @ model.node_position(de, k) for k in range(model.beam.nnodes)])
+    iy, iz = 3 * names.index("r_y"), 3 * names.index("r_z")
+    twist = np.array([frames[k][:, 2] @ de[k * ne + iy:k * ne + iy + 3] for k in range(model.beam.nnodes)])
+    trans = (u**2).sum(axis=0)
+    tw = float((twist**2).sum()) * (0.5 * max(model.beam.width, model.beam.height)) ** 2
+    total = trans.sum() + tw
+    share = trans / total if total > 0 else trans
+    twist_share = tw / total if total > 0 else 0.0
+    axis = ("axial", "in the load plane (d2)", "out of the load plane (d3)")[int(np.argmax(share))]
+    label = f"lateral-torsional ({axis} with twist)" if axis.startswith("out") and twist_share > 0.01 \
+        else f"flexural, {axis}" if not axis.startswith("axial") else axis
+    return {"translation_share": dict(zip(("axial", "d2", "d3"), np.round(share, 4).tolist())),
+            "twist_share": round(float(twist_share), 4), "label": label}

@@ -1,0 +1,70 @@
+"""Stability of static equilibria: inertia of the tangent, critical loads, buckling modes."""
+import json
+
+import numpy as np
+import pytest
+
+from skfem_crbf import BeamModel, Material, point_load, scaled, solve_static, straight_beam
+from skfem_crbf.cli import main
+from skfem_crbf.model.linalg import band_to_dense
+from skfem_crbf.scenes.paper import LARGE_LOAD, SMALL_LOAD, cantilever_model, solve_cantilever
+from skfem_crbf.solvers.buckling import critical_load
+from skfem_crbf.solvers.stability import band_inertia
+
+
+def test_band_inertia_counts_negative_eigenvalues(rng):
+    n = 40
+    A = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - 4), min(n, i + 5)):
+            A[i, j] = rng.standard_normal()
+    A = A + A.T + np.diag(np.linspace(-3.0, 12.0, n))  # symmetric, indefinite
+    b = 4
+    ab = np.zeros((2 * b + b + 1, n))
+    for d in range(-b, b + 1):
+        j = np.arange(max(0, d), min(n, n + d))
+        ab[b + b - d, j] = A[j - d, j]
+    assert np.array_equal(band_to_dense(ab, b, b), A)
+    assert band_inertia(ab, b, b) == (int((np.linalg.eigvalsh(A) < 0).sum()), 0)
+
+
+@pytest.mark.parametrize("element,integration", [("ancf24", "full"), ("crbf12", "selective")])
+def test_euler_column_critical_load(element, integration):
+    # clamped-free column, nu = 0: P_cr = pi^2 E I / (4 L^2) about the weak axis, flexural mode without twist
+    E, L, W, H = 1e9, 1.0, 0.02, 0.01
+    m = BeamModel(straight_beam(L, 16, W, H), element, Material(E, 0.0), "ecm", integration=integration)
+    P = np.pi**2 * E * W * H**3 / 12 / (4 * L**2)
+    loads = point_load(m, 16, (-1.5 * P, 0.0, 0.0))
+    res = solve_static(m, loads, m.clamp(0))
+    assert res.negative_eigenvalues == [1] and not res.stable
+    c = critical_load(m, loads, m.clamp(0), res)
+    assert 1.5 * c["load_factor"] == pytest.approx(1.0, abs=5e-3)
+    assert c["mode"]["translation_share"]["d3"] > 0.99 and c["mode"]["label"].startswith("flexural")
+
+
+def test_paper_large_load_is_past_lateral_torsional_buckling():
+    small = solve_cantilever("ancf24", 10, SMALL_LOAD, "ecm", critical=True)
+    assert small["stable"] and "critical_load_N" not in small
+    big = solve_cantilever("ancf24", 10, LARGE_LOAD, "ecm", critical=True)
+    assert not big["stable"] and big["negative_eigenvalues"] == 1
+    assert big["buckling_mode"]["label"].startswith("lateral-torsional")
+    # independent check of the bracket: the lowest eigenvalue of the dense tangent changes sign in it
+    m = cantilever_model("ancf24", 10, "ecm")
+    loads, fixed = point_load(m, 10, (0.0, -LARGE_LOAD, 0.0)), m.clamp(0)
+    free = np.setdiff1d(np.arange(m.n_p), fixed)
+    c = critical_load(m, loads, fixed, solve_static(m, loads, fixed))
+    lows = []
+    for lam in (c["bracket"][0] * 0.995, c["bracket"][1] * 1.005):
+        r = solve_static(m, scaled(loads, lambda t, c=lam: c), fixed)
+        _, K = m.reduced_residual(r.p, lam * loads.force(m.e0))
+        lows.append(np.linalg.eigvalsh(K.toarray()[np.ix_(free, free)]).min())
+    assert lows[0] > 0 > lows[1]
+    assert big["critical_load_N"] == pytest.approx(c["load_factor"] * LARGE_LOAD, rel=1e-12)
+
+
+def test_cli_reports_stability(capsys):
+    assert main(["cantilever", "--load", "6.25e7", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["stable"] is False and out["critical_load_N"] < 6.25e7
+    assert main(["cantilever", "--load", "6.25e7"]) == 0
+    assert "unstable equilibrium" in capsys.readouterr().out
