@@ -47,7 +47,7 @@ def cmd_cantilever(args) -> int:
     if args.section_points is not None:
         options["section_points"] = tuple(args.section_points)
     r = solve_cantilever(args.element, args.elements, args.load, args.model,
-                         load_steps=args.load_steps, critical=True, **options)
+                         load_steps=args.load_steps, critical=True, branch=args.branch, **options)
     if args.vtk or args.png:
         from .output.vtk import write_beam_vtu
         if args.vtk:
@@ -62,7 +62,9 @@ def cmd_cantilever(args) -> int:
         print(f"{element_spec(args.element).display_name} {args.model.upper()} n={args.elements} P={args.load:g} N: "
               f"tip u = [{ux:.6e}, {uy:.9e}, {uz:.3e}] m, {r['newton_iterations']} Newton iterations, "
               f"{r['wall_time_s']:.3f} s")
-        if not r["stable"]:
+        if r["branch"] == "buckled":
+            print(f"  buckled branch (stable), past the critical load {r['critical_load_N']:.4g} N")
+        elif not r["stable"]:
             print(f"  unstable equilibrium: {r['negative_eigenvalues']} negative eigenvalue(s) of the tangent; "
                   f"critical load {r['critical_load_N']:.4g} N, mode {r['buckling_mode']['label']}")
     return 0
@@ -246,6 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rotation parameters of CRBF nodes (default: the element's, euler_xyz)")
     c.add_argument("--integration", choices=list(INTEGRATIONS), default="full",
                    help="full: the paper's rules; selective: locking-free (default: full)")
+    c.add_argument("--branch", choices=["primary", "buckled"], default="primary",
+                   help="past a critical load: the primary (unstable) or the buckled equilibrium (default: primary)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
     c.add_argument("--vtk", default=None, metavar="FILE.vtu", help="write the deformed beam")
     c.add_argument("--png", default=None, metavar="FILE.png", help="render the deformed beam")

@@ -68,3 +68,18 @@ def test_cli_reports_stability(capsys):
     assert out["stable"] is False and out["critical_load_N"] < 6.25e7
     assert main(["cantilever", "--load", "6.25e7"]) == 0
     assert "unstable equilibrium" in capsys.readouterr().out
+
+
+def test_buckled_branch_is_stable_and_out_of_plane():
+    primary = solve_cantilever("ancf24", 10, LARGE_LOAD, "ecm")
+    buckled = solve_cantilever("ancf24", 10, LARGE_LOAD, "ecm", branch="buckled")
+    assert primary["branch"] == "primary" and not primary["stable"]
+    assert buckled["branch"] == "buckled" and buckled["stable"]
+    # the buckled equilibrium leaves the load plane; the primary one stays in it
+    assert abs(primary["tip_displacement"][2]) < 1e-12 < 0.1 < abs(buckled["tip_displacement"][2])
+    # and it is an equilibrium: its residual on the free coordinates vanishes to the solver's tolerance
+    m, r = buckled["_model"], buckled["_result"]
+    R = m.reduced_residual(r.p, point_load(m, 10, (0.0, -LARGE_LOAD, 0.0)).force(m.e0), tangent=False)
+    assert np.linalg.norm(np.delete(R, m.clamp(0))) <= 1e-9 * LARGE_LOAD
+    # below the critical load there is nothing to follow: the primary branch is returned
+    assert solve_cantilever("ancf24", 10, SMALL_LOAD, "ecm", branch="buckled")["branch"] == "primary"

@@ -11,7 +11,7 @@ from ..model.system import BeamSystem
 from ..output.sensors import Energy, NodeDisplacement, Strain
 from ..forces.material import Material
 from ..model.beam import BeamModel
-from ..solvers.buckling import critical_load
+from ..solvers.buckling import buckled_branch, critical_load
 from ..solvers.static import solve_static
 
 #: Section 7.1: E, nu, L, section 0.5 m along the load direction y, 0.1 m along z.
@@ -34,13 +34,16 @@ def cantilever_model(element: str = "ancf24", elements: int = 10, model: str = "
 
 def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = SMALL_LOAD,
                      model: str = "gcm", direction=(1.0, 0.0, 0.0), normal=(0.0, 1.0, 0.0),
-                     load_steps: int | None = None, critical: bool = False, **model_options) -> dict:
+                     load_steps: int | None = None, critical: bool = False, branch: str = "primary",
+                     **model_options) -> dict:
     """Clamp at x = 0, dead tip load ``load`` in N along -y (the section's d2 axis).
 
     The result also says whether the equilibrium is ``stable`` (and the
     tangent's ``negative_eigenvalues``); with ``critical`` an unstable one
     also gets ``critical_load_N`` and ``buckling_mode`` (bisection on the
     tangent, :func:`~skfem_crbf.solvers.buckling.critical_load`).
+    ``branch="buckled"`` returns the stable buckled equilibrium instead of an
+    unstable primary one (:func:`~skfem_crbf.solvers.buckling.buckled_branch`).
 
     Returns a dict with ``element``, ``elements``, ``model``, ``load``,
     ``tip_displacement`` ([ux, uy, uz] in m, in the beam's own frame
@@ -48,6 +51,8 @@ def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = 
     (model setup and solve), ``setup_time_s`` and ``solve_time_s``; the
     solved :class:`BeamModel` and the state are under ``_model``, ``_result``.
     """
+    if branch not in ("primary", "buckled"):
+        raise ValueError(f"branch must be 'primary' or 'buckled', got {branch!r}")
     if not np.isfinite(load):
         raise ValueError(f"load must be a finite number, got {load!r}")
     t0 = time.perf_counter()
@@ -64,11 +69,15 @@ def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = 
     fixed = m.clamp(lambda x: np.isclose(x[0], 0.0))
     res = solve_static(m, loads, fixed, load_steps=load_steps)
     t2 = time.perf_counter()
-    u = m.node_position(res.e, tip) - m.node_position(m.e0, tip)
     extra = {}
-    if critical and not res.stable:
+    if (critical or branch == "buckled") and not res.stable:
         c = critical_load(m, loads, fixed, res)
         extra = {"critical_load_N": c["load_factor"] * float(load), "buckling_mode": c["mode"]}
+    if branch == "buckled" and not res.stable:
+        res = buckled_branch(m, loads, fixed, res)
+    extra["branch"] = "buckled" if branch == "buckled" and res.stable and extra else "primary"
+    extra["stability_time_s"] = time.perf_counter() - t2  # the critical load and branch, not in wall_time_s
+    u = m.node_position(res.e, tip) - m.node_position(m.e0, tip)
     return {
         "element": element,
         "elements": int(elements),

@@ -72,3 +72,37 @@ def _lowest_mode(model, loads, free, p, lam, t):
     K = K.toarray()[np.ix_(free, free)]
     w, V = np.linalg.eigh(0.5 * (K + K.T))
     return V[:, 0]
+
+
+def buckled_branch(model, loads, fixed, result: StaticResult, amplitude: float = 0.01, sign: float = 1.0,
+                   **options) -> StaticResult:
+    """Follow the buckled branch: perturb an unstable equilibrium along its lowest mode and solve again.
+
+    The state is moved along the tangent's lowest eigenvector so that the
+    largest nodal translation is ``amplitude`` times the beam length
+    (``sign`` picks the side) and the full load is solved from there.
+
+    Raises
+    ------
+    StaticSolveError
+        If the solve fails, or returns to an unstable equilibrium (no stable
+        buckled branch found from that perturbation).
+    """
+    if result.stable:
+        raise ValueError("the equilibrium is stable: there is no buckled branch to follow")
+    base = total_load(loads)
+    fixed = np.unique(np.asarray(fixed, dtype=int))
+    free = np.setdiff1d(np.arange(model.n_p), fixed)
+    mode = _lowest_mode(model, base, free, result.p, 1.0, options.get("t", 0.0))
+    dp = np.zeros(model.n_p)
+    dp[free] = mode
+    de = model.layout.evaluate(model.p0)[1] @ dp
+    reach = max(np.abs(model.node_position(de, k)).max() for k in range(model.beam.nnodes))
+    length = float(np.ptp(model.beam.mesh.p[0]))
+    p_start = result.p + np.sign(sign) * amplitude * length / reach * dp
+    options.setdefault("load_steps", 1)
+    res = solve_static(model, base, fixed, p_start=p_start, **options)
+    if not res.stable:
+        raise StaticSolveError("the perturbed solve returned to an unstable equilibrium: no stable buckled "
+                               "branch found (try a larger amplitude)", p=res.p, load_factor=1.0)
+    return res
