@@ -1,6 +1,8 @@
 """Guards where methods fail: rotation singularities, coarse-mesh rotation, divergence, NaN."""
 import warnings
 
+import re
+
 import numpy as np
 import pytest
 
@@ -65,9 +67,23 @@ def test_rotation_vector_swings_through_where_euler_angles_fail(element):
 
 def test_coarse_mesh_rotation_warns_with_element_and_angle():
     # 4 elements cannot follow the whipping thin beam: a section turns > 30 degrees near t = 1 s
+    # once per run, and the run's worst element and angle are in its stats (also without the warning)
+    import warnings
     s = pendulum_system("ancf24", 4, "thin")
-    with pytest.warns(RuntimeWarning, match=r"element \d turns its cross-section by \d+ degrees"):
-        simulate(s, 1.3, 0.01)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r = simulate(s, 1.3, 0.01)
+    hits = [w for w in caught if "turns its cross-section" in str(w.message)]
+    assert len(hits) == 1
+    assert re.search(r"element \d turns its cross-section by \d+\.\d degrees", str(hits[0].message))
+    assert r.stats["max_element_rotation_deg"] > 30
+    # the angle is the one between the element's two nodal frames in the final state when it is worst there
+    angles = s.element_rotation_angles(r.q)
+    assert r.stats["max_element_rotation_deg"] >= angles.max() - 1e-12
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        quiet = simulate(s, 1.3, 0.01, rotation_warning=False)
+    assert quiet.stats["max_element_rotation_deg"] == r.stats["max_element_rotation_deg"]
 
 
 def test_static_divergence_cuts_back_then_fails_clearly():

@@ -161,6 +161,17 @@ class BeamModel:
             rules.append(build_rule(bases[axial], E0, *sections[section], D))
         return rules
 
+    def describe(self) -> dict:
+        """Everything needed to build this model again (for summary.json and reports)."""
+        rotations = sorted({m.rotation.name for m in self.layout.maps if m.rotation is not None})
+        return {"element": self.element, "elements": int(self.nelements), "elastic_model": self.model,
+                "integration": self.integration, "rotation": rotations[0] if len(rotations) == 1 else rotations,
+                "rotation_frame": self.rotation_frame, "kernel": self.kernel,
+                "material": {"E": self.material.E, "nu": self.material.nu, "rho": self.material.rho},
+                "section": {"width": self.beam.width, "height": self.beam.height},
+                "length": float(np.ptp(self.beam.mesh.p[0])), "k2": self.k2, "k3": self.k3,
+                "quadrature": {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.quadrature.items()}}
+
     @property
     def basis(self) -> CellBasis:
         """scikit-fem vector basis (3 components) of the parent element, built on first use.
@@ -293,10 +304,20 @@ class BeamModel:
         ``where`` is a callable of the arc-length coordinate (``lambda x:
         np.isclose(x[0], 0)``), a node index or a list of node indices.
         """
+        length = float(np.ptp(self.beam.mesh.p[0]))
         if callable(where):
             dofs = self._dofs.get_facet_dofs(self.beam.mesh.facets_satisfying(where)).all()
-            return np.unique(dofs // self.layout.ne)
-        nodes = np.atleast_1d(np.asarray(where, dtype=int))
+            nodes = np.unique(dofs // self.layout.ne)
+            if nodes.size == 0:
+                raise ValueError(f"the selection {getattr(where, '__name__', where)!r} picks no node: it is a "
+                                 f"function of the arc length x[0], which runs from 0 to {length:g} "
+                                 "(e.g. lambda x: np.isclose(x[0], 0.0)); or give node indices")
+            return nodes
+        raw = np.asarray(where)
+        if raw.dtype.kind not in "iu" or raw.size == 0:
+            raise ValueError("a node selection is a function of the arc length (lambda x: np.isclose(x[0], 0.0)), "
+                             f"a node index or a non-empty list of them, got {where!r}")
+        nodes = np.atleast_1d(raw.astype(int))
         if np.any(nodes < 0) or np.any(nodes >= self.beam.nnodes):
             raise ValueError(f"node indices must lie in [0, {self.beam.nnodes - 1}], got {nodes.tolist()}")
         return nodes

@@ -57,7 +57,7 @@ def record_run(system, out, t_end: float, dt_out: float, integrator: str, sensor
     if frames is not None:
         frames.close()
     t_reached = float(result.times[-1]) if result.times.size else 0.0
-    info = {**(summary or {}), "integrator": integrator, "t_end": t_end, "dt_out": dt_out,
+    info = {**(summary or {}), "model": system.model.describe(), "integrator": integrator, "t_end": t_end, "dt_out": dt_out,
             "completed": result.completed, "message": result.message, "t_reached": t_reached,
             "wall_time_s": result.wall_time_s, **result.stats, "options": options, "units": result.units}
     (out / "summary.json").write_text(json.dumps(info, indent=2))

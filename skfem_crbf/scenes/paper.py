@@ -151,7 +151,8 @@ def paper_sensors(system: BeamSystem) -> list:
 def run_pendulum(element: str = "ancf24", elements: int = 5, preset: str = "thin", t_end: float = 2.0,
                  dt_out: float = 0.01, integrator: str = "genalpha", gravity_axis: str = "y",
                  model: str | None = None, rotation: str | None = None, callback=None,
-                 progress: bool = False, model_options: dict | None = None, **integrator_options):
+                 progress: bool = False, model_options: dict | None = None, rotation_warning: bool = True,
+                 **integrator_options):
     """Build and integrate the pendulum; returns ``(system, result)``.
 
     ``result`` is a :class:`~skfem_crbf.solvers.dynamic.DynamicResult`;
@@ -162,5 +163,5 @@ def run_pendulum(element: str = "ancf24", elements: int = 5, preset: str = "thin
     system = pendulum_system(element, elements, preset, gravity_axis, model, rotation,
                              **(model_options or {}))
     result = simulate(system, t_end, dt_out, integrator, callback=callback, progress=progress,
-                      sensors=paper_sensors(system), **integrator_options)
+                      sensors=paper_sensors(system), rotation_warning=rotation_warning, **integrator_options)
     return system, result

@@ -127,7 +127,8 @@ class _SystemEnergies:
 
 def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "genalpha", v0=None,
              p_start=None, callback=None, keep_states: bool = False, progress: bool = False,
-             blowup: float = 1e3, sensors: Sequence | None = None, **options) -> DynamicResult:
+             blowup: float = 1e3, sensors: Sequence | None = None, rotation_warning: bool = True,
+             **options) -> DynamicResult:
     """Integrate ``system`` from rest (or ``v0``) over [0, t_end].
 
     Parameters
@@ -154,6 +155,9 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         Show a progress bar (simulated time) on stderr.
     blowup
         Stop when a coordinate exceeds ``blowup`` times the beam length.
+    rotation_warning
+        Warn (once) where an element turns its cross-section by more than
+        30 degrees; the worst element is in ``result.stats`` either way.
     """
     if not (np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end must be positive, got {t_end!r}")
@@ -166,7 +170,7 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
     q0, v = system.initial_state(v0, p_start)
     system.reset_counters()
     integ = make_integrator(integrator, system, q0, v, **options)
-    rotation_monitor = ElementRotationMonitor(system)
+    rotation_monitor = ElementRotationMonitor(system, warn=rotation_warning)
     integ.align(dt_out)
     nout = int(round(t_end / dt_out))
     times = [min(k * dt_out, t_end) for k in range(nout + 1)]
@@ -194,7 +198,7 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         history = {k: np.array([r[k] for r in rows]) for k in units}
         stats = dict(integ.stats)
         stats.update(force_evaluations=system.force_evaluations,
-                     tangent_evaluations=system.tangent_evaluations)
+                     tangent_evaluations=system.tangent_evaluations, **rotation_monitor.summary())
         return DynamicResult(integrator, np.array(done), history, integ.q.copy(), integ.v.copy(),
                              stats, wall, completed, message, states, units)
 

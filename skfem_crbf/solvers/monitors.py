@@ -34,23 +34,37 @@ def check_state(system, q: np.ndarray, t: float) -> None:
 
 
 class ElementRotationMonitor:
-    """Warn once per element where its two nodal cross-sections differ by more than ``limit_deg``.
+    """Watch how far each element turns its cross-section between its two nodes; warn once per run.
 
     The linear interpolation of nodal unit vectors (paper section 2.1)
     degrades when neighbouring nodal frames differ by more than about 30
-    degrees.  One monitor per run: :func:`simulate` makes a new one.
+    degrees.  The monitor keeps the worst element, angle and time of the
+    run (:meth:`summary`) and warns at most once, when the limit is first
+    passed; ``warn=False`` (the package's own studies, whose coarse meshes
+    are chosen on purpose) only records.  One monitor per run.
     """
 
-    def __init__(self, system, limit_deg: float = 30.0):
+    def __init__(self, system, limit_deg: float = 30.0, warn: bool = True):
         self.system = system
         self.limit_deg = float(limit_deg)
-        self.warned: set[int] = set()
+        self.warn = bool(warn)
+        self.worst = (-1.0, -1, 0.0)  # angle, element, time
+        self.warned = False
 
     def __call__(self, q: np.ndarray, t: float) -> None:
         ang = self.system.element_rotation_angles(q)
-        for el in np.nonzero(ang > self.limit_deg)[0]:
-            if int(el) not in self.warned:
-                self.warned.add(int(el))
-                warnings.warn(f"element {int(el)} turns its cross-section by {ang[el]:.0f} degrees between its "
-                              f"nodes at t = {t:.4g} s (> {self.limit_deg:.0f}): the interpolated "
-                              "section vectors lose accuracy, refine the mesh", RuntimeWarning, stacklevel=3)
+        el = int(np.argmax(ang))
+        if ang[el] > self.worst[0]:
+            self.worst = (float(ang[el]), el, float(t))
+        if self.warn and not self.warned and ang[el] > self.limit_deg:
+            self.warned = True
+            warnings.warn(f"element {el} turns its cross-section by {ang[el]:.1f} degrees between its nodes "
+                          f"at t = {t:.4g} s, more than {self.limit_deg:g}: the interpolated section vectors "
+                          "lose accuracy, refine the mesh (the run's worst element is in its stats)",
+                          RuntimeWarning, stacklevel=3)
+
+    def summary(self) -> dict:
+        """``max_element_rotation_deg``, the element and the time where it occurred."""
+        angle, el, t = self.worst
+        return {"max_element_rotation_deg": angle, "max_element_rotation_element": el,
+                "max_element_rotation_t": t}

@@ -63,7 +63,7 @@ def run_case(case: dict, cache_dir=None, progress: bool = False) -> dict:
     try:
         _, res = run_pendulum(c["element"], c["elements"], c["preset"], c["t_end"], c["dt_out"],
                               c["integrator"], c["gravity_axis"], c["model"], c["rotation"],
-                              progress=progress, **c["options"])
+                              progress=progress, rotation_warning=False, **c["options"])
     except IntegrationError as exc:
         res = exc.result
     meta = {"case": c, "stats": res.stats, "wall_time_s": res.wall_time_s, "completed": res.completed,
