@@ -1,6 +1,7 @@
 """Brute-force check of the advisor: every element at the paper's element counts, per scene and tolerance.
 
-    python -m benchmarks.advisor_sweep [--json FILE] [--markdown FILE] [--scenes ...] [--tols 0.01 0.001]
+    python -m benchmarks.advisor_sweep --json FILE [--scenes ...] [--tols 0.01 0.001]
+    python -m benchmarks.page.advisor_page FILE [--out docs/advisor_results.md]
 
 For each scene the sweep runs all five elements at the paper's element
 counts (1, 5, 15, 25, 35, 45, 55; the linear elements also 75 and 95),
@@ -20,10 +21,13 @@ import tempfile
 import time
 from pathlib import Path
 
+from skfem_crbf.elements.registry import ELEMENTS, element_spec
+from skfem_crbf.output.tables import markdown_table
 from skfem_crbf.studies.advisor import SCENES, _error, _evaluate, _scene, advise, reference_value
-from skfem_crbf.kinematics.maps import ELEMENTS
+from skfem_crbf.studies.versioning import code_version
 
 COUNTS = (1, 5, 15, 25, 35, 45, 55)
+#: the linear elements (LINBEAM18 parent) converge slower: the paper runs them to 95 elements
 LINEAR_EXTRA = (75, 95)
 
 
@@ -32,7 +36,7 @@ def brute_force(scene: str, quantity: str, cache: Path) -> list[dict]:
     ref = reference_value(kind, params, quantity, cache)
     rows = []
     for el in ELEMENTS:
-        counts = COUNTS + (LINEAR_EXTRA if el in ("linbeam18", "crbf12") else ())
+        counts = COUNTS + (LINEAR_EXTRA if element_spec(el).parent == "linbeam18" else ())
         for n in counts:
             value, wall = _evaluate(kind, params, el, n, quantity, cache)
             rows.append({"element": el, "elements": n, "error": _error(kind, value, ref), "time_s": wall})
@@ -45,14 +49,11 @@ def main(argv=None) -> int:
     ap.add_argument("--scenes", nargs="+", default=list(SCENES), choices=list(SCENES))
     ap.add_argument("--quantity", default="tip", choices=["tip", "strain"])
     ap.add_argument("--tols", nargs="+", type=float, default=[0.01, 0.001])
-    ap.add_argument("--json", default=None)
-    ap.add_argument("--markdown", default=None)
+    ap.add_argument("--json", default=None, help="the results (benchmarks.page.advisor_page makes the page of it)")
     args = ap.parse_args(argv)
-    out = {"command": "python -m benchmarks.advisor_sweep " + " ".join(argv or sys.argv[1:]),
-           "date": time.strftime("%Y-%m-%d %H:%M"), "scenes": {}}
-    lines = ["| scene | tol | advised | verified error | advised time (s) | cheapest in sweep | its time (s) "
-             "| time ratio | probe time (s) | sweep time (s) | probe / sweep |",
-             "|---|---:|---|---:|---:|---|---:|---:|---:|---:|---:|"]
+    out = {"command": "python -m benchmarks.advisor_sweep " + " ".join(argv if argv is not None else sys.argv[1:]),
+           "date": time.strftime("%Y-%m-%d %H:%M"), "code_version": code_version(), "quantity": args.quantity,
+           "scenes": {}}
     for scene in args.scenes:
         cache = Path(tempfile.mkdtemp(prefix="advisor-sweep-"))
         rows = brute_force(scene, args.quantity, cache)
@@ -63,23 +64,30 @@ def main(argv=None) -> int:
             best = min(ok, key=lambda r: r["time_s"]) if ok else None
             adv = advise(scene, args.quantity, tol, verify=True,
                          cache_dir=tempfile.mkdtemp(prefix="advisor-probes-"))
-            d = adv.as_dict()
-            out["scenes"][scene]["advice"][str(tol)] = {"advice": d, "cheapest": best}
-            ratio = d["verified_time_s"] / best["time_s"] if best else float("nan")
-            lines.append(
-                f"| {scene} | {tol:g} | {ELEMENTS[d['element']][0]} n={d['elements']} | {d['verified_error']:.2e} "
-                f"{'ok' if d['verified_error'] <= tol else 'MISSED'} | {d['verified_time_s']:.3f} | "
-                + (f"{ELEMENTS[best['element']][0]} n={best['elements']} | {best['time_s']:.3f} | {ratio:.2f} | "
-                   if best else "none meets it | - | - | ")
-                + f"{d['probe_time_s']:.2f} | {sweep_time:.2f} | {d['probe_time_s'] / sweep_time:.2f} |")
-            print(lines[-1], file=sys.stderr)
-    table = "\n".join(lines) + "\n"
-    print(table)
+            out["scenes"][scene]["advice"][str(tol)] = {"advice": adv.as_dict(), "cheapest": best}
+    print(comparison_table(out))
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1, default=float))
-    if args.markdown:
-        Path(args.markdown).write_text(f"Command: `{out['command']}` ({out['date']})\n\n" + table)
     return 0
+
+
+def comparison_table(results: dict) -> str:
+    """Per scene and tolerance: the advice, its verified error and time against the sweep's cheapest."""
+    body = []
+    for scene, sc in results["scenes"].items():
+        sweep_time = sc["sweep_time_s"]
+        for tol, entry in sc["advice"].items():
+            d, best, tol = entry["advice"], entry["cheapest"], float(tol)
+            ratio = d["verified_time_s"] / best["time_s"] if best else float("nan")
+            cheapest = ([f"{element_spec(best['element']).display_name} n={best['elements']}",
+                         f"{best['time_s']:.3f}", f"{ratio:.2f}"] if best else ["none meets it", "-", "-"])
+            body.append([scene, f"{tol:g}", f"{element_spec(d['element']).display_name} n={d['elements']}",
+                         f"{d['verified_error']:.2e} {'ok' if d['verified_error'] <= tol else 'MISSED'}",
+                         f"{d['verified_time_s']:.3f}", *cheapest, f"{d['probe_time_s']:.2f}",
+                         f"{sweep_time:.2f}", f"{d['probe_time_s'] / sweep_time:.2f}"])
+    return markdown_table(["scene", "tol", "advised", "verified error", "advised time (s)", "cheapest in sweep",
+                           "its time (s)", "time ratio", "probe time (s)", "sweep time (s)", "probe / sweep"],
+                          body, "lrlrrlrrrrr")
 
 
 if __name__ == "__main__":

@@ -37,7 +37,10 @@ import time
 
 import numpy as np
 
-ELEMENTS = ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")
+from skfem_crbf.elements.registry import ELEMENTS
+from skfem_crbf.output.tables import markdown_table
+from skfem_crbf.studies.versioning import code_version
+
 MODELS = ("gcm", "ecm")
 
 
@@ -124,17 +127,39 @@ def growth(n, t) -> float:
     return float(np.log(t[-1] / t[0]) / np.log(n[-1] / n[0]))
 
 
-def format_table(headers, rows) -> str:
-    """A Markdown table (right-aligned numbers) of ``rows`` (lists of str/float/int)."""
-    def cell(v):
-        if isinstance(v, float):
-            return f"{v:.4g}" if abs(v) < 1e-3 or abs(v) >= 1e5 else f"{v:.3f}" if abs(v) < 10 else f"{v:.1f}"
-        return str(v)
-    text = [[cell(v) for v in r] for r in rows]
-    widths = [max(len(h), *(len(r[i]) for r in text)) for i, h in enumerate(headers)]
-    line = lambda cells: "| " + " | ".join(c.rjust(w) for c, w in zip(cells, widths)) + " |"
-    return "\n".join([line(headers), "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
-                     + [line(r) for r in text])
+def cell(v) -> str:
+    """A table cell: floats to about four significant digits, the rest as printed."""
+    if isinstance(v, float):
+        return f"{v:.4g}" if abs(v) < 1e-3 or abs(v) >= 1e5 else f"{v:.3f}" if abs(v) < 10 else f"{v:.1f}"
+    return str(v)
+
+
+def number_table(headers, rows) -> str:
+    """A Markdown table of ``rows`` (lists of str/float/int), numbers formatted by :func:`cell`."""
+    return markdown_table(headers, [[cell(v) for v in r] for r in rows])
+
+
+#: what a benchmark printed, by section: the JSON file keeps it for the pages
+_REPORT: dict = {}
+
+
+def emit(section: str, text: str = "") -> None:
+    """Print ``text`` and keep it under ``section`` of the JSON file's ``report``.
+
+    The result pages take a benchmark's tables from its JSON file, never
+    from its printed output.
+    """
+    print(text)
+    _REPORT[section] = f"{_REPORT[section]}\n{text}" if section in _REPORT else text
+
+
+def report_section(results: dict, section: str) -> str:
+    """A section of a benchmark's JSON ``report`` (:func:`emit`), with a clear error if it is not there."""
+    try:
+        return results["report"][section].strip()
+    except KeyError:
+        raise KeyError(f"the benchmark's JSON file has no report section {section!r} "
+                       f"(it has {sorted(results.get('report', {}))}); rerun the benchmark") from None
 
 
 #: git state and load average when the benchmark started (the tree can change while it runs)
@@ -143,7 +168,7 @@ _START: dict = {}
 
 def common_arguments(description: str) -> argparse.ArgumentParser:
     """The ``--json`` and ``--quick`` options; also records the git state and load at the start."""
-    _START.update(git=git_state(), load=load_average())
+    _START.update(git=git_state(), load=load_average(), code_version=code_version())
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--json", metavar="FILE", help="write the results to this JSON file")
     parser.add_argument("--quick", action="store_true", help="fewer repeats (a smoke run)")
@@ -154,8 +179,8 @@ def write_json(path, payload: dict) -> None:
     """Write ``payload`` with the machine information and command line to ``path``."""
     if not path:
         return
-    payload = {"command": command_line(), "machine": machine_info(),
-               "git": _START.get("git") or git_state(), **payload}
+    payload = {"command": command_line(), "machine": machine_info(), "git": _START.get("git") or git_state(),
+               "code_version": _START.get("code_version") or code_version(), **payload, "report": dict(_REPORT)}
     with open(path, "w") as f:
         json.dump(payload, f, indent=1)
     print(f"\nwrote {path}")
@@ -233,10 +258,10 @@ def main(argv=None):
         rows.append(row)
     headers = ["element", "model", "n", "points/el", "kernel f", "kernel f+K", "points f", "points f+K",
                "mapped R", "mapped R+K"]
-    print(f"us per element (best of {rounds} sweeps' medians of >= {repeats} calls): raw kernel (Gram form, "
-          "the default), point-by-point kernel, mapped reduced residual incl. assembly (default kernel):\n")
-    print(format_table(headers, [[r["element"], r["model"], r["elements"], r["points_per_element"]]
-                                 + [r[c + "_us_per_element"] for c in COLUMNS] for r in rows]))
+    emit("kernels", f"us per element (best of {rounds} sweeps' medians of >= {repeats} calls): raw kernel (Gram form, "
+         "the default), point-by-point kernel, mapped reduced residual incl. assembly (default kernel):\n")
+    emit("kernels", number_table(headers, [[r["element"], r["model"], r["elements"], r["points_per_element"]]
+                                           + [r[c + "_us_per_element"] for c in COLUMNS] for r in rows]))
     growths = []
     ns = sorted(set(args.elements))
     if len(ns) > 1:
@@ -245,15 +270,15 @@ def main(argv=None):
                 sel = {r["elements"]: r for r in rows if r["element"] == element and r["model"] == model_name}
                 growths.append({"element": element, "model": model_name, "from": ns[0], "to": ns[-1],
                                 **{c: growth(ns, [sel[k][c + "_s"] for k in ns]) for c in COLUMNS}})
-        print(f"\ngrowth of the time per call from {ns[0]} to {ns[-1]} elements "
-              "(log-log slope; 1 = linear):\n")
-        print(format_table(["element", "model", "kernel f", "kernel f+K", "points f", "points f+K",
-                            "mapped R", "mapped R+K"],
-                           [[g["element"], g["model"]] + [g[c] for c in COLUMNS] for g in growths]))
+        emit("kernels", f"\ngrowth of the time per call from {ns[0]} to {ns[-1]} elements "
+             "(log-log slope; 1 = linear):\n")
+        emit("kernels", number_table(["element", "model", "kernel f", "kernel f+K", "points f", "points f+K",
+                                      "mapped R", "mapped R+K"],
+                                     [[g["element"], g["model"]] + [g[c] for c in COLUMNS] for g in growths]))
     write_json(args.json, {"backend": args.backend, "repeats": repeats, "rounds": rounds,
                            "results": rows, "growth": growths})
-    return rows
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

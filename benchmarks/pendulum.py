@@ -34,7 +34,7 @@ import warnings
 
 import numpy as np
 
-from .kernels import ELEMENTS, common_arguments, format_table, growth, warm_up_jit, write_json
+from .kernels import ELEMENTS, common_arguments, emit, growth, number_table, warm_up_jit, write_json
 
 PRESETS = ("thin", "thick")
 MESHES = (5, 25, 55)
@@ -49,6 +49,9 @@ SCALING_MESHES = (25, 50, 100, 200, 400)
 SCALING_T_END = 0.1
 SCALING_STEP_MS = 2.0
 SLOPE_TARGET = 1.15
+#: the issue's wall-time targets on the thin pendulum at 55 elements (s): ANCF24, every element
+WALL_TARGET_ANCF24_S = 2.0
+WALL_TARGET_ALL_S = 3.0
 T_END = 2.0
 DT_OUT = 0.01
 SPATIAL = "spatial error above 1 %"
@@ -183,25 +186,25 @@ def cell_status(r: dict) -> str:
 
 
 def print_tables(chosen, adams, scaling, slopes, steps_ms) -> list:
-    print(f"\npendulum, {T_END:g} s, tip-X NRMSE against the reference; generalized-alpha (rho_inf "
+    emit("accuracy", f"\npendulum, {T_END:g} s, tip-X NRMSE against the reference; generalized-alpha (rho_inf "
           f"{RHO_INF}) at the step that reaches NRMSE < {100 * NRMSE_TARGET:g} % fastest (or h = "
           f"{FALLBACK_STEP_MS:g} ms where no step does); wall = build + integration, median of "
           f"{chosen[0]['repeats'] if chosen else 0} runs:\n")
-    print(format_table(
+    emit("accuracy", number_table(
         ["preset", "element", "n", "h [ms]", "NRMSE tip_x [%]", "wall [s]", "integration [s]", "steps",
          "rejected", "Newton it.", "factorizations", "status"],
         [[r["preset"], r["element"], r["elements"], r["h_ms"], 100 * r["nrmse_tip_x"], r["wall_time_s"],
           r["integration_time_s"], r["stats"]["steps"], r["stats"]["rejected_steps"],
           r["stats"]["newton_iterations"], r["stats"]["factorizations"], cell_status(r)] for r in chosen]))
-    print("\nall generalized-alpha settings (one run each): NRMSE tip_x [%] / wall [s]:\n")
-    print(format_table(["preset", "element", "n"] + [f"h = {h:g} ms" for h in steps_ms],
+    emit("accuracy", "\nall generalized-alpha settings (one run each): NRMSE tip_x [%] / wall [s]:\n")
+    emit("accuracy", number_table(["preset", "element", "n"] + [f"h = {h:g} ms" for h in steps_ms],
                        [[r["preset"], r["element"], r["elements"]]
                         + [f"{100 * c['nrmse_tip_x']:.3f} / {c['wall_time_s']:.3f}"
                            + ("" if c["completed"] else " (failed)") for c in r["candidates"]]
                         for r in chosen]))
     if adams:
         by_cell = {(r["preset"], r["element"], r["elements"]): r for r in chosen}
-        print(f"\nVODE Adams (rtol {ADAMS_OPTIONS['rtol']:g}) at {ADAMS_MESH} elements, median of "
+        emit("adams", f"\nVODE Adams (rtol {ADAMS_OPTIONS['rtol']:g}) at {ADAMS_MESH} elements, median of "
               f"{adams[0]['repeats']} runs, against the chosen generalized-alpha setting:\n")
         rows = []
         for r in adams:
@@ -210,17 +213,17 @@ def print_tables(chosen, adams, scaling, slopes, steps_ms) -> list:
                          r["stats"]["steps"], r["stats"]["force_evaluations"],
                          "-" if ga is None else ga["wall_time_s"],
                          "-" if ga is None else r["wall_time_s"] / ga["wall_time_s"]])
-        print(format_table(["preset", "element", "n", "NRMSE tip_x [%]", "wall [s]", "steps", "force evals",
+        emit("adams", number_table(["preset", "element", "n", "NRMSE tip_x [%]", "wall [s]", "steps", "force evals",
                             "gen-alpha wall [s]", "Adams / gen-alpha"], rows))
     if scaling:
-        print(f"\ncost per step, thin pendulum, {SCALING_T_END:g} s at h = {SCALING_STEP_MS:g} ms "
+        emit("scaling", f"\ncost per step, thin pendulum, {SCALING_T_END:g} s at h = {SCALING_STEP_MS:g} ms "
               f"(integration time / steps, median of {scaling[0]['repeats']} runs):\n")
-        print(format_table(["element", "n", "ms / step", "Newton it. / step", "us / Newton it.",
+        emit("scaling", number_table(["element", "n", "ms / step", "Newton it. / step", "us / Newton it.",
                             "factorizations"],
                            [[r["element"], r["elements"], 1e3 * r["time_per_step_s"], r["iterations_per_step"],
                             1e6 * r["time_per_iteration_s"], r["stats"]["factorizations"]] for r in scaling]))
-        print(f"\nlog-log slope of the time per step (1 = linear; target <= {SLOPE_TARGET}):\n")
-        print(format_table(["element", "from", "to", "slope per step", "slope per Newton it.", "target met"],
+        emit("scaling", f"\nlog-log slope of the time per step (1 = linear; target <= {SLOPE_TARGET}):\n")
+        emit("scaling", number_table(["element", "from", "to", "slope per step", "slope per Newton it.", "target met"],
                            [[s["element"], s["from"], s["to"], s["slope_per_step"], s["slope_per_iteration"],
                              "yes" if s["slope_per_step"] <= SLOPE_TARGET else "NO"] for s in slopes]))
     return targets(chosen, slopes)
@@ -233,24 +236,24 @@ def targets(chosen, slopes) -> list:
     anc = [r for r in thin55 if r["element"] == "ancf24"]
     if anc:
         r = anc[0]
-        out.append({"target": "thin, 55 ANCF24, NRMSE < 1 %: wall < 2 s",
+        out.append({"target": f"thin, 55 ANCF24, NRMSE < {100 * NRMSE_TARGET:g} %: wall < {WALL_TARGET_ANCF24_S:g} s",
                     "measured": f"{r['wall_time_s']:.3f} s at h = {r['h_ms']:g} ms, NRMSE "
                                 f"{100 * r['nrmse_tip_x']:.3f} %",
-                    "met": bool(r["meets_nrmse"] and r["wall_time_s"] < 2.0)})
+                    "met": bool(r["meets_nrmse"] and r["wall_time_s"] < WALL_TARGET_ANCF24_S)})
     if thin55:
         worst = max(thin55, key=lambda r: r["wall_time_s"])
-        out.append({"target": "thin, every element at 55: wall < 3 s",
+        out.append({"target": f"thin, every element at 55: wall < {WALL_TARGET_ALL_S:g} s",
                     "measured": f"slowest {worst['element']} {worst['wall_time_s']:.3f} s; "
-                                f"{sum(not r['meets_nrmse'] for r in thin55)} of {len(thin55)} above 1 % NRMSE",
-                    "met": bool(worst["wall_time_s"] < 3.0)})
+                                f"{sum(not r['meets_nrmse'] for r in thin55)} of {len(thin55)} above {100 * NRMSE_TARGET:g} % NRMSE",
+                    "met": bool(worst["wall_time_s"] < WALL_TARGET_ALL_S)})
     if slopes:
         worst = max(slopes, key=lambda s: s["slope_per_step"])
         out.append({"target": f"time per step, slope {slopes[0]['from']} -> {slopes[0]['to']} <= {SLOPE_TARGET}",
                     "measured": f"largest {worst['element']} {worst['slope_per_step']:.3f}",
                     "met": bool(worst["slope_per_step"] <= SLOPE_TARGET)})
     if out:
-        print("\nissue targets:\n")
-        print(format_table(["target", "measured", "met"],
+        emit("targets", "\nissue targets:\n")
+        emit("targets", number_table(["target", "measured", "met"],
                            [[t["target"], t["measured"], "yes" if t["met"] else "NO"] for t in out]))
     return out
 
@@ -269,11 +272,11 @@ def profile(spec: str, top: int = 12) -> dict:
     total = sum(v[2] for v in stats.stats.values())
     rows = sorted(((v[2], v[3], v[1], f"{k[0].split('/')[-1]}:{k[1]}({k[2]})") for k, v in stats.stats.items()),
                   reverse=True)[:top]
-    print(f"\nprofile of {element}, {n} elements, {preset}, h = {h_ms} ms: wall {run['wall_time_s']:.3f} s "
+    emit("profile", f"\nprofile of {element}, {n} elements, {preset}, h = {h_ms} ms: wall {run['wall_time_s']:.3f} s "
           f"(under cProfile), {run['stats']}; functions by own time:\n")
-    print(format_table(["function", "calls", "own [s]", "own [%]", "incl. [s]"],
+    emit("profile", number_table(["function", "calls", "own [s]", "own [%]", "incl. [s]"],
                        [[name, calls, own, 100 * own / total, incl] for own, incl, calls, name in rows]))
-    return {"case": spec, "wall_time_s": run["wall_time_s"], "stats": run["stats"],
+    return {"case": spec, "wall_time_s": run["wall_time_s"], "stats": run["stats"], "total_own_s": total,
             "functions": [{"function": name, "calls": calls, "own_s": own, "inclusive_s": incl}
                           for own, incl, calls, name in rows]}
 
@@ -300,7 +303,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.profile:
         write_json(args.json, {"profile": profile(args.profile)})
-        return None
+        return 0
     repeats = args.repeats or (1 if args.quick else 3)
     scaling_elements = [e for e in SCALING_ELEMENTS if e in args.element]
     warm_up(args.element)
@@ -323,14 +326,18 @@ def main(argv=None):
                            "slope_per_step": growth(ns, [sel[k]["time_per_step_s"] for k in ns]),
                            "slope_per_iteration": growth(ns, [sel[k]["time_per_iteration_s"] for k in ns])})
     print(file=sys.stderr)
-    print(f"reference: {REFERENCE} (with rho_inf {RHO_INF}, the h = 2 ms ANCF24 55 cell is this run "
+    emit("accuracy", f"reference: {REFERENCE} (with rho_inf {RHO_INF}, the h = 2 ms ANCF24 55 cell is this run "
           "itself: NRMSE 0 by construction; its h = 1 ms cell estimates the reference's time-step error)")
     results = print_tables(chosen, adams, scaling, slopes, args.steps_ms)
     write_json(args.json, {"t_end": T_END, "dt_out": DT_OUT, "rho_inf": RHO_INF, "nrmse_target": NRMSE_TARGET,
-                           "repeats": repeats, "reference": info, "time_to_accuracy": chosen, "adams": adams,
+                           "steps_ms": args.steps_ms, "fallback_step_ms": FALLBACK_STEP_MS,
+                           "adams_options": ADAMS_OPTIONS, "adams_mesh": ADAMS_MESH, "scaling_t_end": SCALING_T_END,
+                           "scaling_step_ms": SCALING_STEP_MS, "slope_target": SLOPE_TARGET,
+                           "wall_targets_s": {"ancf24": WALL_TARGET_ANCF24_S, "all": WALL_TARGET_ALL_S},
+                           "reference_case": REFERENCE, "repeats": repeats, "reference": info, "time_to_accuracy": chosen, "adams": adams,
                            "scaling": scaling, "slopes": slopes, "targets": results})
-    return chosen, adams, scaling, slopes
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -27,7 +27,9 @@ import time
 
 import numpy as np
 
-from .kernels import (MODELS, common_arguments, deformed_state, format_table, median_time,
+from skfem_crbf.elements.registry import ELEMENTS, element_spec
+
+from .kernels import (MODELS, common_arguments, deformed_state, emit, median_time, number_table,
                       warm_up_jit, write_json)
 from .static import paper_value
 
@@ -47,8 +49,11 @@ PARENTS = {
     "ancf24": (ANCF_RULES, "table2", "table4", (10, 40)),
     "linbeam18": (LINBEAM_RULES, "table3", "table5", (20, 40)),
 }
-ELEMENT_PARENT = {"ancf24": "ancf24", "crbf18": "ancf24", "crbf14": "ancf24",
-                  "linbeam18": "linbeam18", "crbf12": "linbeam18"}
+
+
+def parent_of(element: str) -> tuple:
+    """The rules, tables and meshes of an element's parent basis (the element registry's ``parent``)."""
+    return PARENTS[element_spec(element).parent]
 
 
 def rule_name(model: str, rule) -> str:
@@ -94,7 +99,7 @@ def gram_setup_time(element: str, model: str, rule, n: int = 55) -> float:
 def study(element: str, model: str, rule) -> dict:
     """The Table 2-5 tip deflections of one element, model and rule."""
     from skfem_crbf.scenes.paper import LARGE_LOAD, SMALL_LOAD, solve_cantilever
-    _, small_table, large_table, ns = PARENTS[ELEMENT_PARENT[element]]
+    _, small_table, large_table, ns = parent_of(element)
     opts = rule_options(rule)
     cells = []
     for table, load in ((small_table, SMALL_LOAD), (large_table, LARGE_LOAD)):
@@ -141,7 +146,7 @@ def relative(a, b):
 
 def main(argv=None):
     parser = common_arguments(__doc__.splitlines()[0])
-    parser.add_argument("--element", nargs="+", default=list(ELEMENT_PARENT), choices=list(ELEMENT_PARENT))
+    parser.add_argument("--element", nargs="+", default=list(ELEMENTS), choices=list(ELEMENTS))
     parser.add_argument("--sweeps", type=int, default=None,
                         help="timing sweeps over all rules (default 5, --quick 1): the kernel time is the "
                              "smallest sweep median, the cantilever time the median over the sweeps")
@@ -150,7 +155,7 @@ def main(argv=None):
     repeats = 3 if args.quick else 15
     warm_up_jit()
     rows = [study(element, model, rule) for element in args.element for model in MODELS
-            for rule in PARENTS[ELEMENT_PARENT[element]][0][model]]
+            for rule in parent_of(element)[0][model]]
     time_rules(rows, sweeps, repeats)
     print(file=sys.stderr)
     groups = {}
@@ -169,10 +174,10 @@ def main(argv=None):
     def rel(v):
         return "-" if v is None else f"{v:+.2e}"
 
-    print("cost: force+tangent kernel at 55 elements, point by point ('points') and from the Gram form "
-          "(the default kernel; its set-up once per model); wall time of the large cantilever at the "
-          "largest mesh (median, default kernel):\n")
-    print(format_table(
+    emit("cost", "cost: force+tangent kernel at 55 elements, point by point ('points') and from the Gram form "
+         "(the default kernel; its set-up once per model); wall time of the large cantilever at the "
+         "largest mesh (median, default kernel):\n")
+    emit("cost", number_table(
         ["element", "model", "rule", "us/el f+K points", "points speed-up", "us/el f+K gram",
          "gram set-up us/el", "cantilever [ms]", "solve speed-up", "max |change| small", "max |change| large"],
         [[r["element"], r["model"], r["rule"] + (" (default)" if r["rule"] == r["default_rule"] else ""),
@@ -180,21 +185,20 @@ def main(argv=None):
           r["gram_setup_us_per_element"], 1e3 * r["large_cantilever_wall_s"], r["cantilever_speedup"],
           f"{max(abs(c['change_vs_default']) for c in r['cells'][:2]):.1e}",
           f"{max(abs(c['change_vs_default']) for c in r['cells'][2:]):.1e}"] for r in rows]))
-    print("\ntip u_y per cell: relative change against the default rule / relative difference "
-          "to the paper (cell = table:elements; tables 2, 3 small load, 4, 5 large load):\n")
+    emit("cells", "\ntip u_y per cell: relative change against the default rule / relative difference "
+         "to the paper (cell = table:elements; tables 2, 3 small load, 4, 5 large load):\n")
     groups = {}
     for r in rows:
-        groups.setdefault(ELEMENT_PARENT[r["element"]], []).append(r)
+        groups.setdefault(element_spec(r["element"]).parent, []).append(r)
     for parent, rs in groups.items():
         labels = [f"{c['table'][-1]}:{c['elements']}" for c in rs[0]["cells"]]
-        print(format_table(["element", "model", "rule"] + [f"{lab} vs default / vs paper" for lab in labels],
-                           [[r["element"], r["model"], r["rule"]]
-                            + [f"{rel(c['change_vs_default'])} / {rel(c['diff_vs_paper'])}" for c in r["cells"]]
-                            for r in rs]))
-        print()
+        emit("cells", number_table(["element", "model", "rule"] + [f"{lab} vs default / vs paper" for lab in labels],
+                                   [[r["element"], r["model"], r["rule"]]
+                                    + [f"{rel(c['change_vs_default'])} / {rel(c['diff_vs_paper'])}"
+                                       for c in r["cells"]] for r in rs]) + "\n")
     write_json(args.json, {"repeats": repeats, "sweeps": sweeps, "results": rows})
-    return rows
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -22,7 +22,13 @@ import sys
 
 import numpy as np
 
-from .kernels import ELEMENTS, MODELS, common_arguments, format_table, warm_up_jit, write_json
+from skfem_crbf.elements.registry import element_spec
+
+from .kernels import ELEMENTS, MODELS, common_arguments, emit, number_table, warm_up_jit, write_json
+
+
+#: the issue's target for the large cantilever, 40 ANCF24 elements, ECM (s)
+CANTILEVER_TARGET_S = 0.1
 
 
 def paper_value(table: str, element: str, model: str, n: int):
@@ -35,8 +41,8 @@ def paper_value(table: str, element: str, model: str, n: int):
 
 
 def large_load_table(element: str) -> str:
-    from skfem_crbf.kinematics.maps import ELEMENTS as MAPS
-    return "table4" if MAPS[element][1] == "ancf24" else "table5"
+    """The paper's large-load table of an element: Table 4 for the ANCF24 parent, Table 5 for LINBEAM18."""
+    return "table4" if element_spec(element).parent == "ancf24" else "table5"
 
 
 def cantilever_samples(cells, load: float, rounds: int, **options) -> list:
@@ -85,17 +91,18 @@ def main(argv=None):
         rows.append(r)
     headers = ["element", "model", "n", "wall [ms]", "best [ms]", "setup [ms]", "solve [ms]", "Newton it.",
                "ms / it.", "tip u_y [m]", "paper [m]"]
-    print(f"large cantilever ({LARGE_LOAD:g} N), median and best of {repeats} solves (one per sweep "
-          "over all cells, so that load from other processes spreads over the cells):\n")
-    print(format_table(headers, [
+    emit("static", f"large cantilever ({LARGE_LOAD:g} N), median and best of {repeats} solves (one per sweep "
+         "over all cells, so that load from other processes spreads over the cells):\n")
+    emit("static", number_table(headers, [
         [r["element"], r["model"], r["elements"], 1e3 * r["wall_time_s"], 1e3 * r["wall_time_min_s"],
          1e3 * r["setup_time_s"],
          1e3 * r["solve_time_s"], r["newton_iterations"], 1e3 * r["solve_time_s"] / r["newton_iterations"],
          f"{r['tip_uy']:.6f}", "-" if r["paper_tip_uy"] is None else f"{r['paper_tip_uy']:.6f}"]
         for r in rows]))
-    write_json(args.json, {"load_N": LARGE_LOAD, "repeats": repeats, "results": rows})
-    return rows
+    write_json(args.json, {"load_N": LARGE_LOAD, "repeats": repeats, "target_s": CANTILEVER_TARGET_S,
+                           "results": rows})
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Run every benchmark behind docs/performance.md into RESULTS_DIR, then rebuild the page:
+# Run every benchmark behind docs/performance.md into RESULTS_DIR (one after the other, never two at once),
+# then rebuild the page from their JSON files (the .md files are their printout, for reading):
 #   bash benchmarks/page/run_all.sh /tmp/bench && python -m benchmarks.page.performance_page /tmp/bench
 set -euo pipefail
 R="${1:?usage: run_all.sh RESULTS_DIR}"
@@ -12,4 +13,4 @@ for b in pendulum kernels static quadrature; do
 done
 python -m benchmarks.pendulum --profile ancf24:55:thin:5 --json "$R/profile_ancf24.json" > "$R/profile_ancf24.md"
 python -m benchmarks.pendulum --profile crbf12:55:thin:5 --json "$R/profile_crbf12.json" > "$R/profile_crbf12.md"
-python benchmarks/page/energy_cmd.py > "$R/energy.md"
+python benchmarks/page/energy_cmd.py > "$R/energy.txt"

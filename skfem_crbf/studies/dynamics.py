@@ -7,17 +7,16 @@ in this process, so no two timed runs share a core.
 """
 from __future__ import annotations
 
-import csv
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from ..kinematics.maps import ELEMENTS
-from .paper_data import paper_tables, PAPER_NAMES
-
-_PAPER_LABEL = {ours: label for label, ours in PAPER_NAMES.items()}
+from ..elements.registry import ELEMENTS, element_spec
+from ..output.charts import pyplot, save_chart
+from ..output.tables import markdown_table, write_csv
 from .cases import nrmse, run_case
+from .paper_data import paper_tables
 
 QUANTITIES = ("tip_x", "eps_xx", "eps_xy")
 #: converged reference: ANCF24, 55 elements, generalized-alpha with a 2 ms step
@@ -25,34 +24,9 @@ REFERENCE = {"element": "ancf24", "elements": 55, "integrator": "genalpha", "opt
 PAPER_COUNTS = (1, 5, 15, 25, 35, 45, 55)
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def _save(fig, ax, path, legend_size: int = 8) -> Path:
-    """Grid, legend, tight layout, write and close: the end of every chart."""
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=legend_size)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    _plt().close(fig)
-    return Path(path)
-
-
 def _bar(total, desc):
     from tqdm import tqdm
     return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
-
-
-def _write_csv(path: Path, rows: list[dict]) -> Path:
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    return path
 
 
 def reference(preset: str, cache_dir, t_end: float = 2.0, reference_case: dict | None = None) -> dict:
@@ -77,7 +51,7 @@ def convergence_study(out, preset: str = "thin", counts: dict | None = None,
     Parameters
     ----------
     counts
-        ``{element: [n, ...]}`` (default: 1-55 for the cubic, 5-95 for the linear elements).
+        ``{element: [n, ...]}`` (default: each element's ``convergence_meshes``).
     integrators
         Integrators to run each case with.
     options
@@ -85,9 +59,7 @@ def convergence_study(out, preset: str = "thin", counts: dict | None = None,
     """
     out = Path(out)
     cache = out / "cases"
-    counts = counts or {"ancf24": [1, 5, 15, 25, 35], "crbf18": [1, 5, 15, 25, 35],
-                        "crbf14": [1, 5, 15, 25, 35], "linbeam18": [5, 15, 35, 65, 95],
-                        "crbf12": [5, 15, 35, 65, 95]}
+    counts = counts or {el: list(spec.convergence_meshes) for el, spec in ELEMENTS.items()}
     options = options or {}
     ref = reference(preset, cache, t_end, reference_case)
     cases = [(el, n, integ) for el, ns in counts.items() for n in ns for integ in integrators]
@@ -107,7 +79,7 @@ def convergence_study(out, preset: str = "thin", counts: dict | None = None,
         bar.update(1)
     bar.close()
     out.mkdir(parents=True, exist_ok=True)
-    _write_csv(out / f"convergence_{preset}.csv", rows)
+    write_csv(out / f"convergence_{preset}.csv", rows)
     _convergence_charts(out, preset, rows, integrators)
     _overlay_charts(out, preset, ref, finest)
     speed_accuracy_chart(out / f"speed_accuracy_{preset}.png", rows, preset)
@@ -115,7 +87,7 @@ def convergence_study(out, preset: str = "thin", counts: dict | None = None,
 
 
 def _convergence_charts(out, preset, rows, integrators):
-    plt = _plt()
+    plt = pyplot()
     for q in QUANTITIES:
         fig, ax = plt.subplots(figsize=(6.5, 4.2))
         for el in dict.fromkeys(r["element"] for r in rows):
@@ -123,35 +95,27 @@ def _convergence_charts(out, preset, rows, integrators):
                 pts = [(r["elements"], r[f"nrmse_{q}"]) for r in rows
                        if r["element"] == el and r["integrator"] == integ and np.isfinite(r[f"nrmse_{q}"])]
                 if pts:
-                    ax.semilogy(*zip(*pts), "o-", label=f"{ELEMENTS[el][0]} ({integ})")
+                    ax.semilogy(*zip(*pts), "o-", label=f"{element_spec(el).display_name} ({integ})")
         ax.axhline(0.01, color="grey", lw=0.8, ls="--")
         ax.set(xlabel="number of elements", ylabel=f"NRMSE of {q}", title=f"{preset} pendulum: {q} convergence")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / f"convergence_{preset}_{q}.png", dpi=120)
-        plt.close(fig)
+        save_chart(fig, ax, out / f"convergence_{preset}_{q}.png")
 
 
 def _overlay_charts(out, preset, ref, finest):
-    plt = _plt()
+    plt = pyplot()
     for q in QUANTITIES:
         fig, ax = plt.subplots(figsize=(7, 4.2))
         ax.plot(ref["times"], ref["history"][q], "k-", lw=2.5, alpha=0.5,
                 label=f"reference ANCF24 n={ref['case']['elements']}")
         for (el, integ), (n, r) in finest.items():
-            ax.plot(r["times"], r["history"][q], lw=1, label=f"{ELEMENTS[el][0]} n={n} ({integ})")
+            ax.plot(r["times"], r["history"][q], lw=1, label=f"{element_spec(el).display_name} n={n} ({integ})")
         ax.set(xlabel="time (s)", ylabel=q, title=f"{preset} pendulum: {q} at the finest meshes")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / f"history_{preset}_{q}.png", dpi=120)
-        plt.close(fig)
+        save_chart(fig, ax, out / f"history_{preset}_{q}.png")
 
 
 def speed_accuracy_chart(path, rows: list[dict], preset: str, quantity: str = "tip_x") -> Path:
     """Wall time against NRMSE, one curve per element and integrator (the chart to choose a model by)."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     keys = dict.fromkeys((r["element"], r["integrator"]) for r in rows)
     for el, integ in keys:
@@ -160,13 +124,13 @@ def speed_accuracy_chart(path, rows: list[dict], preset: str, quantity: str = "t
                      and r[f"nrmse_{quantity}"] > 0)
         if pts:
             e, t, n = zip(*pts)
-            ax.loglog(e, t, "o-", label=f"{ELEMENTS[el][0]} ({integ})")
+            ax.loglog(e, t, "o-", label=f"{element_spec(el).display_name} ({integ})")
             for xi, yi, ni in pts:
                 ax.annotate(str(ni), (xi, yi), fontsize=6, xytext=(2, 2), textcoords="offset points")
     ax.axvline(0.01, color="grey", lw=0.8, ls="--")
     ax.set(xlabel=f"NRMSE of {quantity} against the converged ANCF24", ylabel="wall time (s)",
            title=f"{preset} pendulum, 2 s: speed against accuracy (labels: elements)")
-    return _save(fig, ax, path)
+    return save_chart(fig, ax, path)
 
 
 def cpu_time_study(out, presets=("thick", "thin"), counts=PAPER_COUNTS, integrator: str = "genalpha",
@@ -185,7 +149,7 @@ def cpu_time_study(out, presets=("thick", "thin"), counts=PAPER_COUNTS, integrat
     for preset, el, n in cases:
         r = run_case({"preset": preset, "element": el, "elements": n, "integrator": integrator,
                       "options": options or {}}, cache)
-        theirs = paper[tables[preset]].get(str(n), {}).get(_PAPER_LABEL[el])
+        theirs = paper[tables[preset]].get(str(n), {}).get(element_spec(el).paper_label)
         rows.append({"preset": preset, "element": el, "elements": n, "integrator": integrator,
                      "completed": r["completed"], "wall_time_s": r["wall_time_s"],
                      "steps": r["stats"].get("steps"), "paper_cpu_s": theirs,
@@ -193,25 +157,22 @@ def cpu_time_study(out, presets=("thick", "thin"), counts=PAPER_COUNTS, integrat
         bar.update(1)
     bar.close()
     out.mkdir(parents=True, exist_ok=True)
-    _write_csv(out / "cpu_times.csv", rows)
+    write_csv(out / "cpu_times.csv", rows)
     (out / "cpu_times.md").write_text(cpu_time_markdown(rows))
-    plt = _plt()
+    plt = pyplot()
     for preset in presets:
         fig, ax = plt.subplots(figsize=(6.5, 4.2))
-        for i, el in enumerate(ELEMENTS):
+        for el in ELEMENTS:
             pts = [(r["elements"], r["wall_time_s"], r["paper_cpu_s"]) for r in rows
                    if r["preset"] == preset and r["element"] == el]
             n, ours, theirs = zip(*pts)
-            line, = ax.semilogy(n, ours, "o-", label=f"{ELEMENTS[el][0]} (ours)")
+            line, = ax.semilogy(n, ours, "o-", label=f"{element_spec(el).display_name} (ours)")
             ax.semilogy(n, [t if t else np.nan for t in theirs], "s--", color=line.get_color(), alpha=0.6,
-                        label=f"{ELEMENTS[el][0]} (paper)")
+                        label=f"{element_spec(el).display_name} (paper)")
         ax.set(xlabel="number of elements", ylabel="time for 2 s of motion (s)",
                title=f"{preset} pendulum: CPU time, ours ({integrator}) vs the paper")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, ncol=2)
-        fig.tight_layout()
-        fig.savefig(out / f"cpu_times_{preset}.png", dpi=120)
-        plt.close(fig)
+        ax.legend(fontsize=7, ncol=2)  # two columns: ours and the paper's of each element side by side
+        save_chart(fig, ax, out / f"cpu_times_{preset}.png", legend=False)
     return rows
 
 
@@ -223,9 +184,7 @@ def cpu_time_markdown(rows: list[dict]) -> str:
         if not sel:
             continue
         els = list(dict.fromkeys(r["element"] for r in sel))
-        lines += [f"### {title}: wall time of 2 s of motion, ours ({sel[0]['integrator']}) / paper CPU time", "",
-                  "| elements | " + " | ".join(ELEMENTS[e][0] for e in els) + " |",
-                  "|---:|" + "---:|" * len(els)]
+        body = []
         for n in sorted({r["elements"] for r in sel}):
             cells = []
             for e in els:
@@ -233,6 +192,8 @@ def cpu_time_markdown(rows: list[dict]) -> str:
                 mark = "" if r["completed"] else " (failed)"
                 paper = f" / {r['paper_cpu_s']:.0f} s (x{r['speedup']:.0f})" if r["paper_cpu_s"] else ""
                 cells.append(f"{r['wall_time_s']:.2f} s{paper}{mark}")
-            lines.append(f"| {n} | " + " | ".join(cells) + " |")
-        lines.append("")
+            body.append([n, *cells])
+        lines += [f"### {title}: wall time of 2 s of motion, ours ({sel[0]['integrator']}) / paper CPU time", "",
+                  markdown_table(["elements", *(element_spec(e).display_name for e in els)], body,
+                                 "r" * (len(els) + 1)), ""]
     return "\n".join(lines)

@@ -14,6 +14,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from ..elements.registry import ELEMENTS
+from ..output.tables import markdown_table
 from .static_tables import run_static_tables, write_static_tables, static_tables_markdown
 
 
@@ -31,8 +33,9 @@ def _part_static(out: Path, full: bool) -> str:
             + static_tables_markdown(rows))
 
 
-QUICK_COUNTS = {"ancf24": [1, 5, 15, 25], "crbf18": [5, 15, 25], "crbf14": [5, 15, 25],
-                "linbeam18": [15, 35, 95], "crbf12": [15, 35, 95]}
+def quick_counts() -> dict:
+    """The quick convergence study's meshes of every registered element."""
+    return {el: list(spec.quick_meshes) for el, spec in ELEMENTS.items()}
 
 
 def _part_convergence(out: Path, full: bool) -> str:
@@ -45,12 +48,12 @@ def _part_convergence(out: Path, full: bool) -> str:
             "(generalized-alpha, 2 ms). Paper: 25 ANCF24/ANCF-CRBF elements and 95 linear elements give "
             "the converged tip history.", ""]
     for preset in presets:
-        rows = convergence_study(out / "dynamics", preset, None if full else QUICK_COUNTS, integrators)
+        rows = convergence_study(out / "dynamics", preset, None if full else quick_counts(), integrators)
+        body = [[r["element"], r["elements"], r["integrator"], f"{r['nrmse_tip_x']:.2e}", f"{r['nrmse_eps_xx']:.2e}",
+                 f"{r['nrmse_eps_xy']:.2e}", f"{r['wall_time_s']:.2f}"] for r in rows]
         text += [f"### {preset} pendulum", "",
-                 "| element | elements | integrator | NRMSE tip_x | NRMSE eps_xx | NRMSE eps_xy | wall time (s) |",
-                 "|---|---:|---|---:|---:|---:|---:|"]
-        text += [f"| {r['element']} | {r['elements']} | {r['integrator']} | {r['nrmse_tip_x']:.2e} | "
-                 f"{r['nrmse_eps_xx']:.2e} | {r['nrmse_eps_xy']:.2e} | {r['wall_time_s']:.2f} |" for r in rows]
+                 markdown_table(["element", "elements", "integrator", "NRMSE tip_x", "NRMSE eps_xx", "NRMSE eps_xy",
+                                 "wall time (s)"], body, "lrlrrrr")]
         text += ["", f"![speed against accuracy](dynamics/speed_accuracy_{preset}.png)",
                  f"![tip X convergence](dynamics/convergence_{preset}_tip_x.png)",
                  f"![tip X histories](dynamics/history_{preset}_tip_x.png)",
@@ -82,9 +85,9 @@ def _part_stability(out: Path, full: bool) -> str:
     res = run_stability_study(out / "stability", quick=not full)
     lines = ["## Stability: where methods fail", "",
              "The X-Z pendulum (gravity along -Z) for every element and rotation parametrisation:", "",
-             "| element | elements | rotation | finished | t reached (s) | NRMSE tip_x |", "|---|---:|---|---|---:|---:|"]
-    lines += [f"| {r['element']} | {r['elements']} | {r['rotation']} | {r['completed']} | {r['t_reached']:.3f} | "
-              f"{r['nrmse_tip_x']:.2e} |" for r in res["a"]]
+             markdown_table(["element", "elements", "rotation", "finished", "t reached (s)", "NRMSE tip_x"],
+                            [[r["element"], r["elements"], r["rotation"], r["completed"], f"{r['t_reached']:.3f}",
+                              f"{r['nrmse_tip_x']:.2e}"] for r in res["a"]], "lrllrr")]
     lines += ["", "![X-Z pendulum](stability/stability_z_pendulum.png) ![steps](stability/stability_steps.png)",
               "![energy](stability/stability_energy.png) ![locking](stability/stability_locking.png)", ""]
     return "\n".join(lines)
@@ -114,6 +117,5 @@ def write_report(out: Path, full: bool = False) -> Path:
 
 
 def _timing_table(timings) -> str:
-    lines = ["## Run time of the parts", "", "| part | wall time (s) |", "|---|---:|"]
-    lines += [f"| {k} | {v:.1f} |" for k, v in timings.items()]
-    return "\n".join(lines) + "\n"
+    table = markdown_table(["part", "wall time (s)"], [[k, f"{v:.1f}"] for k, v in timings.items()], "lr")
+    return "## Run time of the parts\n\n" + table + "\n"

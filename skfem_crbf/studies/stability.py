@@ -17,11 +17,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..kinematics.maps import ELEMENTS
+from ..elements.registry import element_spec
+from ..output.charts import pyplot, save_chart
+from ..output.tables import write_csv
 from .cases import nrmse, run_case
-from .dynamics import REFERENCE, _bar, _plt, _write_csv
+from .dynamics import REFERENCE, _bar
 
 Z_COUNTS = {"ancf24": 25, "crbf18": 25, "crbf14": 25, "linbeam18": 95, "crbf12": 95}
+#: (b) generalized-alpha steps tried, largest first: the first without a cut-back is reported
+GENALPHA_STEPS = (1e-2, 5e-3, 2e-3, 1e-3, 5e-4)
+#: (c) the integrators of the long runs and their options
+DRIFT_INTEGRATORS = (("adams", {"rtol": 1e-7, "atol": 1e-9}), ("genalpha", {"rho_inf": 1.0}),
+                     ("genalpha", {"rho_inf": 0.8}))
+#: (d) the small-load cantilever of the locking study: material, square section side H, shear factor
+LOCKING_BEAM = {"E": 2.07e11, "nu": 0.3, "H": 0.1, "shear_factor": 5 / 6}
 
 
 def z_pendulum(out: Path, counts: dict = Z_COUNTS, rotations=("euler_xyz", "rotation_vector")) -> list[dict]:
@@ -30,7 +39,7 @@ def z_pendulum(out: Path, counts: dict = Z_COUNTS, rotations=("euler_xyz", "rota
     ref = run_case({**REFERENCE, "preset": "thin", "gravity_axis": "z"}, cache)
     rows = []
     cases = [(el, n, rot) for el, n in counts.items()
-             for rot in (rotations if el.startswith("crbf") else ("none",))]
+             for rot in (rotations if element_spec(el).has_rotation else ("none",))]
     bar = _bar(len(cases), "-Z pendulum")
     for el, n, rot in cases:
         r = run_case({"preset": "thin", "element": el, "elements": n, "gravity_axis": "z",
@@ -41,10 +50,10 @@ def z_pendulum(out: Path, counts: dict = Z_COUNTS, rotations=("euler_xyz", "rota
                      else float("nan"), "message": r["message"]})
         bar.update(1)
     bar.close()
-    _write_csv(out / "stability_z_pendulum.csv", rows)
-    plt = _plt()
+    write_csv(out / "stability_z_pendulum.csv", rows)
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
-    labels = [f"{ELEMENTS[r['element']][0]}\n{r['rotation'] if r['rotation'] != 'none' else ''}" for r in rows]
+    labels = [f"{element_spec(r['element']).display_name}\n{r['rotation'] if r['rotation'] != 'none' else ''}" for r in rows]
     colors = ["tab:green" if r["completed"] else "tab:red" for r in rows]
     ax.bar(range(len(rows)), [r["t_reached"] for r in rows], color=colors)
     for i, r in enumerate(rows):
@@ -53,9 +62,7 @@ def z_pendulum(out: Path, counts: dict = Z_COUNTS, rotations=("euler_xyz", "rota
     ax.set_xticks(range(len(rows)), labels, fontsize=7)
     ax.set(ylabel="simulated time reached (s)", ylim=(0, 2.3),
            title="thin pendulum in the X-Z plane: green finished (label: tip-X NRMSE), red stopped")
-    fig.tight_layout()
-    fig.savefig(out / "stability_z_pendulum.png", dpi=120)
-    plt.close(fig)
+    save_chart(fig, ax, out / "stability_z_pendulum.png", legend=False)
     return rows
 
 
@@ -70,7 +77,7 @@ def stable_steps(out: Path, counts=(1, 5, 15, 25, 55), presets=("thin", "thick")
         base = {"preset": preset, "element": el, "elements": n, "t_end": t_end, "dt_out": t_end / 20}
         ad = run_case({**base, "integrator": "adams"}, cache)
         best = None
-        for h in (1e-2, 5e-3, 2e-3, 1e-3, 5e-4):
+        for h in GENALPHA_STEPS:
             ga = run_case({**base, "integrator": "genalpha", "options": {"h": min(h, base["dt_out"])}}, cache)
             if ga["completed"] and ga["stats"]["rejected_steps"] == 0:
                 best = (min(h, base["dt_out"]), ga)
@@ -84,8 +91,8 @@ def stable_steps(out: Path, counts=(1, 5, 15, 25, 55), presets=("thin", "thick")
                          if best else float("nan")})
         bar.update(1)
     bar.close()
-    _write_csv(out / "stability_steps.csv", rows)
-    plt = _plt()
+    write_csv(out / "stability_steps.csv", rows)
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for preset, ls in zip(presets, ("-", "--")):
         for el in elements:
@@ -99,20 +106,15 @@ def stable_steps(out: Path, counts=(1, 5, 15, 25, 55), presets=("thin", "thick")
                            label=f"genalpha {el} {preset}")
     axes[0].set(xlabel="elements", ylabel="step (s)", title="Adams mean (stable) step vs generalized-alpha step")
     axes[1].set(xlabel="elements", ylabel="force + tangent evaluations per simulated s")
-    for ax in axes:
-        ax.grid(True, which="both", alpha=0.3)
-    axes[1].legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(out / "stability_steps.png", dpi=120)
-    plt.close(fig)
+    axes[1].legend(fontsize=6, ncol=2)  # one legend for both panels (same curves)
+    save_chart(fig, list(axes), out / "stability_steps.png", legend=False)
     return rows
 
 
 def energy_drift(out: Path, t_end: float = 20.0, elements=("ancf24", "crbf18", "crbf12"), n: int = 5) -> list[dict]:
     """(c) thick pendulum over ``t_end``: total energy change relative to the gravitational swing."""
     cache = out / "cases"
-    integrators = [("adams", {"rtol": 1e-7, "atol": 1e-9}), ("genalpha", {"rho_inf": 1.0}),
-                   ("genalpha", {"rho_inf": 0.8})]
+    integrators = DRIFT_INTEGRATORS
     rows, curves = [], []
     bar = _bar(len(elements) * len(integrators), "long runs")
     for el in elements:
@@ -121,8 +123,8 @@ def energy_drift(out: Path, t_end: float = 20.0, elements=("ancf24", "crbf18", "
             # that would walk Euler angles into their singularity
             r = run_case({"preset": "thick", "element": el, "elements": n, "integrator": integ,
                           "t_end": t_end, "dt_out": 0.05, "options": opts,
-                          "rotation": "rotation_vector" if el.startswith("crbf") else "euler_xyz"}, cache)
-            E, Vg = r["history"]["energy_total"], r["history"]["energy_gravity"]
+                          "rotation": "rotation_vector" if element_spec(el).has_rotation else "euler_xyz"}, cache)
+            E, Vg = r["history"]["energy_total"], r["history"]["energy_potential"]
             scale = float(np.ptp(Vg))
             drift = (E - E[0]) / scale
             label = f"{el} {integ}" + (f" rho_inf={opts['rho_inf']}" if "rho_inf" in opts else "")
@@ -132,18 +134,14 @@ def energy_drift(out: Path, t_end: float = 20.0, elements=("ancf24", "crbf18", "
             curves.append((label, r["times"], drift))
             bar.update(1)
     bar.close()
-    _write_csv(out / "stability_energy.csv", rows)
-    plt = _plt()
+    write_csv(out / "stability_energy.csv", rows)
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     for label, t, d in curves:
         ax.plot(t, d, label=label, lw=1)
     ax.set(xlabel="time (s)", ylabel="(E - E0) / gravitational energy swing",
            title=f"thick pendulum, {n} elements: energy drift")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "stability_energy.png", dpi=120)
-    plt.close(fig)
+    save_chart(fig, ax, out / "stability_energy.png", legend_size=7)
     return rows
 
 
@@ -155,7 +153,7 @@ def locking(out: Path, slenderness=(4, 10, 30, 100, 300, 1000), counts=(1, 2, 4,
     from ..forces.material import Material
     from ..model.beam import BeamModel
     from ..solvers.static import solve_static
-    E, nu, H = 2.07e11, 0.3, 0.1
+    E, nu, H, k = (LOCKING_BEAM[key] for key in ("E", "nu", "H", "shear_factor"))
     mat = Material(E, nu)
     rows = []
     bar = _bar(len(slenderness) * len(counts) * len(elements) * 2, "locking")
@@ -163,7 +161,7 @@ def locking(out: Path, slenderness=(4, 10, 30, 100, 300, 1000), counts=(1, 2, 4,
         L = s * H
         I, A, G = H**4 / 12, H * H, E / (2 * (1 + nu))
         P = 1e-5 * L * 3 * E * I / L**3  # tip deflection ~ 1e-5 L: linear range
-        exact = P * L**3 / (3 * E * I) + P * L / (5 / 6 * G * A)
+        exact = P * L**3 / (3 * E * I) + P * L / (k * G * A)
         for el in elements:
             for model in ("gcm", "ecm"):
                 for n in counts:
@@ -176,8 +174,8 @@ def locking(out: Path, slenderness=(4, 10, 30, 100, 300, 1000), counts=(1, 2, 4,
                                  "ratio_to_timoshenko": uy / exact})
                     bar.update(1)
     bar.close()
-    _write_csv(out / "stability_locking.csv", rows)
-    plt = _plt()
+    write_csv(out / "stability_locking.csv", rows)
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(elements), figsize=(5.5 * len(elements), 4), squeeze=False)
     for ax, el in zip(axes[0], elements):
         for s in slenderness:
@@ -187,12 +185,9 @@ def locking(out: Path, slenderness=(4, 10, 30, 100, 300, 1000), counts=(1, 2, 4,
                             label=f"L/H={s} {model.upper()}")
         ax.axhline(1.0, color="k", lw=0.8)
         ax.set(xlabel="elements", ylabel="tip deflection / Timoshenko", ylim=(0, 1.2),
-               title=f"{ELEMENTS[el][0]}: locking (dashed GCM, solid ECM)")
-        ax.grid(True, which="both", alpha=0.3)
+               title=f"{element_spec(el).display_name}: locking (dashed GCM, solid ECM)")
         ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(out / "stability_locking.png", dpi=120)
-    plt.close(fig)
+    save_chart(fig, list(axes[0]), out / "stability_locking.png", legend=False)
     return rows
 
 

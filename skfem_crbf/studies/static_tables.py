@@ -8,12 +8,13 @@ columns.
 """
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
 
-from .paper_data import paper_tables, static_cells, PAPER_NAMES
+from ..elements.registry import element_spec
+from ..output.tables import markdown_table, write_csv
+from .paper_data import paper_tables, static_cells
 from ..scenes.paper import solve_cantilever
 
 TABLE_TITLES = {
@@ -28,7 +29,7 @@ def run_static_tables(tables=("table2", "table3", "table4", "table5"), progress=
     """Solve every cell of the given tables.
 
     Returns a list of dicts with ``table, element, model, elements, load,
-    paper, ours, rel_diff, newton_iterations, wall_time_s``.
+    paper, ours, rel_diff, newton_iterations, load_steps, wall_time_s``.
     """
     cells = [c for t in tables for c in static_cells(t)]
     rows = []
@@ -37,7 +38,8 @@ def run_static_tables(tables=("table2", "table3", "table4", "table5"), progress=
         ours = r["tip_displacement"][1]
         rows.append(dict(table=table, element=element, model=model, elements=n, load=load,
                          paper=paper, ours=ours, rel_diff=abs(ours / paper - 1.0),
-                         newton_iterations=r["newton_iterations"], wall_time_s=r["wall_time_s"]))
+                         newton_iterations=r["newton_iterations"], load_steps=r["load_steps"],
+                         wall_time_s=r["wall_time_s"]))
         if progress is not None:
             progress(rows[-1])
     return rows
@@ -114,11 +116,7 @@ def write_static_tables(rows, out_dir: Path) -> dict:
     """Write ``static_tables.csv`` and ``static_tables.md``; return the file paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    csv_path = out_dir / "static_tables.csv"
-    with csv_path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    csv_path = write_csv(out_dir / "static_tables.csv", rows)
     md_path = out_dir / "static_tables.md"
     md_path.write_text(static_tables_markdown(rows))
     return {"csv": csv_path, "markdown": md_path}
@@ -127,25 +125,17 @@ def write_static_tables(rows, out_dir: Path) -> dict:
 def static_tables_markdown(rows) -> str:
     """Markdown: each table with ours, the paper's and the relative difference."""
     lines = []
-    disp = {v: k for k, v in PAPER_NAMES.items()}
     for table in dict.fromkeys(r["table"] for r in rows):
-        rs = [r for r in rows if r["table"] == table]
+        body = [[element_spec(r["element"]).display_name, r["model"].upper(), r["elements"],
+                 f"{r['ours']:.9g}", f"{r['paper']:.9g}", f"{r['rel_diff']:.2e}"]
+                for r in rows if r["table"] == table]
         lines += [f"### {TABLE_TITLES[table]}", "",
-                  "| element | model | n | ours (m) | paper (m) | rel. diff |",
-                  "|---|---|---:|---:|---:|---:|"]
-        for r in rs:
-            lines.append(f"| {disp[r['element']]} | {r['model'].upper()} | {r['elements']} | "
-                         f"{r['ours']:.9g} | {r['paper']:.9g} | {r['rel_diff']:.2e} |")
-        lines.append("")
-    summ = column_summary(rows)
+                  markdown_table(["element", "model", "n", "ours (m)", "paper (m)", "rel. diff"], body, "llrrrr"),
+                  ""]
+    body = [[s["table"], element_spec(s["element"]).display_name, s["model"].upper(), f"{s['max_rel_diff']:.2e}",
+             f"{s['limit_ours']:.7g}", f"{s['limit_paper']:.7g}", f"{s['limit_rel_diff']:.1e}",
+             ", ".join(f"{v:.3g}" for v in s["diff_times_n"])] for s in column_summary(rows)]
     lines += ["### Column summary: worst cell and Richardson-extrapolated limits", "",
-              "| table | element | model | worst rel. diff | limit ours | limit paper | limits rel. diff "
-              "| (paper - ours) x n (m), per mesh |",
-              "|---|---|---|---:|---:|---:|---:|---|"]
-    for s in summ:
-        dn = ", ".join(f"{v:.3g}" for v in s["diff_times_n"])
-        lines.append(f"| {s['table']} | {disp[s['element']]} | {s['model'].upper()} | "
-                     f"{s['max_rel_diff']:.2e} | {s['limit_ours']:.7g} | {s['limit_paper']:.7g} | "
-                     f"{s['limit_rel_diff']:.1e} | {dn} |")
-    lines.append("")
+              markdown_table(["table", "element", "model", "worst rel. diff", "limit ours", "limit paper",
+                              "limits rel. diff", "(paper - ours) x n (m), per mesh"], body, "lllrrrrl"), ""]
     return "\n".join(lines)

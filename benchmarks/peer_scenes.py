@@ -1,0 +1,243 @@
+"""The paper's scenes run by each code, for benchmarks.exudyn_peer: Exudyn's beams and cables, and ours.
+
+Each runner returns the run's tip history or tip displacement, its time
+and the solver's statistics; ``exudyn_peer`` times them side by side.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+import warnings
+from functools import lru_cache
+
+import numpy as np
+
+from skfem_crbf.studies.versioning import code_version
+
+T_END, DT_OUT, RHO_INF = 2.0, 0.01, 0.8
+KINDS = ("ge3d", "cable3d", "ge2d", "cable2d")
+#: shear correction factor of the geometrically exact beams: 5/6, as our ECM (``material.ecm_split``)
+SHEAR_FACTOR = 5 / 6
+
+
+def exudyn():
+    try:
+        import exudyn as exu
+    except ImportError:
+        sys.exit("Exudyn is not installed: pip install exudyn  (or pip install -e .[bench])")
+    return exu
+
+
+def section(E, nu, rho, wy, wz):
+    """Sectional properties of the wy (along y, the bending plane) x wz rectangle."""
+    A, Iz, Iy = wy * wz, wz * wy ** 3 / 12, wy * wz ** 3 / 12
+    a, b = max(wy, wz), min(wy, wz)
+    J = a * b ** 3 * (1 / 3 - 0.21 * b / a * (1 - b ** 4 / (12 * a ** 4)))  # Saint-Venant torsion
+    return dict(A=A, Iy=Iy, Iz=Iz, J=J, G=E / (2 * (1 + nu)), k=SHEAR_FACTOR, rho=rho, E=E)
+
+
+def exudyn_beam(mbs, kind, n, L, s):
+    """Nodes and elements of ``n`` beam elements of ``kind`` along +X from the origin."""
+    exu = exudyn()
+    import exudyn.itemInterface as ii
+    from exudyn.rigidBodyUtilities import eulerParameters0
+    le = L / n
+    x = [i * le for i in range(n + 1)]
+    E, G, A, rho = s["E"], s["G"], s["A"], s["rho"]
+    if kind == "ge3d":
+        sec = exu.BeamSection()
+        sec.stiffnessMatrix = np.diag([E * A, s["k"] * G * A, s["k"] * G * A, G * s["J"], E * s["Iy"], E * s["Iz"]])
+        sec.inertia = rho * np.diag([s["Iy"] + s["Iz"], s["Iy"], s["Iz"]])
+        sec.massPerLength = rho * A
+        nodes = [mbs.AddNode(ii.NodeRigidBodyEP(referenceCoordinates=[xi, 0, 0] + list(eulerParameters0))) for xi in x]
+        make = lambda n0, n1: ii.ObjectBeamGeometricallyExact(nodeNumbers=[n0, n1], length=le, sectionData=sec)
+    elif kind == "ge2d":
+        nodes = [mbs.AddNode(ii.NodeRigidBody2D(referenceCoordinates=[xi, 0, 0])) for xi in x]
+        make = lambda n0, n1: ii.ObjectBeamGeometricallyExact2D(
+            nodeNumbers=[n0, n1], length=le, massPerLength=rho * A, crossSectionInertia=rho * s["Iz"],
+            bendingStiffness=E * s["Iz"], axialStiffness=E * A, shearStiffness=s["k"] * G * A)
+    elif kind == "cable3d":
+        nodes = [mbs.AddNode(ii.NodePointSlope1(referenceCoordinates=[xi, 0, 0, 1, 0, 0])) for xi in x]
+        make = lambda n0, n1: ii.ObjectANCFCable(nodeNumbers=[n0, n1], length=le, massPerLength=rho * A,
+                                                 bendingStiffness=E * s["Iz"], axialStiffness=E * A)
+    elif kind == "cable2d":
+        nodes = [mbs.AddNode(ii.NodePoint2DSlope1(referenceCoordinates=[xi, 0, 1, 0])) for xi in x]
+        make = lambda n0, n1: ii.ObjectANCFCable2D(nodeNumbers=[n0, n1], length=le, massPerLength=rho * A,
+                                                   bendingStiffness=E * s["Iz"], axialStiffness=E * A)
+    else:
+        raise ValueError(f"unknown Exudyn element kind {kind!r}; choose from {', '.join(KINDS)}")
+    elements = [mbs.AddObject(make(nodes[i], nodes[i + 1])) for i in range(n)]
+    return nodes, elements
+
+
+def exudyn_settings(linear_solver: str = "sparse"):
+    """Simulation settings without any file, console or renderer output."""
+    exu = exudyn()
+    s = exu.SimulationSettings()
+    s.show.computationTime = False
+    s.show.statistics = False
+    s.show.globalTimers = False
+    s.solution.file.write = False
+    # every step (no measurable cost); pendulum histories are put on the 10 ms grid by on_grid
+    s.solution.sensors.writePeriod = 0.0
+    s.timeIntegration.verboseMode = 0
+    s.staticSolver.verboseMode = 0
+    s.linearSolver.solverType = (exu.LinearSolverType.EigenSparse if linear_solver == "sparse"
+                                 else exu.LinearSolverType.EXUdense)
+    return s
+
+
+def solver_stats(solver) -> dict:
+    it = solver.it
+    return {"steps": int(it.currentStepIndex) - 1, "newton_iterations": int(it.newtonStepsCount),
+            "jacobians": int(it.newtonJacobiCount)}
+
+
+def exudyn_pendulum(kind, n, preset, h, newton_tol=None, linear_solver="sparse") -> dict:
+    """One Exudyn pendulum run: tip X displacement every 10 ms and the time of ``SolveDynamic``.
+
+    ``preset``: a name of ``skfem_crbf.scenes.paper.PENDULUM`` or a dict of its keys;
+    ``newton_tol``: Newton's relative tolerance (None: Exudyn's default).
+    """
+    exu = exudyn()
+    import exudyn.itemInterface as ii
+    from skfem_crbf.scenes.paper import GRAVITY, PENDULUM
+    c = preset if isinstance(preset, dict) else PENDULUM[preset]
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    nodes, elements = exudyn_beam(mbs, kind, n, c["length"],
+                                  section(c["E"], c["nu"], c["rho"], c["width"], c["height"]))
+    for e in elements:
+        mbs.AddLoad(ii.LoadMassProportional(markerNumber=mbs.AddMarker(ii.MarkerBodyMass(bodyNumber=e)),
+                                            loadVector=[0, -GRAVITY, 0]))
+    ground = mbs.AddMarker(ii.MarkerBodyPosition(bodyNumber=mbs.AddObject(ii.ObjectGround())))
+    joint = ii.ObjectJointRevolute2D if kind.endswith("2d") else ii.ObjectJointSpherical
+    mbs.AddObject(joint(markerNumbers=[ground, mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=nodes[0]))]))
+    sensor = mbs.AddSensor(ii.SensorNode(nodeNumber=nodes[-1], outputVariableType=exu.OutputVariableType.Displacement,
+                                         storeInternal=True, writeToFile=False))
+    mbs.Assemble()
+    s = exudyn_settings(linear_solver)
+    s.timeIntegration.endTime = T_END
+    s.timeIntegration.numberOfSteps = int(round(T_END / h))
+    s.timeIntegration.generalizedAlpha.spectralRadius = RHO_INF
+    if newton_tol is not None:
+        s.timeIntegration.newton.relativeTolerance = newton_tol
+    t0 = time.perf_counter()
+    try:
+        ok = mbs.SolveDynamic(s, storeSolver=True)
+    except exu.SolverError:  # a failed run counts as never accurate
+        ok = False
+    wall = time.perf_counter() - t0
+    data = mbs.GetSensorStoredData(sensor)
+    times, tip_x, resampled = on_grid(data[:, 0], data[:, 1])
+    return {"code": "exudyn", "element": kind, "model": None, "elements": n, "h": h, "time_s": wall,
+            "completed": bool(ok), "times": times, "tip_x": tip_x, "resampled": resampled,
+            **solver_stats(mbs.sys["dynamicSolver"])}
+
+
+def on_grid(t: np.ndarray, x: np.ndarray):
+    """Samples of every step -> samples every DT_OUT from 0 (as far as the run got).
+
+    Where Exudyn cut its step (Newton trouble), the grid times are no longer
+    step times; they are then interpolated with a cubic spline through every
+    step (error of order h^4, far below the thresholds).  Returns
+    ``(times, values, resampled)``.
+    """
+    from scipy.interpolate import CubicSpline
+    t, keep = np.unique(np.asarray(t, float), return_index=True)
+    x = np.asarray(x, float)[keep]
+    grid = np.arange(int(np.floor(t[-1] / DT_OUT + 1e-6)) + 1) * DT_OUT
+    k = np.clip(np.searchsorted(t, grid - 1e-9), 0, t.size - 1)
+    if np.allclose(t[k], grid, rtol=0, atol=1e-9):
+        return grid, x[k], False
+    return grid, CubicSpline(t, x)(grid), True
+
+
+def exudyn_cantilever(kind, n, load, linear_solver="sparse") -> dict:
+    """One static Exudyn cantilever solve: tip displacement and the time of ``SolveStatic``."""
+    exu = exudyn()
+    import exudyn.itemInterface as ii
+    from skfem_crbf.scenes.paper import CANTILEVER
+    c = CANTILEVER
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    nodes, _ = exudyn_beam(mbs, kind, n, c["length"], section(c["E"], c["nu"], 0.0, c["width"], c["height"]))
+    # clamp: every coordinate of node 0 (Euler parameters: e1..e3, e0 follows from their norm constraint)
+    fixed = {"ge3d": [0, 1, 2, 4, 5, 6], "ge2d": [0, 1, 2], "cable3d": list(range(6)), "cable2d": list(range(4))}[kind]
+    ground = mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=mbs.AddNode(ii.NodePointGround()), coordinate=0))
+    for i in fixed:
+        mbs.AddObject(ii.ObjectConnectorCoordinate(
+            markerNumbers=[ground, mbs.AddMarker(ii.MarkerNodeCoordinate(nodeNumber=nodes[0], coordinate=i))]))
+    mbs.AddLoad(ii.LoadForceVector(markerNumber=mbs.AddMarker(ii.MarkerNodePosition(nodeNumber=nodes[-1])),
+                                   loadVector=[0, -load, 0]))
+    mbs.Assemble()
+    s = exudyn_settings(linear_solver)
+    s.staticSolver.numberOfLoadSteps = 1  # as ours: one increment, reduced by the solver if Newton fails
+    t0 = time.perf_counter()
+    try:
+        ok = mbs.SolveStatic(s, storeSolver=True)
+    except exu.SolverError:
+        ok = False
+    wall = time.perf_counter() - t0
+    u = mbs.GetNodeOutput(nodes[-1], exu.OutputVariableType.Displacement)
+    return {"code": "exudyn", "element": kind, "model": None, "elements": n, "time_s": wall, "completed": bool(ok),
+            "tip": [float(v) for v in u], **solver_stats(mbs.sys["staticSolver"])}
+
+
+#: converged references (run_case caches them by their parameters); SKFEM_CRBF_PEER_CACHE overrides
+CACHE_ROOT = os.environ.get("SKFEM_CRBF_PEER_CACHE", os.path.join(tempfile.gettempdir(), "skfem-crbf-peer-cache"))
+
+
+def cache_dir() -> str:
+    """The run cache of this code version: results of other code are never looked at."""
+    return os.path.join(CACHE_ROOT, code_version())
+
+
+# -------------------------------------------------------------------- ours
+def ours_pendulum(element, n, preset, h, model, tol=None) -> dict:
+    """One run of ours; ``tol``: the generalized-alpha Newton tolerance (None: our default).
+
+    Timed is ``simulate`` (integrator set-up with the initial acceleration,
+    the steps and the samples), as ``SolveDynamic`` in Exudyn; not timed is
+    the model set-up (``pendulum_system``), as ``mbs.Assemble`` in Exudyn.
+    """
+    from skfem_crbf.scenes.paper import paper_sensors, pendulum_system
+    from skfem_crbf.solvers.dynamic import IntegrationError, simulate
+    options = {} if tol is None else {"tol": tol}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        system = pendulum_system(element, n, preset, model=model)
+        t0 = time.perf_counter()
+        try:
+            # the paper's outputs (tip, centre strains, energies), as every run of ours records them
+            res = simulate(system, T_END, DT_OUT, "genalpha", h=h, rho_inf=RHO_INF,
+                           sensors=paper_sensors(system), **options)
+        except IntegrationError as exc:
+            res = exc.result
+        wall = time.perf_counter() - t0
+    return {"code": "ours", "element": element, "model": model, "elements": n, "h": h, "time_s": wall,
+            "completed": res.completed, "times": res.times, "tip_x": res.history["tip_x"],
+            "steps": res.stats["steps"], "newton_iterations": res.stats["newton_iterations"],
+            "jacobians": res.stats["factorizations"], "warnings": len(caught),
+            "max_eps_xx": float(np.max(np.abs(res.history["eps_xx"])))}
+
+
+def ours_cantilever(element, n, load, model) -> dict:
+    from skfem_crbf.scenes.paper import solve_cantilever
+    r = solve_cantilever(element, n, load, model)
+    return {"code": "ours", "element": element, "model": model, "elements": n, "time_s": r["solve_time_s"],
+            "setup_s": r["setup_time_s"], "completed": True, "tip": r["tip_displacement"],
+            "newton_iterations": r["newton_iterations"], "steps": r["load_steps"]}
+
+
+@lru_cache(maxsize=None)
+def our_reference(preset: str, model: str) -> np.ndarray:
+    """Tip X of our converged pendulum (``REFERENCE``: ANCF24, 55 elements, h = 2 ms) in ``model``."""
+    from skfem_crbf.studies.cases import run_case
+    from skfem_crbf.studies.dynamics import REFERENCE
+    ref = run_case({**REFERENCE, "preset": preset, "model": model}, cache_dir())
+    if not ref["completed"]:
+        raise RuntimeError(f"reference run failed: {ref['message']}")
+    return np.asarray(ref["history"]["tip_x"], float)
