@@ -79,6 +79,14 @@ class NodalLayout:
             # the unit matrix multiplies exactly, but skipping it keeps X-axis beams as cheap as before
             self.frames[i] = None if np.array_equal(A0, np.broadcast_to(np.eye(3), A0.shape)) else A0
 
+    def node_map(self, node: int):
+        """``(map, A0)`` of one node: its nodal map and reference frame (3, 3) or None."""
+        for (m, nodes, pidx, eidx), A0 in zip(self.groups, self.frames):
+            where = np.nonzero(nodes == node)[0]
+            if where.size:
+                return m, (None if A0 is None else A0[where[0]])
+        raise ValueError(f"node {node} is not in the mesh")
+
     def rotation_singularity(self, p: np.ndarray, free: np.ndarray | None = None):
         """``(node, measure, threshold, name)`` of the first node past its parametrisation's threshold, or None.
 

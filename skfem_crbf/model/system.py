@@ -46,9 +46,13 @@ class BeamSystem:
         A load or a list of loads (:mod:`skfem_crbf.forces.loads`), e.g.
         ``gravity(model, (0, -9.81, 0))``; time-dependent and node-local
         configuration-dependent loads (nodal moments) are allowed.
+    motions
+        Prescribed motions (:mod:`skfem_crbf.model.motion`, e.g. a clamp on
+        a rotating hub): their coordinates follow the motion's values,
+        velocities and accelerations instead of staying at the reference.
     """
 
-    def __init__(self, model, fixed=(), loads=None):
+    def __init__(self, model, fixed=(), loads=None, motions=()):
         if not model.material.rho > 0:
             raise ValueError("dynamics needs a positive density: give Material(..., rho=...)")
         self.model = model
@@ -57,6 +61,15 @@ class BeamSystem:
         fixed = np.unique(np.asarray(fixed, dtype=np.int64))
         if fixed.size and (fixed.min() < 0 or fixed.max() >= n_p):
             raise ValueError(f"fixed DOF indices must lie in [0, {n_p - 1}]")
+        self.motions = list(motions)
+        driven = [np.asarray(m.dofs, dtype=np.int64) for m in self.motions]
+        if driven:
+            all_driven = np.concatenate(driven)
+            if np.unique(all_driven).size != all_driven.size:
+                raise ValueError("two prescribed motions drive the same coordinates")
+            fixed = np.union1d(fixed, all_driven)
+        self._driven = driven
+        self._motion_t, self._motion_state = None, None
         self.fixed = fixed
         self.free = np.setdiff1d(np.arange(n_p), fixed)
         self.n = self.free.size
@@ -89,15 +102,36 @@ class BeamSystem:
         self.tangent_evaluations = 0
 
     # ------------------------------------------------------------ kinematics
-    def full(self, q: np.ndarray, v: np.ndarray | None = None):
-        """Reduced coordinates (and velocities) of the whole mesh from the free ones."""
+    def _motion(self, t):
+        """Values, velocities and accelerations of every driven coordinate at t (cached for the last t)."""
+        if self._motion_t != t:
+            self._motion_state = [m.state(t) for m in self.motions]
+            self._motion_t = t
+        return self._motion_state
+
+    def full(self, q: np.ndarray, v: np.ndarray | None = None, t: float = 0.0):
+        """Reduced coordinates (and velocities) of the whole mesh from the free ones at time t."""
         p = self.p_ref.copy()
         p[self.free] = q
+        states = self._motion(t) if self.motions else ()
+        for dofs, (x, _, _) in zip(self._driven, states):
+            p[dofs] = x
         if v is None:
             return p
         pd = np.zeros_like(p)
         pd[self.free] = v
+        for dofs, (_, xd, _) in zip(self._driven, states):
+            pd[dofs] = xd
         return p, pd
+
+    def _driven_accelerations(self, t):
+        """All reduced accelerations with the driven ones set (zeros elsewhere), or None without motions."""
+        if not self.motions:
+            return None
+        a = np.zeros(self.model.n_p)
+        for dofs, (_, _, xdd) in zip(self._driven, self._motion(t)):
+            a[dofs] = xdd
+        return a
 
     def initial_state(self, v0=None, p_start=None):
         """Free coordinates and velocities of the start state.
@@ -121,8 +155,8 @@ class BeamSystem:
             raise ValueError("initial state contains NaN or inf")
         return q0, v
 
-    def _kinematics(self, q, v):
-        p, pd = self.full(q, v)
+    def _kinematics(self, q, v, t=0.0):
+        p, pd = self.full(q, v, t)
         e, Bn, Hn = self.reduced.kinematics(p)
         if self.identity:
             return e, None, None, pd, None
@@ -152,14 +186,18 @@ class BeamSystem:
     # ------------------------------------------------------------ equations
     def acceleration(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> np.ndarray:
         """q'' from ``M_p q'' = B^T (F_ext - f_int - M gamma)`` (explicit integrators)."""
-        e, Bn, Hn, pdn, gamma = self._kinematics(q, v)
+        e, Bn, Hn, pdn, gamma = self._kinematics(q, v, t)
         f = self.model._assemble_vector(self._elastic(e, False))
         F = self.external_force(e, t)
+        a_d = self._driven_accelerations(t)
         if self.identity:
-            return self._mass_lu.solve((F - f)[self.free])
+            rhs = F - f if a_d is None else F - f - self.M @ a_d
+            return self._mass_lu.solve(rhs[self.free])
         R = f - F
         if gamma is not None:
             R = R + self.M @ gamma
+        if a_d is not None:  # the driven coordinates' own acceleration, B p''_driven
+            R = R + self.M @ np.einsum("kam,km->ka", Bn, self.layout.padded(a_d)).ravel()
         Mp = self.reduced.tangent(Bn, None, self.M_el)
         lu = BandedLU(self.assembler.band(Mp), self.assembler.kl, self.assembler.ku)
         return lu.solve(-self.reduced.reduce(Bn, R))
@@ -181,19 +219,23 @@ class BeamSystem:
         map) is left out (modified Newton).
         """
         if self.identity:
-            e = self.full(q)
+            e = self.full(q, None, t)
             out = self._elastic(e, tangent)
             fel, Kel = out if tangent else (out, None)
             r = self._M_free @ qdd + self.assembler.vector(fel) - self.external_force(e, t)[self.free]
+            a_d = self._driven_accelerations(t)
+            if a_d is not None:
+                r = r + (self.M @ a_d)[self.free]
             if not tangent:
                 return r
             nb = self._load_blocks(e, t, beta_p)
             return r, self.assembler.band(self.reduced.tangent(None, None, self.M_el + beta_p * Kel, None, nb))
-        e, Bn, Hn, pdn, gamma = self._kinematics(q, v)
+        e, Bn, Hn, pdn, gamma = self._kinematics(q, v, t)
         out = self._elastic(e, tangent)
         fel, Kel = out if tangent else (out, None)
         f = self.model._assemble_vector(fel)
-        pdd = np.zeros(self.model.n_p)
+        pdd = self._driven_accelerations(t)
+        pdd = np.zeros(self.model.n_p) if pdd is None else pdd
         pdd[self.free] = qdd
         pddn = self.layout.padded(pdd)
         edd = np.einsum("kam,km->ka", Bn, pddn).ravel()
@@ -221,9 +263,9 @@ class BeamSystem:
         """
         return self.layout.rotation_singularity(self.full(q), self.free) if self._has_rotations else None
 
-    def element_rotation_angles(self, q: np.ndarray) -> np.ndarray:
+    def element_rotation_angles(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
         """Angle (degrees) between the cross-section frames of each element's two nodes."""
-        e = self.ancf(q)
+        e = self.ancf(q, t)
         names = self.model.elem.dofnames
         E = e.reshape(self.layout.nnodes, -1, 3)
         a2, a3 = E[:, names.index("r_y")], E[:, names.index("r_z")]
@@ -236,9 +278,9 @@ class BeamSystem:
         return np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))
 
     # ------------------------------------------------------------ outputs
-    def velocities(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def velocities(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """ANCF coordinates and velocities ``e, e' = B p'`` of the whole mesh."""
-        p, pd = self.full(q, v)
+        p, pd = self.full(q, v, t)
         if self.identity:
             return p, pd
         e, Bn, _ = self.layout.evaluate_nodes(p, second=False)
@@ -246,13 +288,13 @@ class BeamSystem:
 
     def energies(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict:
         """Kinetic, strain and load potential energy (gravity, dead forces) and their sum (J)."""
-        e, ed = self.velocities(q, v)
+        e, ed = self.velocities(q, v, t)
         T = 0.5 * float(ed @ (self.M @ ed))
         U = self.model.strain_energy(e)
         V = self.loads.potential(e, t)
         return {"energy_kinetic": T, "energy_strain": U, "energy_potential": V, "energy_total": T + U + V}
 
-    def ancf(self, q: np.ndarray) -> np.ndarray:
-        """ANCF coordinates of the whole mesh from the free coordinates."""
-        p = self.full(q)
+    def ancf(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """ANCF coordinates of the whole mesh from the free coordinates (at time t, for driven nodes)."""
+        p = self.full(q, None, t)
         return p if self.identity else self.layout.to_ancf(p)

@@ -41,7 +41,7 @@ def record_run(system, out, t_end: float, dt_out: float, integrator: str, sensor
         def on_sample(t, row, q, v):
             history.write(t, row)
             if count[0] % frame_every == 0:
-                e = system.ancf(q)
+                e = system.ancf(q, t)
                 if frames is not None:
                     frames.write(t, e)
                 if gif:
@@ -66,6 +66,6 @@ def record_run(system, out, t_end: float, dt_out: float, integrator: str, sensor
         render_animation(out / "pendulum.gif", system.model, gif_states, gif_times, field=field)
     if png:
         from .render import render_static_png
-        render_static_png(out / "pendulum.png", system.model, system.ancf(result.q), field=field,
+        render_static_png(out / "pendulum.png", system.model, system.ancf(result.q, t_reached), field=field,
                           title=f"{title}, t = {t_reached:.3g} s" if title else f"t = {t_reached:.3g} s")
     return result, failure

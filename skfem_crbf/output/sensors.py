@@ -43,12 +43,12 @@ class NodePosition:
     def columns(self) -> dict[str, str]:
         return {f"{self.name}_{a}": self.unit for a in AXES}
 
-    def _position(self, system, q):
+    def _position(self, system, q, t):
         model = system.model
-        return model.node_position(system.ancf(q), model.nodes(self.node)[0])
+        return model.node_position(system.ancf(q, t), model.nodes(self.node)[0])
 
     def measure(self, system, q, v, t) -> dict[str, float]:
-        return dict(zip(self.columns(), self._position(system, q)))
+        return dict(zip(self.columns(), self._position(system, q, t)))
 
 
 class NodeDisplacement(NodePosition):
@@ -56,7 +56,7 @@ class NodeDisplacement(NodePosition):
 
     def measure(self, system, q, v, t) -> dict[str, float]:
         model = system.model
-        u = self._position(system, q) - model.node_position(model.e0, model.nodes(self.node)[0])
+        u = self._position(system, q, t) - model.node_position(model.e0, model.nodes(self.node)[0])
         return dict(zip(self.columns(), u))
 
 
@@ -78,7 +78,7 @@ class Strain:
         if self._model is not system.model:  # built on first use, for the model it measures
             self._model = system.model
             self._probe = StrainProbe(system.model, self.s, self.y, self.z)
-        eps = self._probe.strain(system.ancf(q))
+        eps = self._probe.strain(system.ancf(q, t))
         return dict(zip(self.columns(), (eps[0], 0.5 * eps[3], 0.5 * eps[4])))
 
 

@@ -52,7 +52,7 @@ class ElementRotationMonitor:
         self.warned = False
 
     def __call__(self, q: np.ndarray, t: float) -> None:
-        ang = self.system.element_rotation_angles(q)
+        ang = self.system.element_rotation_angles(q, t)
         el = int(np.argmax(ang))
         if ang[el] > self.worst[0]:
             self.worst = (float(ang[el]), el, float(t))

@@ -1,0 +1,108 @@
+"""Functions of time for loads and prescribed motions: value and first two derivatives.
+
+A time function is callable (its value) and has ``d1(t)``, ``d2(t)``;
+prescribed motions need all three so that positions, velocities and
+accelerations of the driven coordinates are consistent (a rheonomic
+constraint, not a jump).  Loads need only the value
+(:func:`skfem_crbf.forces.loads.scaled`).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+class TimeFunction:
+    """Base: ``f(t)``, ``d1(t)``, ``d2(t)``."""
+
+    def __call__(self, t: float) -> float:  # pragma: no cover - every subclass defines it
+        raise NotImplementedError
+
+    def d1(self, t: float) -> float:  # pragma: no cover
+        raise NotImplementedError
+
+    def d2(self, t: float) -> float:  # pragma: no cover
+        raise NotImplementedError
+
+
+class Constant(TimeFunction):
+    """``f(t) = c``."""
+
+    def __init__(self, c: float = 1.0):
+        self.c = float(c)
+
+    def __call__(self, t):
+        return self.c
+
+    def d1(self, t):
+        return 0.0
+
+    def d2(self, t):
+        return 0.0
+
+
+class Ramp(TimeFunction):
+    """0 before ``t0``, linear to ``value`` at ``t1``, constant after."""
+
+    def __init__(self, t0: float, t1: float, value: float = 1.0):
+        if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
+            raise ValueError(f"a ramp needs finite t0 < t1, got {t0!r}, {t1!r}")
+        self.t0, self.t1, self.value = float(t0), float(t1), float(value)
+
+    def __call__(self, t):
+        return self.value * float(np.clip((t - self.t0) / (self.t1 - self.t0), 0.0, 1.0))
+
+    def d1(self, t):
+        return self.value / (self.t1 - self.t0) if self.t0 < t < self.t1 else 0.0
+
+    def d2(self, t):
+        return 0.0
+
+
+class PiecewiseLinear(TimeFunction):
+    """Linear interpolation of a table ``(times, values)``, constant outside it."""
+
+    def __init__(self, times, values):
+        self.times, self.values = np.asarray(times, float), np.asarray(values, float)
+        if self.times.ndim != 1 or self.times.shape != self.values.shape or self.times.size < 2 \
+                or not np.all(np.diff(self.times) > 0) or not np.all(np.isfinite(self.values)):
+            raise ValueError("a piecewise-linear table needs increasing finite times and as many finite values")
+
+    def __call__(self, t):
+        return float(np.interp(t, self.times, self.values))
+
+    def d1(self, t):
+        k = np.searchsorted(self.times, t, side="right") - 1
+        if k < 0 or k >= self.times.size - 1:
+            return 0.0
+        return float((self.values[k + 1] - self.values[k]) / (self.times[k + 1] - self.times[k]))
+
+    def d2(self, t):
+        return 0.0
+
+
+class SpinUp(TimeFunction):
+    """The smooth spin-up angle of Simo & Vu-Quoc (1986, Part II).
+
+    ``theta = (w/T) (t^2/2 + (T/2pi)^2 (cos(2 pi t/T) - 1))`` for t <= T and
+    ``w (t - T/2)`` after: the angular velocity rises from 0 to ``w`` with
+    zero angular acceleration at both ends.
+    """
+
+    def __init__(self, T: float = 15.0, omega: float = 4.0):
+        if not (np.isfinite(T) and T > 0 and np.isfinite(omega)):
+            raise ValueError(f"spin-up needs T > 0 and a finite omega, got {T!r}, {omega!r}")
+        self.T, self.omega = float(T), float(omega)
+
+    def __call__(self, t):
+        T, w = self.T, self.omega
+        if t <= T:
+            return w / T * (0.5 * t * t + (T / (2 * np.pi)) ** 2 * (np.cos(2 * np.pi * t / T) - 1.0))
+        return w * (t - 0.5 * T)
+
+    def d1(self, t):
+        T, w = self.T, self.omega
+        return w / T * (t - T / (2 * np.pi) * np.sin(2 * np.pi * t / T)) if t <= T else w
+
+    def d2(self, t):
+        T, w = self.T, self.omega
+        return w / T * (1.0 - np.cos(2 * np.pi * t / T)) if t <= T else 0.0

@@ -1,0 +1,106 @@
+"""Prescribed motion: coordinates of nodes that follow given functions of time (a rheonomic constraint).
+
+A motion drives all reduced coordinates of some nodes.  It gives their
+values, velocities and accelerations at a time, consistent with each other
+(the integrators see a smooth constraint, not a jump).  The system treats
+the driven coordinates like fixed ones, with these values instead of the
+reference (:class:`~skfem_crbf.model.system.BeamSystem`).
+"""
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from ..forces.time_functions import TimeFunction
+from ..kinematics.geometry import finite_vector
+from ..kinematics.rotations import skew
+
+
+class Motion(Protocol):
+    """The motion protocol: ``dofs`` (reduced indices it drives) and ``state(t)``."""
+
+    dofs: np.ndarray
+
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Values, velocities and accelerations of ``dofs`` at time ``t``."""
+
+
+class RigidRotation:
+    """Nodes turned rigidly about a fixed axis by the angle ``angle(t)`` (e.g. a clamp on a rotating hub).
+
+    Positions turn about ``center``, gradients and section frames with them:
+    ``e(t) = R(theta) e0`` (about the centre for positions),
+    ``e' = theta' K e``, ``e'' = (theta'' K + theta'^2 K^2) e`` with
+    ``K = skew(axis)``.  For CRBF nodes the reduced velocities and
+    accelerations follow from ``e' = B p'`` and ``e'' = B p'' + gamma``
+    (B has full column rank for a rigid section, so the least-squares
+    solution is exact).
+
+    Parameters
+    ----------
+    model
+        The beam model.
+    nodes
+        Node selection (as :meth:`BeamModel.nodes`).
+    axis
+        Rotation axis (3,), normalised here.
+    angle
+        A :class:`~skfem_crbf.forces.time_functions.TimeFunction` with
+        ``angle(0) = 0`` (the motion starts at the reference).
+    center
+        A point on the axis.
+    names
+        Which of the nodes' coordinates are driven (names as in
+        :meth:`BeamModel.dofs`), default all of them.  A clamped face fixes
+        r, r_y, r_z (and CRBF rotations) but not r_x: driving r_x too also
+        holds the axial stretch at the root (an ANCF clamp's 2 % on the
+        centrifugal stretch of 8 elements, see ``tests/test_motion.py``).
+    """
+
+    def __init__(self, model, nodes, axis, angle: TimeFunction, center=(0.0, 0.0, 0.0), names=None):
+        axis = finite_vector(axis, "rotation axis")
+        if not np.linalg.norm(axis) > 0:
+            raise ValueError("the rotation axis must not be zero")
+        if not all(callable(getattr(angle, name, None)) for name in ("__call__", "d1", "d2")):
+            raise TypeError("angle must be a time function with value, d1 and d2 (skfem_crbf.forces.time_functions)")
+        if abs(angle(0.0)) > 1e-12:
+            raise ValueError(f"the prescribed angle must start at 0 (the reference), got {angle(0.0)!r}")
+        self.model, self.angle = model, angle
+        self.K = skew(axis / np.linalg.norm(axis))
+        self.center = finite_vector(center, "rotation centre")
+        self.nodes = model.nodes(nodes)
+        layout = model.layout
+        all_dofs = np.concatenate([layout.node_dofs(k) for k in self.nodes])
+        self.dofs = all_dofs if names is None else model.dofs(self.nodes, list(names))
+        self._pick = np.searchsorted(all_dofs, self.dofs)
+        ne = layout.ne
+        self._e0 = np.array([model.e0[k * ne:(k + 1) * ne] for k in self.nodes])  # (m, ne)
+        self._position = np.array([name == "r" for name in model.elem.dofnames])
+
+    def _ancf(self, t):
+        th, w, a = self.angle(t), self.angle.d1(t), self.angle.d2(t)
+        R = np.eye(3) + np.sin(th) * self.K + (1.0 - np.cos(th)) * (self.K @ self.K)
+        X = self._e0.reshape(len(self.nodes), -1, 3).copy()
+        X[:, self._position] -= self.center  # positions relative to the axis
+        Y = X @ R.T
+        e = Y.copy()
+        e[:, self._position] += self.center
+        ed = w * (Y @ self.K.T)
+        edd = Y @ (a * self.K + w * w * (self.K @ self.K)).T
+        return e.reshape(len(self.nodes), -1), ed.reshape(len(self.nodes), -1), edd.reshape(len(self.nodes), -1)
+
+    def state(self, t: float):
+        e, ed, edd = self._ancf(t)
+        layout = self.model.layout
+        p, v, acc = [], [], []
+        for i, k in enumerate(self.nodes):
+            m, A0 = layout.node_map(k)
+            pk = m.from_ancf(e[i][None, :], None if A0 is None else A0[None])[0]
+            _, B, H = m.evaluate(pk[None, :], second=True, A0=None if A0 is None else A0[None])
+            B = B[0]
+            vk = np.linalg.lstsq(B, ed[i], rcond=None)[0]
+            gamma = 0.0 if H is None else np.einsum("amn,m,n->a", H[0], vk, vk)
+            ak = np.linalg.lstsq(B, edd[i] - gamma, rcond=None)[0]
+            p.append(pk), v.append(vk), acc.append(ak)
+        return tuple(np.concatenate(x)[self._pick] for x in (p, v, acc))
