@@ -8,23 +8,26 @@ constraint, not a jump).  Loads need only the value
 """
 from __future__ import annotations
 
+from typing import Protocol, runtime_checkable
+
 import numpy as np
 
 
-class TimeFunction:
-    """Base: ``f(t)``, ``d1(t)``, ``d2(t)``."""
+@runtime_checkable
+class TimeFunction(Protocol):
+    """The protocol: ``f(t)``, ``d1(t)``, ``d2(t)`` (value, first and second derivative)."""
 
-    def __call__(self, t: float) -> float:  # pragma: no cover - every subclass defines it
-        raise NotImplementedError
+    def __call__(self, t: float) -> float:
+        """The value at t."""
 
-    def d1(self, t: float) -> float:  # pragma: no cover
-        raise NotImplementedError
+    def d1(self, t: float) -> float:
+        """The first derivative at t."""
 
-    def d2(self, t: float) -> float:  # pragma: no cover
-        raise NotImplementedError
+    def d2(self, t: float) -> float:
+        """The second derivative at t."""
 
 
-class Constant(TimeFunction):
+class Constant:
     """``f(t) = c``."""
 
     def __init__(self, c: float = 1.0):
@@ -40,7 +43,7 @@ class Constant(TimeFunction):
         return 0.0
 
 
-class Ramp(TimeFunction):
+class Ramp:
     """0 before ``t0``, linear to ``value`` at ``t1``, constant after."""
 
     def __init__(self, t0: float, t1: float, value: float = 1.0):
@@ -58,7 +61,7 @@ class Ramp(TimeFunction):
         return 0.0
 
 
-class PiecewiseLinear(TimeFunction):
+class PiecewiseLinear:
     """Linear interpolation of a table ``(times, values)``, constant outside it."""
 
     def __init__(self, times, values):
@@ -80,7 +83,7 @@ class PiecewiseLinear(TimeFunction):
         return 0.0
 
 
-class SpinUp(TimeFunction):
+class SpinUp:
     """The smooth spin-up angle of Simo & Vu-Quoc (1986, Part II).
 
     ``theta = (w/T) (t^2/2 + (T/2pi)^2 (cos(2 pi t/T) - 1))`` for t <= T and
