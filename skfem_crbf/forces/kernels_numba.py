@@ -10,7 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-_PAIRS = np.array([[0, 0], [1, 1], [2, 2], [0, 1], [0, 2], [1, 2]], dtype=np.int64)
+from .material import VOIGT_PAIRS
+
+_PAIRS = np.array(VOIGT_PAIRS, dtype=np.int64)  # numba sees it as a compile-time constant
 
 
 @njit(cache=True)
