@@ -14,10 +14,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .pages import dynamics, stability, validation
+from .pages import dynamics, locking, stability, validation
 from .pages.common import copy_charts, read_results, write_results
 
-PAGES = {"validation": validation, "dynamics": dynamics, "stability": stability}
+PAGES = {"validation": validation, "dynamics": dynamics, "stability": stability, "locking": locking}
 
 
 def make_page(name: str, docs: Path, work: Path, render_only: bool = False) -> Path:
