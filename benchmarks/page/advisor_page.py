@@ -5,12 +5,11 @@
 """
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 from benchmarks.advisor_sweep import comparison_table
-from skfem_crbf.studies.pages.common import fill_file
+from skfem_crbf.studies.pages.common import fill_file, page_main
 
 HERE = Path(__file__).resolve().parent
 
@@ -22,13 +21,8 @@ def page(results: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("json", help="the --json file of benchmarks.advisor_sweep")
-    ap.add_argument("--out", default="docs/advisor_results.md")
-    args = ap.parse_args(argv)
-    Path(args.out).write_text(page(json.loads(Path(args.json).read_text())))
-    print(f"wrote {args.out}")
-    return 0
+    return page_main(argv, __doc__.splitlines()[0], "the --json file of benchmarks.advisor_sweep",
+                     "docs/advisor_results.md", lambda path: page(json.loads(path.read_text())))
 
 
 if __name__ == "__main__":

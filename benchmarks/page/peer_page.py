@@ -9,13 +9,12 @@ computed from the JSON results.
 """
 from __future__ import annotations
 
-import argparse
 import json
 from fractions import Fraction
 from pathlib import Path
 
 from benchmarks.kernels import report_section
-from skfem_crbf.studies.pages.common import fill_file, sci
+from skfem_crbf.studies.pages.common import fill_file, sci, page_main
 
 HERE = Path(__file__).resolve().parent
 TITLES = {"thin": "thin pendulum", "thick": "thick pendulum", "cantilever": "large cantilever"}
@@ -188,13 +187,8 @@ def page(d: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("json", help="the --json file of benchmarks.exudyn_peer")
-    ap.add_argument("--out", default="docs/peer.md")
-    args = ap.parse_args(argv)
-    Path(args.out).write_text(page(json.loads(Path(args.json).read_text())))
-    print(f"wrote {args.out}")
-    return 0
+    return page_main(argv, __doc__.splitlines()[0], "the --json file of benchmarks.exudyn_peer",
+                     "docs/peer.md", lambda path: page(json.loads(path.read_text())))
 
 
 if __name__ == "__main__":

@@ -9,13 +9,14 @@ is computed from the JSON results.
 """
 from __future__ import annotations
 
-import argparse
 import datetime
 import json
 from pathlib import Path
 
+from skfem_crbf.elements.registry import ELEMENTS, element_spec
+
 from benchmarks.kernels import report_section
-from skfem_crbf.studies.pages.common import fill_file, sci
+from skfem_crbf.studies.pages.common import fill_file, sci, page_main
 
 HERE = Path(__file__).resolve().parent
 BENCHMARKS = ("kernels", "static", "quadrature", "pendulum", "profile_ancf24", "profile_crbf12")
@@ -188,9 +189,8 @@ def _kernel_fields(J: dict) -> dict:
     """Ranges quoted from the kernel benchmark."""
     F = {}
     K = J["kernels"]["results"]
-    kr = {(r["element"], r["model"], r["elements"]): r for r in K}
-    anc = [r for r in K if r["element"] in ("ancf24", "crbf18", "crbf14")]
-    lin = [r for r in K if r["element"] in ("linbeam18", "crbf12")]
+    anc = [r for r in K if element_spec(r["element"]).parent == "ancf24"]
+    lin = [r for r in K if element_spec(r["element"]).parent == "linbeam18"]
     F["k_f_ancf"] = rng([r["kernel_force_us_per_element"] for r in anc], "{:.1f}")
     F["k_f_lin"] = rng([r["kernel_force_us_per_element"] for r in lin], "{:.1f}")
     F["k_fk_ancf"] = rng([r["kernel_tangent_us_per_element"] for r in anc], "{:.1f}")
@@ -223,13 +223,14 @@ def _quadrature_fields(J: dict) -> dict:
     Q = J["quadrature"]["results"]
     qr = {(r["element"], r["model"], r["rule"]): r for r in Q}
     F["q_322_kernel"] = f"{qr[('ancf24', 'ecm', '3x2x2+3')]['kernel_speedup']:.1f}"
-    F["q_gram_ancf"] = rng([r["gram_tangent_us_per_element"] for r in Q if r["element"] in ("ancf24", "crbf18", "crbf14")],
+    F["q_gram_ancf"] = rng([r["gram_tangent_us_per_element"] for r in Q if element_spec(r["element"]).parent == "ancf24"],
                            "{:.1f}")
-    F["q_gram_lin"] = rng([r["gram_tangent_us_per_element"] for r in Q if r["element"] in ("linbeam18", "crbf12")],
+    F["q_gram_lin"] = rng([r["gram_tangent_us_per_element"] for r in Q if element_spec(r["element"]).parent == "linbeam18"],
                           "{:.1f}")
     F["q_solve_range"] = rng([r["cantilever_speedup"] for r in Q if r["rule"] != r["default_rule"]])
     F["q_setup_range"] = rng([r["gram_setup_us_per_element"] for r in Q], "{:.0f}")
-    ANC, LIN = ("ancf24", "crbf18", "crbf14"), ("linbeam18", "crbf12")
+    ANC = tuple(e for e, spec in ELEMENTS.items() if spec.parent == "ancf24")
+    LIN = tuple(e for e, spec in ELEMENTS.items() if spec.parent == "linbeam18")
     def chg(elements, rules, tables=("table4", "table5"), n=None, key="change_vs_default"):
         return max(abs(c[key]) for r in Q if r["element"] in elements and r["rule"] in rules
                    for c in r["cells"] if c["table"] in tables and (n is None or c["elements"] == n))
@@ -317,13 +318,8 @@ def page(results: Path) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("results", help="folder with the benchmarks' JSON files (run_all.sh)")
-    ap.add_argument("--out", default="docs/performance.md")
-    args = ap.parse_args(argv)
-    Path(args.out).write_text(page(Path(args.results)))
-    print(f"wrote {args.out}")
-    return 0
+    return page_main(argv, __doc__.splitlines()[0], "folder with the benchmarks' JSON files (run_all.sh)",
+                     "docs/performance.md", page)
 
 
 if __name__ == "__main__":

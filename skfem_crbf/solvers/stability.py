@@ -89,7 +89,7 @@ def describe_mode(model, free: np.ndarray, mode: np.ndarray) -> dict:
     ne = model.layout.ne
     frames = model.beam.frames
     u = np.array([frames[k].T @ model.node_position(de, k) for k in range(model.beam.nnodes)])
-    iy, iz = 3 * names.index("r_y"), 3 * names.index("r_z")
+    iy = 3 * names.index("r_y")
     twist = np.array([frames[k][:, 2] @ de[k * ne + iy:k * ne + iy + 3] for k in range(model.beam.nnodes)])
     trans = (u**2).sum(axis=0)
     tw = float((twist**2).sum()) * (0.5 * max(model.beam.width, model.beam.height)) ** 2

@@ -15,7 +15,7 @@ import argparse
 from pathlib import Path
 
 from .pages import dynamics, locking, stability, validation
-from .pages.common import copy_charts, read_results, write_results
+from .pages import common
 
 PAGES = {"validation": validation, "dynamics": dynamics, "stability": stability, "locking": locking}
 
@@ -24,20 +24,7 @@ def make_page(name: str, docs: Path, work: Path, render_only: bool = False) -> P
     """Collect (unless ``render_only``) and render one page; returns the page's path."""
     if name not in PAGES:
         raise ValueError(f"unknown page {name!r}; choose from {', '.join(PAGES)}")
-    page, work, docs = PAGES[name], Path(work), Path(docs)
-    results_path = work / f"{name}.json"
-    if not render_only:
-        work.mkdir(parents=True, exist_ok=True)
-        results = page.collect(work)
-        results["charts"] = copy_charts(work, docs, page.CHARTS)
-        write_results(results_path, results)
-    elif not results_path.exists():
-        raise FileNotFoundError(f"{results_path}: no results to render; run without --render-only first")
-    results = read_results(results_path)
-    results.pop("charts", None)
-    path = docs / f"{name}.md"
-    path.write_text(page.render(results))
-    return path
+    return common.make_page(PAGES[name], name, docs, work, render_only)
 
 
 def main(argv=None) -> int:

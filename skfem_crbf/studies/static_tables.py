@@ -14,7 +14,7 @@ import numpy as np
 
 from ..elements.registry import element_spec
 from ..output.tables import markdown_table, write_csv
-from .paper_data import paper_tables, static_cells
+from .paper_data import static_cells
 from ..scenes.paper import solve_cantilever
 
 TABLE_TITLES = {

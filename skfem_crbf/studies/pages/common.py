@@ -121,3 +121,38 @@ def number_range(values, spec: str) -> str:
     """``lo-hi`` of the formatted values (one value if both print the same)."""
     lo, hi = format(min(values), spec), format(max(values), spec)
     return lo if lo == hi else f"{lo}-{hi}"
+
+
+def make_page(page, name: str, docs, work, render_only: bool = False) -> Path:
+    """Collect a page's results (unless ``render_only``), copy its charts and render ``docs/<name>.md``.
+
+    ``page`` is a page module with ``collect(work)``, ``render(results)``
+    and ``CHARTS``; its results are kept in ``<work>/<name>.json``.
+    """
+    docs, work = Path(docs), Path(work)
+    results_path = work / f"{name}.json"
+    if not render_only:
+        work.mkdir(parents=True, exist_ok=True)
+        results = page.collect(work)
+        results["charts"] = copy_charts(work, docs, page.CHARTS)
+        write_results(results_path, results)
+    elif not results_path.exists():
+        raise FileNotFoundError(f"{results_path}: no results to render; run without --render-only first")
+    results = read_results(results_path)
+    results.pop("charts", None)
+    path = docs / f"{name}.md"
+    path.write_text(page.render(results))
+    return path
+
+
+def page_main(argv, description: str, source_help: str, default_out: str, build) -> int:
+    """The command of a page script: ``SOURCE [--out FILE]``, ``build(Path(SOURCE)) -> Markdown``."""
+    import argparse
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("source", help=source_help)
+    ap.add_argument("--out", default=default_out, help=f"the page to write (default: {default_out})")
+    args = ap.parse_args(argv)
+    Path(args.out).write_text(build(Path(args.source)))
+    print(f"wrote {args.out}")
+    return 0
+

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ from ...output.tables import markdown_table
 from ...scenes.locking import BEND, BEND_PUBLISHED, ROLLUP
 from ...scenes.paper import CANTILEVER, PENDULUM
 from .. import locking as study
-from .common import copy_charts, fill, fmt, machine_stamp, number_range, read_results, sci, stamp, write_results
+from .common import fill, fmt, machine_stamp, make_page, number_range, sci, stamp
 
 SCENES = ("rollup", "bend", "cantilever", "pendulum")
 CHARTS = tuple(f"locking_{s}_{x}.png" for s in SCENES for x in ("elements", "time"))
@@ -260,7 +261,7 @@ def _cost(results: dict) -> dict:
     n = rows[0]["elements"] if rows else 0
     verdict = ("costs the same with either option, to timing noise" if max(ratios) <= COST_NOISE
                else f"costs up to {max(ratios):.2f} times as much with `selective`")
-    sentence = ((f"The Gram form of every element has the same size with both options"
+    sentence = (("The Gram form of every element has the same size with both options"
                  if len(same) == len(rows) else
                  f"The Gram form has the same size with both options for {', '.join(map(_name, same)) or 'none'}")
                 + f". `selective` only adds rules, which are integrated once into that form. An evaluation of "
@@ -334,21 +335,8 @@ def render(results: dict) -> str:
 
 
 def make(docs: Path, work: Path, render_only: bool = False) -> Path:
-    """Collect (unless ``render_only``), copy the charts and render, as ``docs_pages.make_page`` does."""
-    docs, work = Path(docs), Path(work)
-    path = work / "locking.json"
-    if not render_only:
-        work.mkdir(parents=True, exist_ok=True)
-        results = collect(work)
-        results["charts"] = copy_charts(work, docs, CHARTS)
-        write_results(path, results)
-    elif not path.exists():
-        raise FileNotFoundError(f"{path}: no results to render; run without --render-only first")
-    results = read_results(path)
-    results.pop("charts", None)
-    out = docs / "locking.md"
-    out.write_text(render(results))
-    return out
+    """Collect (unless ``render_only``), copy the charts and render ``docs/locking.md``."""
+    return make_page(sys.modules[__name__], "locking", docs, work, render_only)
 
 
 def main(argv=None) -> int:
