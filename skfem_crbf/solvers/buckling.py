@@ -74,19 +74,19 @@ def _lowest_mode(model, loads, free, p, lam, t):
     return V[:, 0]
 
 
-def buckled_branch(model, loads, fixed, result: StaticResult, amplitude: float = 0.01, sign: float = 1.0,
+def buckled_branch(model, loads, fixed, result: StaticResult, amplitudes=(0.01, 0.05, 0.2),
                    **options) -> StaticResult:
     """Follow the buckled branch: perturb an unstable equilibrium along its lowest mode and solve again.
 
     The state is moved along the tangent's lowest eigenvector so that the
-    largest nodal translation is ``amplitude`` times the beam length
-    (``sign`` picks the side) and the full load is solved from there.
+    largest nodal translation is ``amplitude`` times the beam length, and
+    the full load is solved from there; the amplitudes are tried in turn,
+    each on both sides, until the solve lands on a stable equilibrium.
 
     Raises
     ------
     StaticSolveError
-        If the solve fails, or returns to an unstable equilibrium (no stable
-        buckled branch found from that perturbation).
+        If no perturbation leads to a stable equilibrium.
     """
     if result.stable:
         raise ValueError("the equilibrium is stable: there is no buckled branch to follow")
@@ -99,10 +99,15 @@ def buckled_branch(model, loads, fixed, result: StaticResult, amplitude: float =
     de = model.layout.evaluate(model.p0)[1] @ dp
     reach = max(np.abs(model.node_position(de, k)).max() for k in range(model.beam.nnodes))
     length = float(np.ptp(model.beam.mesh.p[0]))
-    p_start = result.p + np.sign(sign) * amplitude * length / reach * dp
     options.setdefault("load_steps", 1)
-    res = solve_static(model, base, fixed, p_start=p_start, **options)
-    if not res.stable:
-        raise StaticSolveError("the perturbed solve returned to an unstable equilibrium: no stable buckled "
-                               "branch found (try a larger amplitude)", p=res.p, load_factor=1.0)
-    return res
+    for amplitude in amplitudes:
+        for sign in (1.0, -1.0):
+            try:
+                res = solve_static(model, base, fixed, p_start=result.p + sign * amplitude * length / reach * dp,
+                                   **options)
+            except StaticSolveError:
+                continue
+            if res.stable:
+                return res
+    raise StaticSolveError(f"no stable buckled equilibrium found from perturbations of {amplitudes} L along the "
+                           "buckling mode", p=result.p, load_factor=1.0)

@@ -97,7 +97,7 @@ def describe_mode(model, free: np.ndarray, mode: np.ndarray) -> dict:
     share = trans / total if total > 0 else trans
     twist_share = tw / total if total > 0 else 0.0
     axis = ("axial", "in the load plane (d2)", "out of the load plane (d3)")[int(np.argmax(share))]
-    label = f"lateral-torsional ({axis} with twist)" if axis.startswith("out") and twist_share > 0.01 \
+    label = f"lateral-torsional ({axis} with twist)" if axis.startswith("out") and twist_share > 1e-3 \
         else f"flexural, {axis}" if not axis.startswith("axial") else axis
     return {"translation_share": dict(zip(("axial", "d2", "d3"), np.round(share, 4).tolist())),
             "twist_share": round(float(twist_share), 4), "label": label}

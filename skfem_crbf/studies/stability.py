@@ -6,9 +6,11 @@
 (b) the stable step and force evaluations of explicit Adams against
     implicit generalized-alpha versus the number of elements;
 (c) long (20 s) runs: energy drift per integrator and element;
-(d) locking: GCM against ECM tip deflection versus elements and slenderness.
+(d) locking: GCM against ECM tip deflection versus elements and slenderness;
+(e) static stability: the paper's large-load cantilever is past lateral-torsional
+    buckling; its critical load, mode, and both branches (primary and buckled).
 
-``python -m skfem_crbf.studies.stability --out DIR [--parts a b c d] [--quick]``
+``python -m skfem_crbf.studies.stability --out DIR [--parts a b c d e] [--quick]``
 """
 from __future__ import annotations
 
@@ -191,10 +193,51 @@ def locking(out: Path, slenderness=(4, 10, 30, 100, 300, 1000), counts=(1, 2, 4,
     return rows
 
 
-PARTS = {"a": z_pendulum, "b": stable_steps, "c": energy_drift, "d": locking}
+#: (e) element and elastic model of the buckling cases (10 elements, the paper's large load)
+BUCKLING_CASES = (("ancf24", "ecm"), ("ancf24", "gcm"), ("crbf18", "ecm"), ("linbeam18", "ecm"))
 
 
-def run_stability_study(out, parts=("a", "b", "c", "d"), quick: bool = False) -> dict:
+def static_buckling(out: Path, cases=BUCKLING_CASES, elements: int = 10) -> list[dict]:
+    """Primary and buckled equilibria of the paper's large-load cantilever; chart ``stability_buckling.png``."""
+    from ..scenes.paper import LARGE_LOAD, solve_cantilever
+    rows, shapes = [], {}
+    for element, model in cases:
+        prim = solve_cantilever(element, elements, LARGE_LOAD, model, critical=True)
+        buck = solve_cantilever(element, elements, LARGE_LOAD, model, branch="buckled")
+        rows.append({"element": element, "model": model, "elements": elements, "load_N": LARGE_LOAD,
+                     "primary_stable": prim["stable"], "negative_eigenvalues": prim["negative_eigenvalues"],
+                     "critical_load_N": prim.get("critical_load_N"),
+                     "mode": prim.get("buckling_mode", {}).get("label", ""),
+                     "primary_tip_y": prim["tip_displacement"][1], "primary_tip_z": prim["tip_displacement"][2],
+                     "buckled_stable": buck["stable"], "branch": buck["branch"],
+                     "buckled_tip_x": buck["tip_displacement"][0], "buckled_tip_y": buck["tip_displacement"][1],
+                     "buckled_tip_z": buck["tip_displacement"][2]})
+        if (element, model) == cases[0]:
+            shapes = {name: _centreline(r) for name, r in (("primary", prim), ("buckled", buck))}
+    write_csv(out / "stability_buckling.csv", rows)
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
+    for name, style in (("primary", "--"), ("buckled", "-")):
+        X = shapes[name]
+        axes[0].plot(X[:, 0], X[:, 1], style, marker="o", ms=3, label=f"{name} branch")
+        axes[1].plot(X[:, 0], X[:, 2], style, marker="o", ms=3, label=f"{name} branch")
+    el, model = cases[0]
+    for ax, (lab, title) in zip(axes, (("y (m)", "side view (load plane)"), ("z (m)", "top view (out of plane)"))):
+        ax.set(xlabel="x (m)", ylabel=lab, title=title)
+    fig.suptitle(f"{element_spec(el).display_name} {model.upper()}, {elements} elements, P = {LARGE_LOAD:g} N")
+    save_chart(fig, list(axes), out / "stability_buckling.png")
+    return rows
+
+
+def _centreline(result: dict) -> np.ndarray:
+    m, e = result["_model"], result["_result"].e
+    return np.array([m.node_position(e, k) for k in range(m.beam.nnodes)])
+
+
+PARTS = {"a": z_pendulum, "b": stable_steps, "c": energy_drift, "d": locking, "e": static_buckling}
+
+
+def run_stability_study(out, parts=tuple(PARTS), quick: bool = False) -> dict:
     """Run the chosen parts into ``out``; ``quick`` uses coarser meshes and shorter runs."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -206,7 +249,8 @@ def run_stability_study(out, parts=("a", "b", "c", "d"), quick: bool = False) ->
             kw = {"a": {"counts": {"ancf24": 10, "crbf18": 10, "crbf12": 20}},
                   "b": {"counts": (1, 5, 15), "presets": ("thin",)},
                   "c": {"t_end": 5.0, "elements": ("ancf24", "crbf18")},
-                  "d": {"slenderness": (4, 100, 1000), "counts": (1, 4, 16)}}[p]
+                  "d": {"slenderness": (4, 100, 1000), "counts": (1, 4, 16)},
+                  "e": {"cases": BUCKLING_CASES[:1]}}[p]
         else:
             kw = {}
         results[p] = PARTS[p](out, **kw)

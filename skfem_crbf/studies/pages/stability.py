@@ -8,12 +8,14 @@ import numpy as np
 
 from ...elements.registry import element_spec
 from ...kinematics.rotations import EulerXYZ
+from ...scenes.paper import CANTILEVER
 from ...solvers.genalpha import GeneralizedAlpha
 from .. import stability as study
 from ..dynamics import REFERENCE
 from .common import defaults, fill, machine_stamp, rows_table, stamp
 
-CHARTS = ("stability_z_pendulum.png", "stability_steps.png", "stability_energy.png", "stability_locking.png")
+CHARTS = ("stability_z_pendulum.png", "stability_steps.png", "stability_energy.png", "stability_locking.png",
+          "stability_buckling.png")
 #: the failure messages are cut to this length in the table
 MESSAGE_CHARS = 90
 #: the locking table shows these meshes (the chart has them all)
@@ -72,4 +74,13 @@ def render(results: dict) -> str:
         "rho_inf": f"{results['rho_inf']:g}",
         "gcm_stiffer": f"{100 * (1 - float(np.mean(gcm))):.0f}",
         "finest": finest,
+        "aspect": f"{CANTILEVER['width'] / CANTILEVER['height']:g}",
+        "buckling_load": f"{parts['e'][0]['load_N']:.3g}", "buckling_elements": parts["e"][0]["elements"],
+        "buckling_table": rows_table(
+            [{**r, "element": element_spec(r["element"]).display_name, "model": r["model"].upper()}
+             for r in parts["e"]],
+            ["element", "model", "critical_load_N", "mode", "primary_stable", "primary_tip_y", "buckled_stable",
+             "buckled_tip_x", "buckled_tip_y", "buckled_tip_z"],
+            {"critical_load_N": ".4g", "primary_tip_y": ".4f", "buckled_tip_x": ".4f", "buckled_tip_y": ".4f",
+             "buckled_tip_z": ".4f"}),
     })
