@@ -227,3 +227,22 @@ def test_render_animation_gif_frames(cantilever, tmp_path):
             frames.append(np.asarray(gif.convert("RGB")))
     assert all(_not_blank(f)[0] > 0.02 for f in frames)
     assert np.any(frames[0] != frames[2])
+
+
+def test_slender_beams_are_drawn_with_a_magnified_section():
+    # the thin pendulum's 2 cm section is drawn at least 4 % of its 1 m length; the centreline stays put
+    import numpy as np
+    from skfem_crbf.output.fields import beam_grid
+    from skfem_crbf.output.render import MIN_SECTION_FRACTION, _magnify_section, section_scale_for
+    from skfem_crbf.scenes.paper import pendulum_system
+    m = pendulum_system("ancf24", 4, "thin").model
+    scale = section_scale_for(m)
+    assert scale == pytest.approx(MIN_SECTION_FRACTION * 1.0 / 0.02)
+    grid = beam_grid(m)
+    pts = _magnify_section(grid, grid.reference, scale).reshape(-1, grid.section_y.size, 3)
+    ref = grid.reference.reshape(pts.shape)
+    np.testing.assert_allclose(pts[:, grid.centroid], ref[:, grid.centroid])
+    width = np.ptp(pts[0, :, 1])
+    assert width == pytest.approx(scale * 0.02)
+    with pytest.raises(ValueError, match="section_scale"):
+        section_scale_for(m, 0.0)

@@ -83,7 +83,7 @@ def _add_scene(plotter: pv.Plotter, grid: BeamGrid, solid: pv.UnstructuredGrid, 
                      name="beam")
 
 
-def _reference_edges(grid: BeamGrid) -> pv.PolyData:
+def _reference_edges(grid: BeamGrid, scale: float = 1.0) -> pv.PolyData:
     """Outline of the undeformed beam: the four corner edges and the section at every node."""
     ny, nz, nsec = grid.ny, grid.nz, grid.nsec
     corners = np.array([0, (ny - 1) * nz, ny * nz - 1, nz - 1])  # counter-clockwise in (y, z)
@@ -94,13 +94,47 @@ def _reference_edges(grid: BeamGrid) -> pv.PolyData:
     segments.append(np.stack([ring, np.roll(ring, -1, axis=1)], axis=-1).reshape(-1, 2))
     seg = np.concatenate(segments)
     lines = np.column_stack([np.full(len(seg), 2), seg]).ravel()
-    return pv.PolyData(grid.reference, lines=lines)
+    return pv.PolyData(_magnify_section(grid, grid.reference, scale), lines=lines)
 
 
 def _bounds(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
     """Box (2, 3) around the drawn points and the undeformed outline."""
     return np.array([np.minimum(points.min(0), reference.min(0)),
                      np.maximum(points.max(0), reference.max(0))])
+
+
+#: slender beams are drawn with the section magnified to at least this fraction of the length
+MIN_SECTION_FRACTION = 0.04
+
+
+def section_scale_for(model, section_scale: float | None = None) -> float:
+    """Drawing magnification of the cross-section: given, or automatic for slender beams.
+
+    A 2 cm section on a 1 m pendulum is a line on screen and its colours
+    cannot be seen; by default the section is drawn at least
+    :data:`MIN_SECTION_FRACTION` of the beam length wide (the positions of
+    the centreline and the field values are not changed).
+    """
+    if section_scale is not None:
+        if not (np.isfinite(section_scale) and section_scale > 0):
+            raise ValueError(f"section_scale must be a finite factor > 0, got {section_scale!r}")
+        return float(section_scale)
+    beam = model.beam
+    length = float(np.ptp(beam.mesh.p[0]))
+    return max(1.0, MIN_SECTION_FRACTION * length / max(beam.width, beam.height))
+
+
+def _magnify_section(grid: BeamGrid, points: np.ndarray, scale: float) -> np.ndarray:
+    """Points with each station's section spread about its centroid by ``scale``."""
+    if scale == 1.0:
+        return points
+    P = points.reshape(-1, grid.section_y.size, 3)
+    centre = P[:, grid.centroid:grid.centroid + 1, :]
+    return (centre + scale * (P - centre)).reshape(points.shape)
+
+
+def _scale_note(scale: float) -> str:
+    return f"  (section drawn x{scale:.3g})" if scale != 1.0 else ""
 
 
 def _symmetric_clim(field: str, values: np.ndarray):
@@ -113,7 +147,8 @@ def _symmetric_clim(field: str, values: np.ndarray):
 
 
 def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_size=(1200, 700), *,
-                      grid: BeamGrid | None = None, title: str | None = None, warp: float = 1.0) -> Path:
+                      grid: BeamGrid | None = None, title: str | None = None, warp: float = 1.0,
+                      section_scale: float | None = None) -> Path:
     """Render the deformed beam ``e`` coloured by ``field`` to a PNG file.
 
     Parameters
@@ -137,6 +172,9 @@ def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_
         Displacement magnification of the drawn shape (the colours are the
         true field values); e.g. ``warp=200`` makes the 0.8 mm tip
         deflection of the small-load cantilever visible.
+    section_scale
+        Magnification of the drawn cross-section (default:
+        :func:`section_scale_for`, automatic for slender beams).
 
     Returns
     -------
@@ -148,18 +186,20 @@ def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_
         raise ValueError(f"warp must be a finite factor > 0, got {warp!r}")
     grid = beam_grid(model) if grid is None else grid
     values = grid.evaluate(e)
-    shape = grid.reference + warp * values["displacement"]
+    scale = section_scale_for(model, section_scale)
+    shape = _magnify_section(grid, grid.reference + warp * values["displacement"], scale)
+    reference = _reference_edges(grid, scale)
     solid = _solid(grid, shape)
     solid.point_data[field] = _scalars(values[field])
     plotter = pv.Plotter(off_screen=True, window_size=tuple(window_size))
     try:
         plotter.set_background(_BACKGROUND)
-        _add_scene(plotter, grid, solid, _reference_edges(grid), field,
-                   _symmetric_clim(field, solid.point_data[field]))
+        _add_scene(plotter, grid, solid, reference, field, _symmetric_clim(field, solid.point_data[field]))
         if title is None:
             title = getattr(model, "display_name", "") + (f"  (shape x{warp:g})" if warp != 1 else "")
+        title += _scale_note(scale)
         plotter.add_text(title, position="upper_left", font_size=12, color="black")
-        _camera(plotter, grid, _bounds(shape, grid.reference))
+        _camera(plotter, grid, _bounds(shape, reference.points))
         path = Path(path)
         plotter.screenshot(str(path))
     finally:
@@ -169,7 +209,7 @@ def render_static_png(path, model, e: np.ndarray, field: str = "eps_xx", window_
 
 def render_animation(path, model, states, times, field: str = "eps_xx", window_size=(1000, 600), *,
                      fps: float = 10.0, clim=None, grid: BeamGrid | None = None,
-                     label: str = "t = {t:.4g} s") -> Path:
+                     label: str = "t = {t:.4g} s", section_scale: float | None = None) -> Path:
     """Write an animated GIF of a sequence of ANCF states.
 
     The camera and the colour range are fixed over all frames (computed
@@ -199,6 +239,9 @@ def render_animation(path, model, states, times, field: str = "eps_xx", window_s
         Frame caption after the element name, formatted with ``t`` (the
         frame's entry of ``times``); e.g. ``"P = {t:.1f} MN"`` for a load
         series.
+    section_scale
+        Magnification of the drawn cross-section (default: automatic for
+        slender beams, :func:`section_scale_for`).
     """
     from PIL import Image
 
@@ -216,7 +259,9 @@ def render_animation(path, model, states, times, field: str = "eps_xx", window_s
         raise ValueError(f"label must be a format string using only {{t}}, got {label!r}") from exc
     grid = beam_grid(model) if grid is None else grid
     frames = [grid.evaluate(s) for s in states]
-    positions = np.stack([f["position"] for f in frames])
+    scale = section_scale_for(model, section_scale)
+    positions = np.stack([_magnify_section(grid, f["position"], scale) for f in frames])
+    reference = _reference_edges(grid, scale)
     scalars = np.stack([_scalars(f[field]) for f in frames])
     clim = _symmetric_clim(field, scalars) if clim is None else tuple(clim)
 
@@ -226,15 +271,15 @@ def render_animation(path, model, states, times, field: str = "eps_xx", window_s
     images = []
     try:
         plotter.set_background(_BACKGROUND)
-        _add_scene(plotter, grid, solid, _reference_edges(grid), field, clim)
+        _add_scene(plotter, grid, solid, reference, field, clim)
         caption = plotter.add_text("", position="upper_left", font_size=12, color="black")
-        _camera(plotter, grid, _bounds(positions.reshape(-1, 3), grid.reference))
+        _camera(plotter, grid, _bounds(positions.reshape(-1, 3), reference.points))
         for t, pts, val in zip(times, positions, scalars):
             # update the arrays in place: the actors, camera and colour map stay
             solid.points[:] = pts
             solid.point_data[field][:] = val
             solid.Modified()
-            caption.SetText(2, f"{getattr(model, 'display_name', '')}  {label.format(t=t)}")  # 2: upper left
+            caption.SetText(2, f"{getattr(model, 'display_name', '')}  {label.format(t=t)}{_scale_note(scale)}")
             plotter.render()
             images.append(Image.fromarray(plotter.screenshot(return_img=True)))
     finally:
