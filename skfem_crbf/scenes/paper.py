@@ -137,6 +137,11 @@ def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "t
     return BeamSystem(m, m.spherical_joint(0), loads=gravity(m, g))
 
 
+def paper_units() -> dict:
+    """Unit of every column of the paper's outputs (:func:`paper_sensors`)."""
+    return {k: u for s in (NodeDisplacement(0, "tip"), Strain(0.0), Energy()) for k, u in s.columns().items()}
+
+
 def paper_sensors(system: BeamSystem) -> list:
     """The paper's outputs: tip displacement (``tip_x``, ...), centre strains (``eps_xx``, ...), energies.
 

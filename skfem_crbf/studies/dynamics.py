@@ -15,6 +15,7 @@ import numpy as np
 from ..elements.registry import ELEMENTS, element_spec
 from ..output.charts import pyplot, save_chart
 from ..output.tables import markdown_table, write_csv
+from ..scenes.paper import paper_units
 from .cases import nrmse, run_case
 from .paper_data import paper_tables
 
@@ -109,7 +110,7 @@ def _overlay_charts(out, preset, ref, finest):
                 label=f"reference ANCF24 n={ref['case']['elements']}")
         for (el, integ), (n, r) in finest.items():
             ax.plot(r["times"], r["history"][q], lw=1, label=f"{element_spec(el).display_name} n={n} ({integ})")
-        ax.set(xlabel="time (s)", ylabel=q, title=f"{preset} pendulum: {q} at the finest meshes")
+        ax.set(xlabel="time (s)", ylabel=f"{q} ({paper_units()[q]})", title=f"{preset} pendulum: {q} at the finest meshes")
         save_chart(fig, ax, out / f"history_{preset}_{q}.png")
 
 

@@ -63,7 +63,7 @@ def z_pendulum(out: Path, counts: dict = Z_COUNTS, rotations=("euler_xyz", "rota
         ax.text(i, r["t_reached"] + 0.03, txt, ha="center", fontsize=7)
     ax.set_xticks(range(len(rows)), labels, fontsize=7)
     ax.set(ylabel="simulated time reached (s)", ylim=(0, 2.3),
-           title="thin pendulum in the X-Z plane: green finished (label: tip-X NRMSE), red stopped")
+           title="thin pendulum in the X-Z plane\ngreen: finished (label: tip-X NRMSE), red: stopped")
     save_chart(fig, ax, out / "stability_z_pendulum.png", legend=False)
     return rows
 
@@ -106,7 +106,8 @@ def stable_steps(out: Path, counts=(1, 5, 15, 25, 55), presets=("thin", "thick")
             axes[1].loglog(n, [r["adams_force_evaluations_per_s"] for r in sel], "o" + ls, label=f"adams {el} {preset}")
             axes[1].loglog(n, [r["genalpha_force_evaluations_per_s"] for r in sel], "s" + ls, alpha=0.6,
                            label=f"genalpha {el} {preset}")
-    axes[0].set(xlabel="elements", ylabel="step (s)", title="Adams mean (stable) step vs generalized-alpha step")
+    axes[0].set(xlabel="elements", ylabel="step (s)",
+                title="Adams mean (stable) step vs generalized-alpha step\n(curves as in the legend on the right)")
     axes[1].set(xlabel="elements", ylabel="force + tangent evaluations per simulated s")
     axes[1].legend(fontsize=6, ncol=2)  # one legend for both panels (same curves)
     save_chart(fig, list(axes), out / "stability_steps.png", legend=False)
