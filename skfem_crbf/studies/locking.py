@@ -196,10 +196,11 @@ def cantilever_study(cache=None, loads=(SMALL_LOAD, LARGE_LOAD), elements=None, 
 
 def _pendulum_run(cache, element: str, n: int, integration: str, t_end: float, options: dict) -> dict:
     def compute():
-        run_pendulum(element, 1, "thin", 0.02, model=MODEL, model_options={"integration": integration})  # warm-up
+        run_pendulum(element, 1, "thin", 0.02, model=MODEL, model_options={"integration": integration},
+                     rotation_warning=False)  # warm-up
         t0 = time.perf_counter()
         try:
-            _, res = run_pendulum(element, n, "thin", t_end, model=MODEL,
+            _, res = run_pendulum(element, n, "thin", t_end, model=MODEL, rotation_warning=False,
                                   model_options={"integration": integration}, **options)
         except IntegrationError as exc:
             res = exc.result
