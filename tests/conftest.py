@@ -8,6 +8,18 @@ import pytest
 warnings.filterwarnings("ignore", message="Unable to calculate global DOF locations")
 
 
+def pytest_addoption(parser):
+    parser.addoption("--fuzz-cases", type=int, default=None, metavar="N",
+                     help="cases of the seeded fuzz test of bad input (tests/test_fuzz.py); default 600")
+
+
+@pytest.fixture
+def fuzz_cases(request):
+    """Total number of fuzz cases (``--fuzz-cases N``; the default run takes 600)."""
+    n = request.config.getoption("--fuzz-cases")
+    return 600 if n is None else n
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261213)

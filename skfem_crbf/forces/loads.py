@@ -136,7 +136,11 @@ def scaled(load: Load, fn: Callable[[float], float]) -> TimeScaled:
 
 
 def _node_offset(model, node) -> int:
-    return int(model.nodes(node)[0]) * model.layout.ne
+    nodes = model.nodes(node)
+    if nodes.size != 1:
+        raise ValueError(f"a point load or moment acts at one node, got the selection {node!r} "
+                         f"({nodes.size} nodes); add one load per node")
+    return int(nodes[0]) * model.layout.ne
 
 
 def point_load(model, node: int, force) -> AffineLoad:

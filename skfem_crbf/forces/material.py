@@ -5,10 +5,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..kinematics.checks import check_positive, check_real
+
 #: Voigt order used throughout: xx, yy, zz, 2xy, 2xz, 2yz (paper Eq. 25).
 VOIGT_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 
 MODELS = ("gcm", "ecm")
+
+#: Young's modulus and density a material may have (in any consistent units): far
+#: beyond, products with squared strains of a Newton iterate leave the floating-point
+#: range and a solver can stop on round-off instead of an equilibrium
+MODULUS_RANGE = (1e-100, 1e100)
 
 
 @dataclass(frozen=True)
@@ -18,11 +25,11 @@ class Material:
     Parameters
     ----------
     E
-        Young's modulus in Pa, > 0.
+        Young's modulus in Pa, in [1e-100, 1e100] (:data:`MODULUS_RANGE`).
     nu
         Poisson ratio, in (-1, 0.5).
     rho
-        Density in kg/m^3, >= 0 (only needed for mass and gravity).
+        Density in kg/m^3: 0 or in [1e-100, 1e100] (only needed for mass and gravity).
     """
 
     E: float
@@ -31,15 +38,19 @@ class Material:
 
     def __post_init__(self):
         for name in ("E", "nu", "rho"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float, np.floating, np.integer)) or not np.isfinite(v):
-                raise ValueError(f"Material: {name} must be a finite number, got {v!r}")
+            check_real(getattr(self, name), f"Material: {name}")
+        lo, hi = MODULUS_RANGE
         if self.E <= 0:
             raise ValueError(f"Material: Young's modulus E must be > 0, got {self.E}")
+        if not lo <= self.E <= hi:
+            raise ValueError(f"Material: Young's modulus E must lie between {lo:g} and {hi:g} "
+                             f"(choose units that bring it nearer 1), got {self.E}")
         if not -1.0 < self.nu < 0.5:
             raise ValueError(f"Material: Poisson ratio nu must lie in (-1, 0.5), got {self.nu}")
         if self.rho < 0:
             raise ValueError(f"Material: density rho must be >= 0, got {self.rho}")
+        if self.rho != 0 and not lo <= self.rho <= hi:
+            raise ValueError(f"Material: density rho must be 0 or lie between {lo:g} and {hi:g}, got {self.rho}")
 
     @property
     def lam(self) -> float:
@@ -80,9 +91,10 @@ def ecm_split(material: Material, k2: float = 5 / 6, k3: float = 5 / 6):
     D0, Dv : ndarray
         Two (6, 6) matrices.
     """
+    if not isinstance(material, Material):
+        raise ValueError(f"ecm_split needs a Material, got {material!r}")
     for name, k in (("k2", k2), ("k3", k3)):
-        if not np.isfinite(k) or k <= 0:
-            raise ValueError(f"shear correction factor {name} must be > 0, got {k}")
+        check_positive(k, f"shear correction factor {name}", high=1e3)
     G = material.mu
     D0 = np.diag([material.E, material.E, material.E, k2 * G, k3 * G, G])
     Dv = np.zeros((6, 6))

@@ -15,24 +15,62 @@ from dataclasses import dataclass
 import numpy as np
 from skfem import MeshLine1
 
+from .checks import ELEMENT_BYTES, check_count, check_memory, check_positive, check_real
+
+#: lengths (m) a beam may have: fourth powers of them enter the section integrals and
+#: must stay far from the floating-point range
+LENGTH_RANGE = (1e-30, 1e30)
+#: a reference point farther than this many beam lengths from the origin leaves the
+#: displacements below the round-off of the coordinates (1e-10 of the length at 1e6)
+MAX_OFFSET = 1e6
+
 
 def finite_vector(v, name: str) -> np.ndarray:
     """``v`` as a float 3-vector, or a ValueError naming ``name``."""
-    v = np.asarray(v, dtype=float)
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (3,) or not np.all(np.isfinite(a)) or \
+            np.asarray(v).dtype == bool or isinstance(v, (str, bytes)):
         raise ValueError(f"{name} must be three finite numbers, got {v!r}")
-    return v
+    return a
+
+
+def _norm(v) -> float:
+    with np.errstate(over="ignore", under="ignore"):  # extreme vectors are rescaled by the caller
+        return float(np.linalg.norm(v))
+
+
+def _unit(v, name):
+    """``v / |v|`` without under- or overflow of the norm; a ValueError for a zero vector."""
+    norm = _norm(v)
+    if not 1e-150 < norm < 1e150:  # rescale only where the plain norm would lose digits
+        if not np.any(v):
+            raise ValueError(f"{name} must be non-zero, got {v.tolist()}")
+        v = v / np.max(np.abs(v))
+        norm = np.linalg.norm(v)
+    return v / norm
 
 
 def _check_positive(value, name):
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    v = check_positive(value, name)
+    if not LENGTH_RANGE[0] <= v <= LENGTH_RANGE[1]:
+        raise ValueError(f"{name} must lie between {LENGTH_RANGE[0]:g} and {LENGTH_RANGE[1]:g}, got {value!r}")
+    return v
+
+
+def _check_offset(point, size, name):
+    if np.max(np.abs(point)) > MAX_OFFSET * size:
+        raise ValueError(f"{name} {point.tolist()} lies more than {MAX_OFFSET:g} beam lengths from the "
+                         "origin: the displacements would be below the round-off of the coordinates; "
+                         "move the origin of the coordinates near the beam")
 
 
 def _check_elements(n):
-    if int(n) != n or n < 1:
-        raise ValueError(f"number of elements must be a positive integer, got {n!r}")
-    return int(n)
+    n = check_count(n, "number of elements")
+    check_memory(n * ELEMENT_BYTES, f"a model of {n} elements", "use fewer elements")
+    return n
 
 
 @dataclass
@@ -88,9 +126,11 @@ class Beam:
 
 
 def _frame(direction, normal):
-    t = direction / np.linalg.norm(direction)
-    d2 = normal - np.dot(normal, t) * t
-    if np.linalg.norm(d2) < 1e-12 * np.linalg.norm(normal):
+    t = _unit(direction, "beam direction")
+    # the plain formula where the norm is representable, as before (no change in the last digit)
+    n = normal if 1e-150 < _norm(normal) < 1e150 else _unit(normal, "cross-section axis 'normal'")
+    d2 = n - np.dot(n, t) * t
+    if np.linalg.norm(d2) < 1e-12 * np.linalg.norm(n):
         raise ValueError("cross-section axis 'normal' must not be parallel to the beam direction")
     d2 /= np.linalg.norm(d2)
     return np.column_stack([t, d2, np.cross(t, d2)])
@@ -118,15 +158,20 @@ def straight_beam(length: float, n_elements: int, width: float, height: float,
     origin = finite_vector(origin, "origin")
     direction = finite_vector(direction, "direction")
     normal = finite_vector(normal, "normal")
-    if np.linalg.norm(direction) == 0:
+    if not np.any(direction):
         raise ValueError("beam direction must be non-zero")
+    _check_offset(origin, length, "origin")
     if nodes is None:
         s = np.linspace(0.0, length, _check_elements(n_elements) + 1)
     else:
-        s = np.asarray(nodes, dtype=float)
-        if s.ndim != 1 or s.size < 2 or np.any(np.diff(s) <= 0) or not np.isclose(s[0], 0) \
-                or not np.isclose(s[-1], length):
+        try:
+            s = np.asarray(nodes, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"nodes must be a list of arc-length coordinates, got {nodes!r}") from None
+        if s.ndim != 1 or s.size < 2 or not np.all(np.isfinite(s)) or np.any(np.diff(s) <= 0) \
+                or not np.isclose(s[0], 0) or not np.isclose(s[-1], length):
             raise ValueError("nodes must increase strictly from 0 to the beam length")
+        _check_elements(s.size - 1)
     A = _frame(direction, normal)
     X = origin + np.outer(s, A[:, 0])
     return Beam(MeshLine1.init_tensor(s), X, np.repeat(A[None], s.size, axis=0),
@@ -145,14 +190,20 @@ def arc_beam(radius: float, angle: float, n_elements: int, width: float, height:
     """
     for v, name in ((radius, "arc radius"), (width, "section width"), (height, "section height")):
         _check_positive(v, name)
-    if not np.isfinite(angle) or angle == 0:
+    if check_real(angle, "arc angle") == 0:
         raise ValueError(f"arc angle must be finite and non-zero, got {angle!r}")
+    _check_positive(radius * abs(angle), "arc length (radius * angle)")
     n = _check_elements(n_elements)
     center = finite_vector(center, "center")
+    _check_offset(center, radius, "center")
     u = finite_vector(start, "start")
-    k = finite_vector(plane_normal, "plane_normal")
-    k = k / np.linalg.norm(k)
+    k = _unit(finite_vector(plane_normal, "plane_normal"), "plane_normal")
+    if not 1e-150 < _norm(u) < 1e150:
+        u = _unit(u, "start")
+    size = np.linalg.norm(u)
     u = u - np.dot(u, k) * k
+    if np.linalg.norm(u) < 1e-12 * size:
+        raise ValueError("arc start direction 'start' must not be parallel to 'plane_normal'")
     u /= np.linalg.norm(u)
     v = np.cross(k, u)
     sgn = np.sign(angle)

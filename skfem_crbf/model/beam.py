@@ -21,10 +21,15 @@ from ..forces.kernels import internal_forces, strain_energy, consistent_mass, bo
 from ..kinematics.layout import NodalLayout
 from ..elements.registry import element_spec
 from ..forces.integration import INTEGRATIONS, energy_rules
+from ..kinematics.checks import check_count, check_positive
 from ..forces.material import Material, MODELS, ecm_split
 from .reduced import ReducedMap, node_blocks_of, split_node_local
 from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
                          build_rule, centerline_rule, section_rule, translation_coefficients)
+
+
+#: largest number of Gauss points per direction a rule may have (beyond it only memory grows)
+MAX_RULE_POINTS = 50
 
 
 class BeamModel:
@@ -88,6 +93,19 @@ class BeamModel:
             raise ValueError("material must be a skfem_crbf.Material")
         if integration not in INTEGRATIONS:
             raise ValueError(f"unknown integration {integration!r}; choose from {', '.join(INTEGRATIONS)}")
+        k2, k3 = check_positive(k2, "k2"), check_positive(k3, "k3")
+        if axial_points is not None:
+            axial_points = check_count(axial_points, "the axial quadrature points (axial_points)",
+                                       maximum=MAX_RULE_POINTS)
+        if centerline_points is not None:
+            centerline_points = check_count(centerline_points, "the centreline quadrature points (centerline_points)",
+                                            maximum=MAX_RULE_POINTS)
+        if not isinstance(section_points, (tuple, list, np.ndarray)) or len(section_points) != 2:
+            raise ValueError(f"section_points must be two counts (ny, nz), got {section_points!r}")
+        section_points = tuple(check_count(n, "the section quadrature points (section_points)",
+                                           maximum=MAX_RULE_POINTS) for n in section_points)
+        if not isinstance(beam, Beam):
+            raise ValueError(f"beam must be a skfem_crbf Beam (straight_beam, arc_beam), got {type(beam).__name__}")
         self.beam, self.element, self.material, self.model = beam, element, material, model
         self.integration = integration
         self.k2, self.k3 = k2, k3
@@ -313,8 +331,11 @@ class BeamModel:
                                  f"function of the arc length x[0], which runs from 0 to {length:g} "
                                  "(e.g. lambda x: np.isclose(x[0], 0.0)); or give node indices")
             return nodes
-        raw = np.asarray(where)
-        if raw.dtype.kind not in "iu" or raw.size == 0:
+        try:
+            raw = np.asarray(where)
+        except (TypeError, ValueError):  # ragged nesting
+            raw = np.asarray([], dtype=float)
+        if raw.dtype.kind not in "iu" or raw.size == 0 or raw.ndim > 1:
             raise ValueError("a node selection is a function of the arc length (lambda x: np.isclose(x[0], 0.0)), "
                              f"a node index or a non-empty list of them, got {where!r}")
         nodes = np.atleast_1d(raw.astype(int))

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..forces.kernels import consistent_mass
 from ..forces.loads import total_load
+from ..kinematics.checks import check_dofs
 from .reduced import ReducedMap, node_blocks_of
 from .linalg import BandedLU, CSRProduct
 
@@ -58,9 +59,7 @@ class BeamSystem:
         self.model = model
         layout = model.layout
         n_p = model.n_p
-        fixed = np.unique(np.asarray(fixed, dtype=np.int64))
-        if fixed.size and (fixed.min() < 0 or fixed.max() >= n_p):
-            raise ValueError(f"fixed DOF indices must lie in [0, {n_p - 1}]")
+        fixed = check_dofs(fixed, n_p)
         self.motions = list(motions)
         driven = [np.asarray(m.dofs, dtype=np.int64) for m in self.motions]
         if driven:

@@ -54,9 +54,41 @@ def _extra(point_data_extra, npoints: int, reserved) -> dict:
     return out
 
 
+def _finite_state(e) -> np.ndarray:
+    """``e`` as a float array, or a ValueError if it is not numbers or not finite (NaN in, NaN out)."""
+    try:
+        a = None if e is None else np.asarray(e, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.ndim != 1:
+        raise ValueError(f"the state e must be a 1-D array of numbers (an ANCF vector), got {type(e).__name__}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"the state e has {int(np.sum(~np.isfinite(a)))} NaN or infinite entries; "
+                         "nothing written")
+    return a
+
+
+def _finite_fields(e: np.ndarray, fields: dict) -> dict:
+    """``fields``, or a ValueError naming the first one with NaN or infinite values.
+
+    ParaView would draw such a file without complaint (or not at all); a
+    state so large that its strains overflow is refused here instead.
+    """
+    for name, values in fields.items():
+        bad = ~np.isfinite(values)
+        if bad.any():
+            raise ValueError(f"field {name!r} is not finite at {int(bad.reshape(len(values), -1).any(axis=1).sum())} "
+                             f"of {len(values)} points (the state is too large: its strains overflow, "
+                             f"max |e| = {float(np.max(np.abs(e))):.3g}); nothing written")
+    return fields
+
+
 def beam_to_meshio(model, e: np.ndarray, point_data_extra: dict | None = None, *,
                    grid: BeamGrid | None = None, nx: int = 4, ny: int = 3, nz: int = 3) -> meshio.Mesh:
     """The deformed beam ``e`` (ANCF vector) as a :class:`meshio.Mesh`.
+
+    A state with NaN or infinite entries, or one so large that a field
+    overflows, is refused with a ValueError.
 
     Parameters
     ----------
@@ -74,7 +106,9 @@ def beam_to_meshio(model, e: np.ndarray, point_data_extra: dict | None = None, *
         Axial points per element and section points along y and z.
     """
     grid = _grid(model, grid, nx, ny, nz)
-    fields = grid.evaluate(e)
+    e = _finite_state(e)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported by the check below
+        fields = _finite_fields(e, grid.evaluate(e))
     point_data = dict(fields)
     point_data.update(_extra(point_data_extra, grid.npoints, fields))
     cells = [("hexahedron", grid.hexahedra), ("line", grid.lines)]

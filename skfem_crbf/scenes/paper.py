@@ -7,6 +7,7 @@ import numpy as np
 
 from ..kinematics.geometry import straight_beam
 from ..forces.loads import gravity, point_load
+from ..kinematics.checks import check_real
 from ..model.system import BeamSystem
 from ..output.sensors import Energy, NodeDisplacement, Strain
 from ..forces.material import Material
@@ -53,8 +54,7 @@ def solve_cantilever(element: str = "ancf24", elements: int = 10, load: float = 
     """
     if branch not in ("primary", "buckled"):
         raise ValueError(f"branch must be 'primary' or 'buckled', got {branch!r}")
-    if not np.isfinite(load):
-        raise ValueError(f"load must be a finite number, got {load!r}")
+    load = check_real(load, "load")
     t0 = time.perf_counter()
     m = cantilever_model(element, elements, model, direction, normal, **model_options)
     frame = m.beam.frames[0]

@@ -15,6 +15,7 @@ import warnings
 import numpy as np
 from scipy.integrate import ode
 
+from ..kinematics.checks import check_count, check_real
 from .errors import StepFailure
 from .monitors import check_state
 
@@ -34,7 +35,11 @@ class Adams:
     system, q0, v0
         The equations of motion and the initial state.
     rtol, atol
-        VODE's relative and absolute local error tolerances.
+        VODE's relative and absolute local error tolerances: rtol in
+        [1e-15, 0.1], atol in [1e-30, 0.01 max(L, 1)] (L the beam length).
+        Below, the error test fails on round-off and the run crawls; above,
+        VODE steps over the motion (measured: atol = 0.01 L breaks the energy
+        balance of a pendulum by 2 %, 1e6 by a factor 2000).
     max_step
         Largest step (0: unbounded).
     max_steps
@@ -48,8 +53,13 @@ class Adams:
 
     def __init__(self, system, q0, v0, rtol: float = 1e-6, atol: float = 1e-8, max_step: float = 0.0,
                  max_steps: int = 2_000_000, min_step: float = 0.0):
-        if not (rtol > 0 and atol > 0):
-            raise ValueError("tolerances must be positive")
+        rtol = check_real(rtol, "relative tolerance rtol", 1e-15, 0.1)
+        atol = check_real(atol, "absolute tolerance atol", 1e-30, 1e-2 * max(system.length, 1.0))
+        max_step = check_real(max_step, "max_step", 0.0)
+        min_step = check_real(min_step, "min_step", 0.0)
+        if max_step and min_step > max_step:
+            raise ValueError(f"min_step must not exceed max_step = {max_step:g}, got {min_step!r}")
+        max_steps = check_count(max_steps, "max_steps")
         self.system = system
         self.n = q0.size
         self._error = None

@@ -19,6 +19,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
+from ..kinematics.checks import check_count, check_positive
 from ..model.system import ENERGY_COLUMNS
 from .adams import Adams
 from .errors import IntegrationError, StepFailure
@@ -54,6 +55,10 @@ class Integrator(Protocol):
 
 #: name -> integrator class
 INTEGRATORS = {"genalpha": GeneralizedAlpha, "adams": Adams}
+
+#: default limit on integration steps (and on output samples) of one run: 2 s of the
+#: paper's pendulum take 1000 generalized-alpha steps, explicit Adams on 55 elements 2e5
+STEP_LIMIT = 5_000_000
 
 
 def integrator_options(name: str) -> list[str]:
@@ -128,7 +133,7 @@ class _SystemEnergies:
 def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "genalpha", v0=None,
              p_start=None, callback=None, keep_states: bool = False, progress: bool = False,
              blowup: float = 1e3, sensors: Sequence | None = None, rotation_warning: bool = True,
-             **options) -> DynamicResult:
+             step_limit: int = STEP_LIMIT, **options) -> DynamicResult:
     """Integrate ``system`` from rest (or ``v0``) over [0, t_end].
 
     Parameters
@@ -158,20 +163,38 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
     rotation_warning
         Warn (once) where an element turns its cross-section by more than
         30 degrees; the worst element is in ``result.stats`` either way.
+    step_limit
+        Most integration steps (accepted and rejected) and output samples
+        of the run (default :data:`STEP_LIMIT`).  A run whose ``t_end /
+        dt_out`` or ``t_end / h`` exceeds it is refused before it starts
+        (instead of running for days); one that needs more steps on the way
+        stops with an :class:`IntegrationError`.
     """
-    if not (np.isfinite(t_end) and t_end > 0):
-        raise ValueError(f"t_end must be positive, got {t_end!r}")
-    if not (np.isfinite(dt_out) and 0 < dt_out <= t_end):
-        raise ValueError(f"output interval must lie in (0, t_end], got {dt_out!r}")
-    sensors = [_SystemEnergies()] if sensors is None else list(sensors)
+    t_end = check_positive(t_end, "t_end")
+    dt_out = check_positive(dt_out, "output interval dt_out")
+    if dt_out > t_end:
+        raise ValueError(f"output interval must lie in (0, t_end], got {dt_out!r} > t_end = {t_end!r}")
+    check_positive(blowup, "blowup")
+    step_limit = check_count(step_limit, "step_limit")
+    _check_count_estimate(t_end / dt_out, "output samples (t_end / dt_out)", step_limit)
+    if callback is not None and not callable(callback):
+        raise ValueError(f"callback must be callable, got {callback!r}")
+    sensors = [_SystemEnergies()] if sensors is None else _check_sensors(sensors)
     units = {}
     for sensor in sensors:
         units.update(sensor.columns())
-    q0, v = system.initial_state(v0, p_start)
+    q0, v = system.initial_state(_numbers(v0, "v0"), _numbers(p_start, "p_start"))
     system.reset_counters()
-    integ = make_integrator(integrator, system, q0, v, **options)
+    integ = make_integrator(integrator, system, q0, v, **_capped(integrator, options, step_limit))
     rotation_monitor = ElementRotationMonitor(system, warn=rotation_warning)
+    # a fixed step (or a bound on it, Adams' max_step) gives at least t_end / h steps; checked before
+    # aligning, which only shortens the step and would overflow for one far below the output interval
+    fixed_step = getattr(integ, "h_nominal", None) or _positive_option(options, "max_step")
+    if fixed_step:
+        _check_count_estimate(t_end / fixed_step, "integration steps (t_end / step)", step_limit)
     integ.align(dt_out)
+    if getattr(integ, "h_nominal", None):
+        _check_count_estimate(t_end / integ.h_nominal, "integration steps (t_end / h)", step_limit)
     nout = int(round(t_end / dt_out))
     times = [min(k * dt_out, t_end) for k in range(nout + 1)]
     if times[-1] < t_end - 1e-12:
@@ -209,6 +232,10 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         record(0.0, integ.q, integ.v)
         for t in times[1:]:
             integ.advance(t)
+            stats = integ.stats
+            if stats["steps"] + stats["rejected_steps"] > step_limit:
+                raise StepFailure(f"{integrator}: more than step_limit = {step_limit} steps by t = {t:.6g} s; "
+                                  "raise step_limit (CLI: --max-steps) or use a larger step")
             if not (np.all(np.isfinite(integ.q)) and np.all(np.isfinite(integ.v))):
                 raise StepFailure(f"{integrator}: non-finite state at t = {t:.6g} s")
             if np.max(np.abs(integ.q)) > limit:
@@ -226,3 +253,47 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         if bar is not None:
             bar.close()
     return result(True, "", time.perf_counter() - t0)
+
+
+def _check_count_estimate(count: float, what: str, limit: int) -> None:
+    if not count <= limit:  # also catches an overflow to inf
+        raise ValueError(f"{count:.3g} {what} exceed the limit of {limit} steps of one run: shorten t_end, "
+                         "take larger steps or raise step_limit (CLI: --max-steps)")
+
+
+def _positive_option(options: dict, name: str) -> float | None:
+    """An integrator option that bounds the step (e.g. Adams' ``max_step``), if given and positive."""
+    value = options.get(name)
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0 else None
+
+
+def _numbers(values, name: str):
+    """``values`` as a float array (None stays None), or a ValueError naming ``name``."""
+    if values is None:
+        return None
+    try:
+        return np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {values!r}"[:200]) from None
+
+
+def _check_sensors(sensors) -> list:
+    try:
+        sensors = list(sensors)
+    except TypeError:
+        raise ValueError(f"sensors must be a list of sensors, got {sensors!r}") from None
+    for s in sensors:
+        if not (callable(getattr(s, "columns", None)) and callable(getattr(s, "measure", None))):
+            raise ValueError(f"{s!r} is not a sensor: it needs columns() and measure(system, q, v, t)")
+    return sensors
+
+
+def _capped(integrator: str, options: dict, step_limit: int) -> dict:
+    """The options with an integrator's own per-interval step limit (``max_steps``) at most ``step_limit``."""
+    if "max_steps" not in integrator_options(integrator):
+        return options
+    default = inspect.signature(_integrator_class(integrator)).parameters["max_steps"].default
+    given = options.get("max_steps", default)
+    if isinstance(given, (int, np.integer)) and not isinstance(given, bool) and given > step_limit:
+        return {**options, "max_steps": step_limit}
+    return options

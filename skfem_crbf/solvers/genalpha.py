@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kinematics.checks import check_count, check_positive, check_real
 from ..model.linalg import BandedLU, SingularMatrixError
 from .errors import StepFailure
 from .monitors import check_state
@@ -30,6 +31,7 @@ from .monitors import check_state
 
 def genalpha_coefficients(rho_inf: float):
     """(alpha_m, alpha_f, beta, gamma) of the Chung-Hulbert method."""
+    check_real(rho_inf, "rho_inf")
     if not 0.0 <= rho_inf <= 1.0:
         raise ValueError(f"rho_inf must lie in [0, 1], got {rho_inf!r}")
     am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
@@ -57,19 +59,26 @@ class GeneralizedAlpha:
     tol
         Convergence when the coordinate correction of a Newton iteration
         (estimated to the limit with the contraction rate) is below
-        ``tol * L`` (L the beam length).
+        ``tol * L`` (L the beam length); in [1e-15, 1e-2]: below, round-off
+        never lets it pass, above, iterates far from a solution would.
     max_iter
-        Newton iterations per attempt.
+        Newton iterations per attempt (1 to 1000).
     h_min
-        Smallest step before giving up (default ``h / 2**12``).
+        Smallest step before giving up (default ``h / 2**12``), in (0, h].
+    rebuild_rate
+        Contraction rate above which the iteration matrix is rebuilt, in (0, 1].
     """
 
     name = "genalpha"
 
     def __init__(self, system, q0, v0, h: float = 2e-3, rho_inf: float = 0.8, tol: float = 1e-9,
                  max_iter: int = 12, h_min: float | None = None, rebuild_rate: float = 0.3):
-        if not (np.isfinite(h) and h > 0):
-            raise ValueError(f"step size must be positive, got {h!r}")
+        h = check_positive(h, "step size h")
+        tol = check_real(tol, "Newton tolerance tol", 1e-15, 1e-2)
+        max_iter = check_count(max_iter, "max_iter", 1, 1000)
+        if h_min is not None and check_positive(h_min, "smallest step h_min") > h:
+            raise ValueError(f"smallest step h_min must not exceed the step h = {h:g}, got {h_min!r}")
+        rebuild_rate = check_real(rebuild_rate, "rebuild_rate", 0.0, 1.0, low_open=True)
         self.system = system
         self.am, self.af, self.beta, self.gamma = genalpha_coefficients(rho_inf)
         self.rho_inf = rho_inf

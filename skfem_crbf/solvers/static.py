@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from ..forces.loads import total_load
+from ..kinematics.checks import check_count, check_dofs, check_positive, check_real
 from ..model.reduced import ReducedMap, split_node_local
 from ..model.linalg import BandedLU
 from .errors import StaticSolveError
@@ -81,7 +82,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         Initial number of equal load increments.
     tol
         Convergence when the free residual satisfies
-        ``|R_free| <= tol * max(|F_ext(e_start)|, 1)``, the full external
+        ``|R_free| <= tol * |F_ext(e_start)|``, the full external
         force of every load at the start state (or the Newton correction
         is at round-off level).
     max_iter
@@ -93,13 +94,16 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     t
         Time at which time-dependent loads are evaluated.
     """
-    if int(load_steps) != load_steps or load_steps < 1:
-        raise ValueError(f"load_steps must be a positive integer, got {load_steps}")
+    load_steps = check_count(load_steps, "load_steps")
+    max_iter = check_count(max_iter, "max_iter")
+    tol = check_positive(tol, "tol")
+    min_increment = check_positive(min_increment, "min_increment", high=1.0)
+    t = check_real(t, "t")
     t0 = time.perf_counter()
-    p = np.array(model.p0 if p_start is None else p_start, dtype=float)
-    fixed = np.unique(np.asarray(fixed, dtype=int))
+    p = model.p0.copy() if p_start is None else _state(p_start, model.n_p, "p_start")
+    fixed = check_dofs(fixed, model.n_p)
     if fixed_values is not None:
-        p[fixed] = fixed_values
+        p[fixed] = _state(fixed_values, fixed.size, "fixed_values")
     else:
         p[fixed] = model.p0[fixed]
     free = np.setdiff1d(np.arange(model.n_p), fixed)
@@ -108,7 +112,9 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     f_start = loads.force(e_start, t)
     if not np.all(np.isfinite(f_start)):
         raise ValueError("the external load contains NaN or infinite values")
-    fscale = max(np.linalg.norm(f_start), 1.0)
+    # relative to the load itself: a floor in newtons would make small-unit models converge to an
+    # absolute residual far above their load (a 4 mm beam under 1e-8 N)
+    fscale = float(np.linalg.norm(f_start)) or 1.0
     linearise = _linearisation(model, loads.stiffness(e_start, t), free)
     external = _external(model, loads, t)
 
@@ -145,6 +151,17 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
                         load_steps=len(history), cutbacks=cutbacks,
                         wall_time_s=time.perf_counter() - t0, history=history,
                         negative_eigenvalues=negative)
+
+
+def _state(x, n: int, name: str) -> np.ndarray:
+    """A float vector of n finite entries, or a ValueError naming it."""
+    try:
+        a = np.array(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {n} numbers, got {x!r:.80}") from None
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be {n} finite numbers (one per reduced coordinate), got shape {a.shape}")
+    return a
 
 
 def _singular_message(near, lam) -> str:

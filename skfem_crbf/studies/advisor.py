@@ -74,6 +74,9 @@ class Advice:
 # ------------------------------------------------------------------ scenes
 def _scene(scene):
     """(kind, parameters) of a named scene or a JSON scene file."""
+    if not isinstance(scene, (str, Path)):
+        raise ValueError(f"scene must be one of {', '.join(SCENES)} or a JSON scene file, got {scene!r}")
+    scene = str(scene)
     if scene in ("cantilever-small", "cantilever-large"):
         from ..scenes.paper import LARGE_LOAD, SMALL_LOAD
         return "static", {"load": SMALL_LOAD if scene.endswith("small") else LARGE_LOAD, "model": "gcm"}
@@ -86,9 +89,25 @@ def _scene(scene):
         spec = json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise ValueError(f"scene file {scene}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"scene file {scene}: cannot be read ({exc})") from None
+    if not isinstance(spec, dict):
+        raise ValueError(f"scene file {scene}: must hold one JSON object (keys kind, E, nu, rho, length, "
+                         f"width, height, model), got {json.dumps(spec)[:40]}")
     kind = spec.pop("kind", "pendulum")
     if kind != "pendulum":
         raise ValueError(f"scene file {scene}: only kind 'pendulum' is supported, got {kind!r}")
+    from ..forces.material import Material
+    from ..kinematics.geometry import straight_beam
+    from .cases import normalize
+    try:
+        normalize({"preset": spec})
+        Material(spec["E"], spec["nu"], spec["rho"])
+        straight_beam(spec["length"], 1, spec["width"], spec["height"])
+        if not spec["rho"] > 0:
+            raise ValueError(f"rho: a pendulum needs a positive density, got {spec['rho']!r}")
+    except ValueError as exc:
+        raise ValueError(f"scene file {scene}: {str(exc).removeprefix('preset: ')}") from None
     return "dynamic", {"preset": spec}
 
 
@@ -159,10 +178,12 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
     chart
         Optional PNG path for the speed-against-accuracy chart of the probes.
     """
-    if quantity not in ("tip", "strain"):
+    if not isinstance(quantity, str) or quantity not in ("tip", "strain"):
         raise ValueError(f"quantity must be 'tip' or 'strain', got {quantity!r}")
-    if not (isinstance(tol, (int, float)) and 0 < tol < 1):
+    if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and 0 < tol < 1):
         raise ValueError(f"tolerance must lie in (0, 1), got {tol!r}")
+    if isinstance(max_elements, bool) or not isinstance(max_elements, int) or max_elements < 1:
+        raise ValueError(f"max_elements must be an integer >= 1, got {max_elements!r}")
     kind, params = _scene(scene)
     if cache_dir is None:
         import tempfile

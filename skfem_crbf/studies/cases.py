@@ -21,15 +21,82 @@ DEFAULTS = {"preset": "thin", "element": "ancf24", "elements": 5, "integrator": 
             "options": {}}
 
 
+#: what each case key holds (the ``sweep`` command's help prints it)
+KEY_TYPES = {"preset": "'thin', 'thick' or a scene object (E, nu, rho, length, width, height, model)",
+             "element": "element name", "elements": "integer >= 1", "integrator": "'genalpha' or 'adams'",
+             "t_end": "number > 0 (s)", "dt_out": "number in (0, t_end] (s)", "gravity_axis": "'y' or 'z'",
+             "model": "null, 'gcm' or 'ecm'", "rotation": "null or a rotation parametrisation name",
+             "options": "object of the integrator's options (numbers)"}
+
+
 def normalize(case: dict) -> dict:
-    """Fill defaults and check names, so equal runs get equal keys."""
+    """Fill defaults and check names, types and values, so equal runs get equal keys.
+
+    Raises
+    ------
+    ValueError
+        Naming the key, e.g. ``options: must be an object, got 'fast'``.
+    """
+    from ..elements.registry import ELEMENTS
+    from ..forces.material import MODELS
+    from ..kinematics.checks import check_count, check_positive
+    from ..kinematics.rotations import ROTATIONS
+    from ..solvers.dynamic import INTEGRATORS
+    if not isinstance(case, dict):
+        raise ValueError(f"a case must be an object with keys from {sorted(DEFAULTS)}, got {case!r}")
     unknown = set(case) - set(DEFAULTS)
     if unknown:
-        raise ValueError(f"unknown case parameters {sorted(unknown)}; known: {sorted(DEFAULTS)}")
+        raise ValueError(f"unknown case parameters {sorted(unknown, key=str)}; known: {sorted(DEFAULTS)}")
     out = {**DEFAULTS, **case}
-    out["options"] = dict(sorted(out["options"].items()))
-    out["elements"] = int(out["elements"])
+    _check_preset(out["preset"])
+    _choice(out["element"], "element", ELEMENTS)
+    out["elements"] = check_count(out["elements"], "elements:")
+    _choice(out["integrator"], "integrator", INTEGRATORS)
+    check_positive(out["t_end"], "t_end:")
+    if check_positive(out["dt_out"], "dt_out:") > out["t_end"]:
+        raise ValueError(f"dt_out: must not exceed t_end = {out['t_end']!r}, got {out['dt_out']!r}")
+    _choice(out["gravity_axis"], "gravity_axis", ("y", "z"))
+    for key, names in (("model", MODELS), ("rotation", ROTATIONS)):
+        if out[key] is not None:
+            _choice(out[key], key, names)
+    out["options"] = dict(sorted(_check_options(out["options"], out["integrator"]).items()))
     return out
+
+
+def _choice(value, key, names):
+    if not isinstance(value, str) or value not in names:
+        raise ValueError(f"{key}: must be one of {', '.join(map(repr, names))}, got {value!r}")
+
+
+def _check_preset(preset):
+    from ..forces.material import MODELS
+    from ..kinematics.checks import check_real
+    from ..scenes.paper import PENDULUM
+    if isinstance(preset, str):
+        return _choice(preset, "preset", PENDULUM)
+    if not isinstance(preset, dict):
+        raise ValueError(f"preset: must be 'thin', 'thick' or a scene object, got {preset!r}")
+    keys = set(PENDULUM["thin"])
+    if set(preset) != keys:
+        raise ValueError(f"preset: a scene object needs exactly the keys {sorted(keys)}; "
+                         f"missing {sorted(keys - set(preset))}, unknown {sorted(set(preset) - keys, key=str)}")
+    for key in sorted(keys - {"model"}):
+        check_real(preset[key], f"preset: {key}:")
+    _choice(preset["model"], "preset: model", MODELS)
+
+
+def _check_options(options, integrator):
+    from ..kinematics.checks import check_real
+    from ..solvers.dynamic import integrator_options
+    if not isinstance(options, dict):
+        raise ValueError(f"options: must be an object, got {options!r}")
+    known = integrator_options(integrator)
+    for key, value in options.items():
+        if key not in known:
+            raise ValueError(f"options: integrator {integrator!r} has no option {key!r}; it takes {', '.join(known)}")
+        if value is not None:  # None: the integrator's default (e.g. h_min)
+            check_real(value, f"options: {key}:")
+    return options
 
 
 def case_key(case: dict) -> str:

@@ -24,6 +24,24 @@ def _run(case: dict, cache_dir: str) -> dict:
     return r
 
 
+def _label(i: int, case: dict) -> str:
+    """``case 3 (ancf24 n=5 genalpha)``: cases are counted from 1, as a reader counts them."""
+    return f"case {i + 1} ({case['element']} n={case['elements']} {case['integrator']})"
+
+
+def check_cases(cases) -> list[dict]:
+    """The normalized cases, or a ValueError naming the first bad one (``case 3: options: ...``)."""
+    if not isinstance(cases, (list, tuple)):
+        raise ValueError(f"cases must be a list of case objects, got {type(cases).__name__}")
+    out = []
+    for i, c in enumerate(cases):
+        try:
+            out.append(normalize(c))
+        except ValueError as exc:
+            raise ValueError(f"case {i + 1}: {exc}") from None
+    return out
+
+
 def pending(cases, cache_dir) -> list[dict]:
     """Cases without a result file in ``cache_dir``."""
     cache = Path(cache_dir)
@@ -49,7 +67,9 @@ def run_sweep(cases, cache_dir, workers: int = 2, timed: bool = False, dask: str
         Address of a Dask scheduler (``'tcp://host:8786'``), or ``'local'``
         for a ``LocalCluster`` of ``workers`` single-threaded workers.
     """
-    cases = [normalize(c) for c in cases]
+    cases = check_cases(cases)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     cache = str(Path(cache_dir))
     Path(cache).mkdir(parents=True, exist_ok=True)
     todo = pending(cases, cache)
@@ -58,17 +78,19 @@ def run_sweep(cases, cache_dir, workers: int = 2, timed: bool = False, dask: str
         from tqdm import tqdm
         bar = tqdm(total=len(todo), desc="sweep cases", file=sys.stderr, leave=False)
     try:
+        index = {id(c): i for i, c in enumerate(cases)}
         if todo and (timed or (workers <= 1 and dask is None)):
             for c in todo:
-                run_case(c, cache)
+                _reported(lambda: run_case(c, cache), index[id(c)], c)
                 if bar is not None:
                     bar.update(1)
         elif todo:
             executor, cleanup = _executor(workers, dask)
             try:
-                futures = [executor.submit(_run, c, cache) for c in todo]
+                futures = {executor.submit(_run, c, cache): c for c in todo}
                 for fut in as_completed(futures):
-                    fut.result()  # re-raise worker errors here, not silently
+                    c = futures[fut]
+                    _reported(fut.result, index[id(c)], c)  # re-raise worker errors here, not silently
                     if bar is not None:
                         bar.update(1)
             finally:
@@ -77,6 +99,14 @@ def run_sweep(cases, cache_dir, workers: int = 2, timed: bool = False, dask: str
         if bar is not None:
             bar.close()
     return [run_case(c, cache) for c in cases]  # all cached now: cheap reads
+
+
+def _reported(run, i: int, case: dict):
+    """``run()``, with a ValueError of the case (a value only the run can judge) naming the case."""
+    try:
+        return run()
+    except ValueError as exc:
+        raise ValueError(f"{_label(i, case)}: {exc}") from None
 
 
 def _executor(workers: int, dask: str | None):
