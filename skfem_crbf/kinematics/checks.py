@@ -87,6 +87,18 @@ def check_dofs(fixed, n: int, name: str = "fixed") -> np.ndarray:
     return np.unique(a.astype(np.int64))
 
 
+def check_vector(x, n: int, name: str) -> np.ndarray:
+    """``x`` as a float vector of ``n`` finite entries (e.g. a state of n reduced coordinates)."""
+    try:
+        a = np.array(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {n} numbers, got {_short(x)}") from None
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be {n} finite numbers, got shape {a.shape}"
+                         + ("" if a.shape != (n,) else " with NaN or inf"))
+    return a
+
+
 def _short(value) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."

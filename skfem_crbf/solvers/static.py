@@ -17,7 +17,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from ..forces.loads import total_load
-from ..kinematics.checks import check_count, check_dofs, check_positive, check_real
+from ..kinematics.checks import check_count, check_dofs, check_positive, check_real, check_vector
 from ..model.reduced import ReducedMap, split_node_local
 from ..model.linalg import BandedLU
 from .errors import StaticSolveError
@@ -100,10 +100,10 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     min_increment = check_positive(min_increment, "min_increment", high=1.0)
     t = check_real(t, "t")
     t0 = time.perf_counter()
-    p = model.p0.copy() if p_start is None else _state(p_start, model.n_p, "p_start")
+    p = model.p0.copy() if p_start is None else check_vector(p_start, model.n_p, "p_start")
     fixed = check_dofs(fixed, model.n_p)
     if fixed_values is not None:
-        p[fixed] = _state(fixed_values, fixed.size, "fixed_values")
+        p[fixed] = check_vector(fixed_values, fixed.size, "fixed_values")
     else:
         p[fixed] = model.p0[fixed]
     free = np.setdiff1d(np.arange(model.n_p), fixed)
@@ -151,17 +151,6 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
                         load_steps=len(history), cutbacks=cutbacks,
                         wall_time_s=time.perf_counter() - t0, history=history,
                         negative_eigenvalues=negative)
-
-
-def _state(x, n: int, name: str) -> np.ndarray:
-    """A float vector of n finite entries, or a ValueError naming it."""
-    try:
-        a = np.array(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {n} numbers, got {x!r:.80}") from None
-    if a.shape != (n,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be {n} finite numbers (one per reduced coordinate), got shape {a.shape}")
-    return a
 
 
 def _singular_message(near, lam) -> str:
