@@ -274,5 +274,5 @@ def get_rotation(name: str) -> RotationParametrisation:
     """Rotation parametrisation by name (``'euler_xyz'``, ``'rotation_vector'``)."""
     try:
         return ROTATIONS[name]()
-    except KeyError:
+    except (KeyError, TypeError):  # TypeError: an unhashable name (a list)
         raise ValueError(f"unknown rotation parametrisation {name!r}; choose from {sorted(ROTATIONS)}") from None

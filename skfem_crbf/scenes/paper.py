@@ -7,7 +7,7 @@ import numpy as np
 
 from ..kinematics.geometry import straight_beam
 from ..forces.loads import gravity, point_load
-from ..kinematics.checks import check_real
+from ..kinematics.checks import check_count, check_real
 from ..model.system import BeamSystem
 from ..output.sensors import Energy, NodeDisplacement, Strain
 from ..forces.material import Material
@@ -120,16 +120,15 @@ def pendulum_system(element: str = "ancf24", elements: int = 5, preset: str = "t
         if missing:
             raise ValueError(f"pendulum scene lacks {sorted(missing)}")
         c = preset
-    elif preset not in PENDULUM:
+    elif not isinstance(preset, str) or preset not in PENDULUM:
         raise ValueError(f"unknown pendulum preset {preset!r}; choose from {', '.join(PENDULUM)}")
     else:
         c = PENDULUM[preset]
     axes = {"y": 1, "z": 2}
-    if gravity_axis not in axes:
+    if not isinstance(gravity_axis, str) or gravity_axis not in axes:
         raise ValueError(f"gravity axis must be 'y' or 'z', got {gravity_axis!r}")
-    if isinstance(elements, bool) or int(elements) != elements or elements < 1:
-        raise ValueError(f"number of elements must be a positive integer, got {elements!r}")
-    beam = straight_beam(c["length"], int(elements), c["width"], c["height"])
+    elements = check_count(elements, "number of elements")
+    beam = straight_beam(c["length"], elements, c["width"], c["height"])
     m = BeamModel(beam, element, Material(c["E"], c["nu"], c["rho"]), model or c["model"],
                   rotation=rotation, **model_options)
     g = np.zeros(3)
