@@ -54,8 +54,8 @@ class RigidRotation:
         Which of the nodes' coordinates are driven (names as in
         :meth:`BeamModel.dofs`), default all of them.  A clamped face fixes
         r, r_y, r_z (and CRBF rotations) but not r_x: driving r_x too also
-        holds the axial stretch at the root (an ANCF clamp's 2 % on the
-        centrifugal stretch of 8 elements, see ``tests/test_motion.py``).
+        holds the axial stretch at the root, which shortens the centrifugal
+        stretch on coarse meshes (``tests/test_motion.py`` drives the face).
     """
 
     def __init__(self, model, nodes, axis, angle: TimeFunction, center=(0.0, 0.0, 0.0), names=None):

@@ -80,6 +80,9 @@ def describe_mode(model, free: np.ndarray, mode: np.ndarray) -> dict:
     (rotation about the axis, times half the section width) in the whole.
     A lateral-torsional mode of a beam loaded along d2 moves along d3 and
     twists; a column's flexural mode moves along d3 (or d2) without twist.
+    The mode's reduced coordinates are mapped to ANCF ones with B at the
+    reference: a description of its shape, and the shares depend on the
+    scaling of the reduced coordinates (rotation parameters against gradients).
     """
     dp = np.zeros(model.n_p)
     dp[free] = mode
