@@ -63,3 +63,23 @@ def cli_error(capsys):
         assert out == "", out
         return lines[0][len("skfem-crbf: error: "):]
     return run
+
+
+def load_tangent_check(model, load, p, h=1e-6, rtol=1e-6):
+    """Assert that the reduced tangent of ``load`` at ``p`` matches central differences of the residual."""
+    def r(q):
+        return model.reduced_residual(q, load.force(model.to_ancf(q)), tangent=False)
+    e = model.to_ancf(p)
+    _, K = model.reduced_residual(p, load.force(e), load.stiffness(e))
+    fd = np.column_stack([(r(p + h * d) - r(p - h * d)) / (2 * h) for d in np.eye(model.n_p)])
+    np.testing.assert_allclose(K.toarray(), fd, rtol=0, atol=rtol * np.abs(fd).max())
+
+
+def iteration_matrix_check(system, q, v, qdd, d, beta_p=0.3, x=1e-6, rtol=1e-5):
+    """Assert ``S d = d/dx r(q + beta_p x d, v, qdd + x d)`` for the iteration matrix S (gamma_p = 0)."""
+    from skfem_crbf.model.linalg import band_to_dense
+    _, ab = system.residual(q, v, qdd, tangent=True, beta_p=beta_p, gamma_p=0.0)
+    S = band_to_dense(ab, system.assembler.kl, system.assembler.ku)
+    fd = (system.residual(q + beta_p * x * d, v, qdd + x * d)
+          - system.residual(q - beta_p * x * d, v, qdd - x * d)) / (2 * x)
+    np.testing.assert_allclose(S @ d, fd, rtol=0, atol=rtol * np.abs(fd).max())

@@ -9,7 +9,7 @@ from skfem_crbf import (BeamModel, BeamSystem, ElementSpec, Material, crbf18_map
 from skfem_crbf.cli import main
 from skfem_crbf.elements.registry import ELEMENTS, unregister_element
 from skfem_crbf.kinematics.rotations import ROTATIONS, RotationParametrisation, get_rotation
-from skfem_crbf.model.linalg import band_to_dense
+from conftest import iteration_matrix_check
 from skfem_crbf.output.history import HistoryWriter, read_history
 from skfem_crbf.output.sensors import Energy, NodeDisplacement, NodePosition, Strain, StrainProbe
 from skfem_crbf.scenes.paper import paper_sensors, pendulum_system, solve_cantilever
@@ -91,17 +91,10 @@ def test_moment_in_the_iteration_matrix_matches_finite_differences(element, rng)
     m, fixed = _cantilever(element)
     s = BeamSystem(m, fixed, loads=[gravity(m, (0, -9.81, 0)), nodal_moment(m, 4, (0.0, 0.0, 0.02))])
     q = s.p_ref[s.free] + 0.02 * rng.standard_normal(s.n)
-    v, qdd = np.zeros(s.n), 0.1 * rng.standard_normal(s.n)
-    bp = 0.3
-    _, ab = s.residual(q, v, qdd, tangent=True, beta_p=bp, gamma_p=0.0)
-    S = band_to_dense(ab, s.assembler.kl, s.assembler.ku)
-    d = rng.standard_normal(s.n)
-    x = 1e-6
-    fd = (s.residual(q + bp * x * d, v, qdd + x * d) - s.residual(q - bp * x * d, v, qdd - x * d)) / (2 * x)
-    if element == "ancf24":  # exact tangent for ANCF nodes
-        np.testing.assert_allclose(S @ d, fd, rtol=0, atol=1e-6 * np.abs(fd).max())
-    else:  # CRBF: modified Newton (the q-derivative of gamma is left out; zero here since q' = 0)
-        np.testing.assert_allclose(S @ d, fd, rtol=0, atol=1e-5 * np.abs(fd).max())
+    qdd = 0.1 * rng.standard_normal(s.n)
+    # exact tangent for ANCF nodes; CRBF: modified Newton (the q-derivative of gamma is left out; zero at q' = 0)
+    iteration_matrix_check(s, q, np.zeros(s.n), qdd, rng.standard_normal(s.n),
+                           rtol=1e-6 if element == "ancf24" else 1e-5)
 
 
 def test_time_scaled_load_in_statics_and_dynamics():

@@ -6,6 +6,8 @@ from scipy.spatial.transform import Rotation
 from skfem_crbf import BeamModel, Material, nodal_moment, solve_static, straight_beam
 from skfem_crbf.elements.registry import ELEMENTS
 
+from conftest import load_tangent_check
+
 
 def _model(element, n=2, rotation=None):
     kw = {"rotation": rotation} if rotation else {}
@@ -37,15 +39,7 @@ def test_virtual_work_of_a_rigid_section_rotation_is_m_dot_dtheta(follower, rng)
 def test_mapped_moment_tangent_matches_finite_differences(element, follower, rng):
     m = _model(element, rotation="rotation_vector" if ELEMENTS[element].has_rotation else None)
     load = nodal_moment(m, 2, (2e3, -1e3, 5e3), follower=follower)
-    p = m.p0 + 0.05 * rng.standard_normal(m.n_p)
-
-    def r(q):
-        return m.reduced_residual(q, load.force(m.to_ancf(q)), tangent=False)
-    e = m.to_ancf(p)
-    _, K = m.reduced_residual(p, load.force(e), load.stiffness(e))
-    h = 1e-6
-    fd = np.column_stack([(r(p + h * d) - r(p - h * d)) / (2 * h) for d in np.eye(m.n_p)])
-    np.testing.assert_allclose(K.toarray(), fd, rtol=0, atol=1e-6 * np.abs(fd).max())
+    load_tangent_check(m, load, m.p0 + 0.05 * rng.standard_normal(m.n_p))
 
 
 def _rollup(element, n, h, f, follower=False, **kw):

@@ -25,6 +25,7 @@ import numpy as np
 from ..forces.kernels import consistent_mass
 from ..forces.loads import total_load
 from ..kinematics.checks import check_dofs
+from .bodies import body_mass_blocks
 from .reduced import ReducedMap, node_blocks_of
 from .linalg import BandedLU, CSRProduct
 
@@ -51,9 +52,13 @@ class BeamSystem:
         Prescribed motions (:mod:`skfem_crbf.model.motion`, e.g. a clamp on
         a rotating hub): their coordinates follow the motion's values,
         velocities and accelerations instead of staying at the reference.
+    bodies
+        Rigid bodies fixed to nodes (:func:`~skfem_crbf.model.bodies.tip_body`):
+        their constant mass blocks join the beam's mass (their weight is a
+        load: ``body.gravity(model.n_e, g)``).
     """
 
-    def __init__(self, model, fixed=(), loads=None, motions=()):
+    def __init__(self, model, fixed=(), loads=None, motions=(), bodies=()):
         if not model.material.rho > 0:
             raise ValueError("dynamics needs a positive density: give Material(..., rho=...)")
         self.model = model
@@ -84,8 +89,14 @@ class BeamSystem:
 
         self.reduced = ReducedMap(model, self.free)
         self.assembler = self.reduced.assembler
-        self.M = model.mass_matrix()
+        self.bodies = list(bodies)
         self.M_el = consistent_mass(model.volume_rule, model.material.rho)
+        self.M = model.mass_matrix()
+        if self.bodies:
+            self.M_el = self.M_el.copy()
+            for el, block in zip(*body_mass_blocks(self.bodies, *self.M_el.shape[:2])):
+                self.M_el[el] += block
+            self.M = model._assemble_matrix(self.M_el)
         self._mass_lu = None
         if self.identity:
             self._mass_lu = BandedLU(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
