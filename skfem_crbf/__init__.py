@@ -17,6 +17,8 @@ from .elements.registry import ELEMENTS, ElementSpec, element_map, element_spec,
 from .forces.material import Material, ecm_split
 from .forces.loads import Load, AffineLoad, LoadSum, point_load, nodal_moment, gravity, scaled
 from .model.beam import BeamModel
+from .forces.section import BeamSection, ContinuumSection, continuum_section
+from .model.section_model import beam_model_from_section
 from .model.system import BeamSystem
 from .solvers import (StaticResult, StaticSolveError, solve_static, DynamicResult, IntegrationError,
                       simulate)
@@ -32,4 +34,5 @@ __all__ = [
     "ecm_split", "Load", "AffineLoad", "LoadSum", "point_load", "nodal_moment", "gravity", "scaled", "BeamModel",
     "BeamSystem", "StaticResult", "StaticSolveError", "solve_static", "DynamicResult",
     "IntegrationError", "simulate", "sensors", "FrameWriter", "write_beam_vtu",
+    "BeamSection", "ContinuumSection", "continuum_section", "beam_model_from_section",
 ]

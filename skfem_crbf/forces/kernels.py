@@ -127,10 +127,17 @@ def internal_forces(E: np.ndarray, rules, tangent: bool = True, backend: str = "
     return (f, K) if tangent else f
 
 
-def consistent_mass(rule, rho: float) -> np.ndarray:
-    """Element mass matrices int rho S^T S dV, shape (nel, 3 nsh, 3 nsh)."""
+def consistent_mass(rule, rho: float, scale: np.ndarray | None = None) -> np.ndarray:
+    """Element mass matrices int rho S^T S dV, shape (nel, 3 nsh, 3 nsh).
+
+    ``scale`` (nsh,), optional: factors s_a of the shape functions in the
+    mass only, ``M_ab = s_a s_b int rho S_a S_b dV`` (the section mass rule
+    of :func:`~skfem_crbf.forces.section.section_mass_scale`).
+    """
     nel, _, nsh = rule.N.shape
     m = rho * np.einsum("eqa,eqb,eq->eab", rule.N, rule.N, rule.w)
+    if scale is not None:
+        m = m * np.outer(scale, scale)
     return np.einsum("eab,kl->eakbl", m, np.eye(3)).reshape(nel, 3 * nsh, 3 * nsh)
 
 

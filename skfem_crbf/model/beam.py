@@ -23,6 +23,7 @@ from ..elements.registry import element_spec
 from ..forces.integration import INTEGRATIONS, energy_rules
 from ..kinematics.checks import check_count, check_positive
 from ..forces.material import Material, MODELS, ecm_split
+from ..forces.section import check_rotary_inertia, section_mass_scale
 from .reduced import ReducedMap, node_blocks_of, split_node_local
 from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
                          build_rule, centerline_rule, section_rule, translation_coefficients)
@@ -77,13 +78,18 @@ class BeamModel:
         (:mod:`skfem_crbf.forces.gram`; its cost does not depend on the
         quadrature); ``'points'``: point-by-point integration
         (:mod:`skfem_crbf.forces.kernels`).  Both give the same numbers to round-off.
+    rotary_inertia
+        ``(rhoIy, rhoIz)`` in kg m: rotary inertias per length set apart from
+        ``rho A`` by the section mass rule (:mod:`skfem_crbf.forces.section`);
+        None (default): those of the homogeneous section.
     """
 
     def __init__(self, beam: Beam, element: str = "ancf24", material: Material | None = None,
                  model: str = "gcm", maps=None, rotation: str | None = None,
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
                  section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
-                 kernel: str = "gram", integration: str = "full", rotation_frame: str = "reference"):
+                 kernel: str = "gram", integration: str = "full", rotation_frame: str = "reference",
+                 rotary_inertia=None):
         if kernel not in ("gram", "points"):
             raise ValueError(f"unknown force kernel {kernel!r}; choose 'gram' or 'points'")
         self.spec = element_spec(element)
@@ -108,6 +114,7 @@ class BeamModel:
             raise ValueError(f"beam must be a skfem_crbf Beam (straight_beam, arc_beam), got {type(beam).__name__}")
         self.beam, self.element, self.material, self.model = beam, element, material, model
         self.integration = integration
+        self.rotary_inertia = check_rotary_inertia(rotary_inertia, material)
         self.k2, self.k3 = k2, k3
         self.display_name, self.parent = self.spec.display_name, self.spec.parent
         if maps is None:
@@ -187,6 +194,7 @@ class BeamModel:
                 "rotation_frame": self.rotation_frame, "kernel": self.kernel,
                 "material": {"E": self.material.E, "nu": self.material.nu, "rho": self.material.rho},
                 "section": {"width": self.beam.width, "height": self.beam.height},
+                "rotary_inertia": None if self.rotary_inertia is None else list(self.rotary_inertia),
                 "length": float(np.ptp(self.beam.mesh.p[0])), "k2": self.k2, "k3": self.k3,
                 "quadrature": {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.quadrature.items()}}
 
@@ -243,10 +251,16 @@ class BeamModel:
             return float(gram.strain_energy(E, self.form).sum())
         return float(strain_energy(E, self.rules).sum())
 
+    def element_mass(self) -> np.ndarray:
+        """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set."""
+        scale = section_mass_scale(self.elem, self.beam.width, self.beam.height, self.material.rho,
+                                   self.rotary_inertia)
+        return consistent_mass(self.volume_rule, self.material.rho, scale)
+
     def mass_matrix(self) -> sp.csr_matrix:
         """Constant ANCF mass matrix M = int rho S^T S dV (sparse, cached)."""
         if self._mass is None:
-            self._mass = self._assemble_matrix(consistent_mass(self.volume_rule, self.material.rho))
+            self._mass = self._assemble_matrix(self.element_mass())
         return self._mass
 
     def gravity_force(self, g) -> np.ndarray:

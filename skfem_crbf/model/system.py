@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..forces.kernels import consistent_mass
 from ..forces.loads import total_load
 from ..kinematics.checks import check_dofs
 from .bodies import body_mass_blocks
@@ -90,7 +89,7 @@ class BeamSystem:
         self.reduced = ReducedMap(model, self.free)
         self.assembler = self.reduced.assembler
         self.bodies = list(bodies)
-        self.M_el = consistent_mass(model.volume_rule, model.material.rho)
+        self.M_el = model.element_mass()  # with the section mass rule (rho A and rho I set apart)
         self.M = model.mass_matrix()
         if self.bodies:
             self.M_el = self.M_el.copy()
