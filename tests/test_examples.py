@@ -159,3 +159,24 @@ def test_output_snippet(tmp_path, monkeypatch):
     # the last frame is the large load: ANCF24 ECM, 10 elements, Table 4
     tip = ns["model"].node_position(ns["states"][-1], 10)[1]
     assert abs(tip / _paper("table4", "ancf24", 10) - 1) < 1e-6
+
+
+def test_tip_mass_pendulum_stiff_limit_is_the_compound_pendulum(tmp_path):
+    out = _example("tip_mass_pendulum").main(["--elements", "4", "--stiff", "--t-end", "0.6", "--h", "1e-3",
+                                              "--out", str(tmp_path / "o")])
+    assert out["distance"] < 5e-3 * 1.0  # 0.5 % of L (issue 13); measured 1.2e-5 m
+    assert out["energy_drift"] < 1e-3
+    header = (tmp_path / "o" / "history.csv").read_text().splitlines()[0]
+    assert header.startswith("t [s],tip_x [m]") and "sphere_x [m]" in header
+
+
+def test_spin_up_follows_the_quasi_static_inertia_load(tmp_path):
+    # the first 5 s: the hub's angular acceleration alpha(t) bends the beam like the load rho A alpha x,
+    # tip deflection 11 rho A alpha L^5 / (120 EI); the first bending period (1.7 s) is short against the
+    # spin-up (15 s), so the run lags and the spin stiffens it only a little (measured 5 % of the peak)
+    from skfem_crbf.forces.time_functions import SpinUp
+    out = _example("spin_up").main(["--elements", "4", "--h", "5e-3", "--t-end", "5", "--out", str(tmp_path / "o")])
+    alpha = np.array([SpinUp(15.0, 4.0).d2(t) for t in out["times"]])
+    quasi_static = -11 * 1.2 * alpha * 10.0**5 / (120 * 1.4e4)
+    assert np.abs(out["transverse"] - quasi_static).max() < 0.1 * np.abs(quasi_static).max()
+    assert (tmp_path / "o" / "history.csv").read_text().startswith("t,tip_transverse,tip_axial")

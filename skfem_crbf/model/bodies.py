@@ -61,6 +61,7 @@ class NodeBody:
     dofs: np.ndarray
     C: np.ndarray
     center_reference: np.ndarray  # global position of the centre at the reference (m)
+    radius: float | None = None  # for display only (VTK glyphs)
 
     def moments(self) -> np.ndarray:
         """``[[m, m c^T], [m c, J]]``: mass, first and second moments about the node (section frame)."""
@@ -83,6 +84,10 @@ class NodeBody:
         """Centre of mass (3,) at ANCF state ``e``."""
         return self.center_map() @ np.asarray(e)[self.dofs]
 
+    def axes(self, e: np.ndarray) -> np.ndarray:
+        """The body's axes (3, 3), columns a1, a2, a3 of its node at ANCF state ``e``."""
+        return (self.C[1:] @ np.asarray(e)[self.dofs].reshape(-1, 3)).T
+
     def gravity(self, n_e: int, g) -> AffineLoad:
         """The body's weight ``m g`` at its centre, a conservative dead load on the ANCF coordinates."""
         g = finite_vector(g, "gravity")
@@ -91,7 +96,8 @@ class NodeBody:
         return AffineLoad(F, potential=True)
 
 
-def tip_body(model, node, mass: float, inertia=None, offset=(0.0, 0.0, 0.0)) -> NodeBody:
+def tip_body(model, node, mass: float, inertia=None, offset=(0.0, 0.0, 0.0),
+             radius: float | None = None) -> NodeBody:
     """A rigid body of ``mass`` (kg) fixed to ``node`` (index or selection of one node).
 
     Parameters
@@ -109,6 +115,8 @@ def tip_body(model, node, mass: float, inertia=None, offset=(0.0, 0.0, 0.0)) -> 
     offset
         Its centre of mass relative to the node at the reference (global
         axes, m).
+    radius
+        A size for drawing it (VTK frames, renders); no effect on the mechanics.
 
     Returns
     -------
@@ -158,7 +166,9 @@ def tip_body(model, node, mass: float, inertia=None, offset=(0.0, 0.0, 0.0)) -> 
     center = A0.T @ offset
     I_local = A0.T @ I_c @ A0
     r0 = model.e0[k * ne:k * ne + 3]
-    return NodeBody(k, mass, center, I_local, el, dofs, C, r0 + offset)
+    if radius is not None:
+        radius = check_positive(radius, "body radius")
+    return NodeBody(k, mass, center, I_local, el, dofs, C, r0 + offset, radius)
 
 
 def body_mass_blocks(bodies, nel: int, nd: int):

@@ -11,13 +11,13 @@ from .history import HistoryWriter
 def record_run(system, out, t_end: float, dt_out: float, integrator: str, sensors: list,
                options: dict | None = None, frame_every: int = 5, vtk: bool = True, gif: bool = False,
                png: bool = False, field: str = "eps_xx", progress: bool = True,
-               summary: dict | None = None, title: str = ""):
+               summary: dict | None = None, title: str = "", bodies=()):
     """Simulate ``system`` and write its results into the folder ``out`` as they are produced.
 
     Writes ``history.csv`` (one row per sample, the sensors' columns with
     units), ``frames.pvd`` (every ``frame_every``-th sample, unless ``vtk``
     is False), ``summary.json`` (``summary`` plus the run's outcome and
-    counters) and optionally ``pendulum.gif`` / ``pendulum.png`` renders.
+    counters; ``bodies`` are drawn in the frames) and optionally ``pendulum.gif`` / ``pendulum.png`` renders.
     A failed run keeps what it computed.
 
     Returns
@@ -34,7 +34,7 @@ def record_run(system, out, t_end: float, dt_out: float, integrator: str, sensor
     frames, gif_states, gif_times = None, [], []
     if vtk:
         from .vtk import FrameWriter
-        frames = FrameWriter(out, system.model, "frames")
+        frames = FrameWriter(out, system.model, "frames", bodies=bodies)
     count = [0]
     failure = None
     with HistoryWriter(out / "history.csv", units) as history:

@@ -17,6 +17,7 @@ from ..model.system import ENERGY_COLUMNS
 
 from ..forces.kernels import deformation_gradient, green_lagrange
 from ..forces.quadrature import build_rule
+from ..kinematics.rotations import skew as skew_matrix
 
 
 class Sensor(Protocol):
@@ -57,6 +58,48 @@ class NodeDisplacement(NodePosition):
     def measure(self, system, q, v, t) -> dict[str, float]:
         model = system.model
         u = self._position(system, q, t) - model.node_position(model.e0, model.nodes(self.node)[0])
+        return dict(zip(self.columns(), u))
+
+
+class BodyPosition:
+    """Centre of mass of a rigid body (:func:`~skfem_crbf.model.bodies.tip_body`), m."""
+
+    def __init__(self, body, name: str = "body"):
+        self.body, self.name = body, str(name)
+
+    def columns(self) -> dict[str, str]:
+        return {f"{self.name}_{a}": "m" for a in AXES}
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        return dict(zip(self.columns(), self.body.position(system.ancf(q, t))))
+
+
+class RotatingFrameDisplacement:
+    """Displacement of a node in a frame turning by ``angle(t)`` about ``axis`` through ``center`` (m).
+
+    ``u = R(angle)^T (x - c) - (x0 - c)``: for a beam on a spinning hub the
+    components along the reference axes are the axial and transverse
+    deflection seen from the hub (Simo & Vu-Quoc's spin-up output).
+    """
+
+    def __init__(self, node: int, angle, axis=(0.0, 0.0, 1.0), center=(0.0, 0.0, 0.0), name: str = "node"):
+        axis = np.asarray(axis, dtype=float)
+        if axis.shape != (3,) or not np.linalg.norm(axis) > 0 or not callable(angle):
+            raise ValueError("a rotating frame needs a non-zero axis (3,) and an angle function of time")
+        self.node, self.angle, self.name = int(node), angle, str(name)
+        self.K = skew_matrix(axis / np.linalg.norm(axis))
+        self.center = np.asarray(center, dtype=float)
+
+    def columns(self) -> dict[str, str]:
+        return {f"{self.name}_{a}": "m" for a in AXES}
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        model = system.model
+        k = model.nodes(self.node)[0]
+        th = float(self.angle(t))
+        R = np.eye(3) + np.sin(th) * self.K + (1.0 - np.cos(th)) * (self.K @ self.K)
+        x = model.node_position(system.ancf(q, t), k) - self.center
+        u = R.T @ x - (model.node_position(model.e0, k) - self.center)
         return dict(zip(self.columns(), u))
 
 

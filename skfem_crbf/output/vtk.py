@@ -131,15 +131,29 @@ def write_beam_vtu(path, model, e: np.ndarray, point_data_extra: dict | None = N
     return path
 
 
-def write_pvd(path, files, times) -> Path:
+def bodies_to_meshio(bodies, e: np.ndarray) -> meshio.Mesh:
+    """Rigid bodies at ANCF state ``e`` as vertices at their centres of mass, with mass, radius and axes."""
+    points = np.array([b.position(e) for b in bodies])
+    axes = np.array([b.axes(e) for b in bodies])  # (n, 3, 3), columns a1, a2, a3
+    data = {"mass": np.array([b.mass for b in bodies]),
+            "radius": np.array([b.radius or 0.0 for b in bodies]),
+            **{f"a{i + 1}": axes[:, :, i] for i in range(3)}}
+    return meshio.Mesh(points, [("vertex", np.arange(len(bodies))[:, None])], point_data=data)
+
+
+def write_pvd(path, files, times, parts=()) -> Path:
     """Write a ParaView collection (``.pvd``) of ``files`` at ``times``.
 
-    The file is written to a temporary name and renamed, so a reader (or
-    a crash) never sees a half-written collection.
+    ``parts``: further lists of files, one per time like ``files`` (e.g. the
+    rigid bodies), listed as parts 1, 2, ... of the same time steps
+    (ParaView shows them as blocks of one dataset).  The file is written
+    to a temporary name and renamed, so a reader (or a crash) never sees a
+    half-written collection.
     """
     path = Path(path)
-    rows = [f'    <DataSet timestep={quoteattr(repr(float(t)))} group="" part="0" '
-            f'file={quoteattr(os.path.relpath(f, path.parent))}/>' for f, t in zip(files, times)]
+    rows = [f'    <DataSet timestep={quoteattr(repr(float(t)))} group="" part="{k}" '
+            f'file={quoteattr(os.path.relpath(f, path.parent))}/>'
+            for k, series in enumerate([files, *parts]) for f, t in zip(series, times)]
     text = "\n".join(['<?xml version="1.0"?>',
                       '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
                       "  <Collection>", *rows, "  </Collection>", "</VTKFile>", ""])
@@ -167,9 +181,16 @@ class FrameWriter:
         File name stem.
     nx, ny, nz
         Output grid (see :func:`~skfem_crbf.output.fields.beam_grid`).
+    bodies
+        Rigid bodies of the scene (:func:`~skfem_crbf.model.bodies.tip_body`):
+        each frame also writes ``<stem>_bodies_00000.vtu``, one vertex per
+        body at its centre of mass (point data ``mass``, ``radius``, the
+        section axes ``a1``, ``a2``, ``a3``), part 1 of the collection; in
+        ParaView a *Glyph* filter (sphere, scaled by ``radius``) draws them.
     """
 
-    def __init__(self, directory, model, stem: str = "frames", *, nx: int = 4, ny: int = 3, nz: int = 3):
+    def __init__(self, directory, model, stem: str = "frames", *, nx: int = 4, ny: int = 3, nz: int = 3,
+                 bodies=()):
         if not stem or os.sep in stem or (os.altsep and os.altsep in stem):
             raise ValueError(f"stem must be a plain file name stem, got {stem!r}")
         self.directory = Path(directory)
@@ -179,6 +200,8 @@ class FrameWriter:
         self.pvd = self.directory / f"{stem}.pvd"
         self.files: list[Path] = []
         self.times: list[float] = []
+        self.bodies = list(bodies)
+        self.body_files: list[Path] = []
         self.closed = False
 
     def write(self, t: float, e: np.ndarray, point_data_extra: dict | None = None) -> Path:
@@ -190,15 +213,22 @@ class FrameWriter:
             raise ValueError(f"time must be finite, got {t}")
         path = self.directory / f"{self.stem}_{len(self.files):05d}.vtu"
         write_beam_vtu(path, self.model, e, point_data_extra, grid=self.grid)
+        if self.bodies:
+            body_path = self.directory / f"{self.stem}_bodies_{len(self.files):05d}.vtu"
+            meshio.write(body_path, bodies_to_meshio(self.bodies, _finite_state(e)), file_format="vtu")
+            self.body_files.append(body_path)
         self.files.append(path)
         self.times.append(t)
-        write_pvd(self.pvd, self.files, self.times)
+        self._write_pvd()
         return path
+
+    def _write_pvd(self):
+        write_pvd(self.pvd, self.files, self.times, [self.body_files] if self.bodies else ())
 
     def close(self) -> None:
         """Finish the series (the ``.pvd`` is already complete after each frame)."""
         if not self.closed:
-            write_pvd(self.pvd, self.files, self.times)
+            self._write_pvd()
             self.closed = True
 
     def __enter__(self) -> "FrameWriter":
