@@ -180,3 +180,11 @@ def test_spin_up_follows_the_quasi_static_inertia_load(tmp_path):
     quasi_static = -11 * 1.2 * alpha * 10.0**5 / (120 * 1.4e4)
     assert np.abs(out["transverse"] - quasi_static).max() < 0.1 * np.abs(quasi_static).max()
     assert (tmp_path / "o" / "history.csv").read_text().startswith("t,tip_transverse,tip_axial")
+
+
+@pytest.mark.parametrize("element", ["ancf24", "crbf18"])
+def test_double_pendulum_conserves_energy_and_holds_its_joint(element, tmp_path):
+    out = _example("double_pendulum").main(["--element", element, "--elements", "4", "--out", str(tmp_path)])
+    assert out["energy_variation"] < 5e-3  # rho_inf = 1 over 2 s (issue 13: 0.5 %); measured 6e-5
+    r = out["result"]
+    assert r.history["b_x"].min() < -2.0  # the second member swung past the pivot

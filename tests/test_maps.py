@@ -17,7 +17,7 @@ def _random_state(model, rng, angle=0.6):
     p = model.p0 + 0.1 * rng.standard_normal(model.n_p)
     for k in range(model.beam.nnodes):
         names = model.layout.names(k)
-        th = [model.layout.p_offsets[k] + i for i, n in enumerate(names) if n.startswith("theta")]
+        th = [model.layout.node_dofs(k)[i] for i, n in enumerate(names) if n.startswith("theta")]
         p[th] = model.p0[th] + angle * rng.uniform(-1, 1, 3) * [1, 0.5, 1]  # keep |theta_2| < pi/2
     return p
 
@@ -165,13 +165,13 @@ def test_kinetic_energy_of_spinning_beam(element, rng):
     rot = EulerXYZ()
     for k in range(model.beam.nnodes):
         names = model.layout.names(k)
-        off = model.layout.p_offsets[k]
-        th = [off + i for i, nm in enumerate(names) if nm.startswith("theta")]
+        dofs = model.layout.node_dofs(k)
+        th = [dofs[i] for i, nm in enumerate(names) if nm.startswith("theta")]
         pdot[th] = np.linalg.solve(rot.G(p[th])[0], omega)
-        pdot[off:off + 3] = edot[k, 0]
+        pdot[dofs[:3]] = edot[k, 0]
         if "r_x^1" in names:
             i = names.index("r_x^1")
-            pdot[off + i:off + i + 3] = edot[k, 1]
+            pdot[dofs[i:i + 3]] = edot[k, 1]
     _, B = model.layout.evaluate(p)
     Mp = (B.T @ model.mass_matrix() @ B).toarray()
     mass = rho * L * W * H

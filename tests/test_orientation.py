@@ -23,7 +23,7 @@ def test_any_orientation_gives_the_x_axis_answer(element, rotation, orientation)
 
 def test_rotation_parameters_start_at_zero_on_a_turned_beam():
     m = cantilever_model("crbf18", 4, "ecm", direction=(0, 0, 1), normal=(0, 1, 0))
-    theta = np.concatenate([m.p0[m.layout.p_offsets[k] + 6:m.layout.p_offsets[k] + 9] for k in range(5)])
+    theta = np.concatenate([m.p0[m.layout.node_dofs(k)[6:9]] for k in range(5)])
     assert np.abs(theta).max() < 1e-14
     # the paper's absolute Euler angles start at their singularity there (theta_Y = 90 degrees)
     g = cantilever_model("crbf18", 4, "ecm", direction=(0, 0, 1), normal=(0, 1, 0), rotation_frame="global")

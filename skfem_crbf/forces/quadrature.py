@@ -23,6 +23,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..kinematics.checks import check_count
+
 DEFAULT_AXIAL_POINTS = {"ancf24": 5, "linbeam18": 3}
 DEFAULT_SECTION_POINTS = (3, 3)
 
@@ -178,3 +180,22 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRu
     g = np.einsum("eqak,eqkj->eqaj", dN, T)
     wq = (basis.dx[:, :, None] * np.asarray(wyz)[None, None, :]).reshape(nel, nqa * ns)
     return IntegrationRule(N=N, g=g, w=wq * detJ0, D=np.asarray(D, dtype=float))
+
+
+#: largest number of Gauss points per direction a rule may have (beyond it only memory grows)
+MAX_RULE_POINTS = 50
+
+
+def check_rule_points(axial_points, section_points, centerline_points):
+    """The quadrature counts of a model checked (None keeps the element's default)."""
+    if axial_points is not None:
+        axial_points = check_count(axial_points, "the axial quadrature points (axial_points)",
+                                   maximum=MAX_RULE_POINTS)
+    if centerline_points is not None:
+        centerline_points = check_count(centerline_points, "the centreline quadrature points (centerline_points)",
+                                        maximum=MAX_RULE_POINTS)
+    if not isinstance(section_points, (tuple, list, np.ndarray)) or len(section_points) != 2:
+        raise ValueError(f"section_points must be two counts (ny, nz), got {section_points!r}")
+    section_points = tuple(check_count(n, "the section quadrature points (section_points)",
+                                       maximum=MAX_RULE_POINTS) for n in section_points)
+    return axial_points, section_points, centerline_points

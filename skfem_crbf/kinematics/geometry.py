@@ -87,6 +87,8 @@ class Beam:
         Columns ``[t, d2, d3]``: unit tangent and cross-section axes.
     width, height : float
         Section size along d2 (W, y) and d3 (H, z).
+    members : tuple of (first node, last node)
+        The beams of a mesh made by :func:`join_beams` (empty for one beam).
     """
 
     mesh: MeshLine1
@@ -94,6 +96,7 @@ class Beam:
     frames: np.ndarray
     width: float
     height: float
+    members: tuple = ()
 
     @property
     def s(self) -> np.ndarray:
@@ -216,3 +219,33 @@ def arc_beam(radius: float, angle: float, n_elements: int, width: float, height:
     d3 = np.cross(t, d2)
     frames = np.stack([t, d2, d3], axis=2)
     return Beam(MeshLine1.init_tensor(s), X, frames, float(width), float(height))
+
+
+def join_beams(*beams: Beam) -> Beam:
+    """Several beams in one mesh (for joints between them, :mod:`skfem_crbf.kinematics.joints`).
+
+    The beams keep their nodes in order, one after another; member ``k``
+    runs from node ``members[k][0]`` to ``members[k][1]`` of the result
+    (``beam.members``).  Their arc-length coordinates follow each other
+    with a gap of one unit (so that no two members share an arc length):
+    select nodes by index or through ``members`` rather than by arc length.
+    All members share one cross-section (width and height), as one model
+    has one section.
+    """
+    if len(beams) < 2 or not all(isinstance(b, Beam) for b in beams):
+        raise ValueError("join_beams needs two or more beams (straight_beam, arc_beam)")
+    if any(b.members for b in beams):
+        raise ValueError("join_beams takes plain beams, not joined ones")
+    w, h = beams[0].width, beams[0].height
+    if any(not (np.isclose(b.width, w) and np.isclose(b.height, h)) for b in beams):
+        raise ValueError("joined beams must have the same cross-section (one model has one section)")
+    s, t, members, start, offset = [], [], [], 0.0, 0
+    for b in beams:
+        s.append(b.s - b.s[0] + start)
+        t.append(b.mesh.t + offset)
+        members.append((offset, offset + b.nnodes - 1))
+        start = s[-1][-1] + 1.0
+        offset += b.nnodes
+    mesh = MeshLine1(np.concatenate(s)[None, :], np.concatenate(t, axis=1))
+    return Beam(mesh, np.concatenate([b.X for b in beams]), np.concatenate([b.frames for b in beams]),
+                float(w), float(h), tuple(members))

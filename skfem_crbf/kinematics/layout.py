@@ -20,6 +20,13 @@ class NodalLayout:
     ----------
     maps
         One ``NodalMap`` per node, all on the same parent basis.
+    ties
+        Joints by elimination: ``(a, b, slots_a, slots_b)`` makes the listed
+        reduced coordinates of node ``b`` the same unknowns as those of node
+        ``a`` (e.g. the position of two coincident nodes: a spherical
+        joint; see :mod:`skfem_crbf.kinematics.joints`).  Tied coordinates
+        get one reduced index, so every assembly adds both nodes'
+        contributions to it.
 
     Rotation parameters of CRBF nodes are measured from each node's own
     reference section frame A0 (``A = A0 R(theta)``, theta = 0 at the
@@ -29,7 +36,7 @@ class NodalLayout:
     (beams along X) nothing changes, to the last bit.
     """
 
-    def __init__(self, maps):
+    def __init__(self, maps, ties=()):
         maps = list(maps)
         parents = {m.parent for m in maps}
         if len(parents) != 1:
@@ -39,17 +46,19 @@ class NodalLayout:
         self.ne = maps[0].ne
         self.nnodes = len(maps)
         sizes = np.array([m.size for m in maps])
-        self.p_offsets = np.concatenate([[0], np.cumsum(sizes)])
-        self.n_p = int(self.p_offsets[-1])
+        self.ties = list(ties)
+        self._dof_table = _number_dofs(sizes, self.ties)
+        self.n_p = int(max(d.max(initial=-1) for d in self._dof_table) + 1)
         self.n_e = self.ne * self.nnodes
-        self.is_identity = all(m.is_identity for m in maps)
+        # with ties p is no longer e, even where every map is the identity
+        self.is_identity = all(m.is_identity for m in maps) and not self.ties
         self.groups = []
         by_key = {}
         for k, m in enumerate(maps):
             by_key.setdefault(id(m), (m, []))[1].append(k)
         for m, nodes in by_key.values():
             nodes = np.array(nodes)
-            pidx = self.p_offsets[nodes][:, None] + np.arange(m.size)
+            pidx = np.array([self._dof_table[k] for k in nodes])
             eidx = nodes[:, None] * self.ne + np.arange(self.ne)
             self.groups.append((m, nodes, pidx, eidx))
         rows = np.concatenate([np.broadcast_to(ei[:, :, None], (len(n), self.ne, m.size)).ravel()
@@ -64,8 +73,8 @@ class NodalLayout:
         self.padded_dofs = np.full((self.nnodes, self.s_max), -1, dtype=np.int64)
         for k in range(self.nnodes):
             self.padded_dofs[k, :sizes[k]] = self.node_dofs(k)
-        # one map on every node (no mixing): node-level arrays are plain reshapes
-        self._uniform = len(self.groups) == 1
+        # one map on every node (no mixing, no ties): node-level arrays are plain reshapes
+        self._uniform = len(self.groups) == 1 and not self.ties
         self.frames = [None] * len(self.groups)  # per group: reference frames A0, None = identity
 
     def set_reference(self, e0: np.ndarray) -> None:
@@ -110,8 +119,8 @@ class NodalLayout:
         return None
 
     def node_dofs(self, node: int) -> np.ndarray:
-        """Reduced DOF indices of one node."""
-        return np.arange(self.p_offsets[node], self.p_offsets[node + 1])
+        """Reduced DOF indices of one node (in the order of its map's names)."""
+        return self._dof_table[node].copy()
 
     def names(self, node: int):
         return self.maps[node].names
@@ -188,6 +197,30 @@ class NodalLayout:
         reduced velocities.
         """
         return hessian_quadratic(Hn, np.ascontiguousarray(self.padded(pdot))).ravel()
+
+
+def _number_dofs(sizes, ties) -> list:
+    """Reduced indices of every node's coordinates, node by node, tied ones sharing their partner's."""
+    partner = {}
+    for a, b, slots_a, slots_b in ties:
+        if not 0 <= a < len(sizes) or not 0 <= b < len(sizes) or a == b:
+            raise ValueError(f"a joint ties two different nodes of the mesh, got {a} and {b}")
+        for i, j in zip(slots_a, slots_b):
+            lo, hi = ((a, i), (b, j)) if a < b else ((b, j), (a, i))
+            if hi in partner:
+                raise ValueError(f"coordinate {hi[1]} of node {hi[0]} is tied twice")
+            partner[hi] = lo
+    table, n = [], 0
+    for k, size in enumerate(sizes):
+        idx = np.empty(size, dtype=np.int64)
+        for j in range(size):
+            if (k, j) in partner:
+                a, i = partner[(k, j)]
+                idx[j] = table[a][i]  # the lower node is numbered first
+            else:
+                idx[j], n = n, n + 1
+        table.append(idx)
+    return table
 
 
 @njit(cache=True)

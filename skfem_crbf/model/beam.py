@@ -21,16 +21,14 @@ from ..forces.kernels import internal_forces, strain_energy, consistent_mass, bo
 from ..kinematics.layout import NodalLayout
 from ..elements.registry import element_spec
 from ..forces.integration import INTEGRATIONS, energy_rules
-from ..kinematics.checks import check_count, check_positive
+from ..kinematics.checks import check_positive
 from ..forces.material import Material, MODELS, ecm_split
 from ..forces.section import check_rotary_inertia, section_mass_scale
 from .reduced import ReducedMap, node_blocks_of, split_node_local
 from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
-                         build_rule, centerline_rule, section_rule, translation_coefficients)
-
-
-#: largest number of Gauss points per direction a rule may have (beyond it only memory grows)
-MAX_RULE_POINTS = 50
+                                 build_rule, centerline_rule, check_rule_points, section_rule,
+                                 translation_coefficients)
+from ..kinematics.joints import check_joints, joint_ties
 
 
 class BeamModel:
@@ -66,6 +64,9 @@ class BeamModel:
         shear of the linear parents at mid-element; see
         :mod:`skfem_crbf.forces.integration`).  It costs nothing per
         evaluation: the Gram form integrates any set of rules once.
+    joints
+        :class:`~skfem_crbf.kinematics.joints.Joint` list: nodes (of members
+        made by ``join_beams``) that share coordinates (eliminated).
     rotation_frame
         ``'reference'`` (default): CRBF rotation parameters measure each
         node's rotation from its own reference section (zero at the
@@ -89,7 +90,7 @@ class BeamModel:
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
                  section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
                  kernel: str = "gram", integration: str = "full", rotation_frame: str = "reference",
-                 rotary_inertia=None):
+                 rotary_inertia=None, joints=()):
         if kernel not in ("gram", "points"):
             raise ValueError(f"unknown force kernel {kernel!r}; choose 'gram' or 'points'")
         self.spec = element_spec(element)
@@ -100,16 +101,8 @@ class BeamModel:
         if integration not in INTEGRATIONS:
             raise ValueError(f"unknown integration {integration!r}; choose from {', '.join(INTEGRATIONS)}")
         k2, k3 = check_positive(k2, "k2"), check_positive(k3, "k3")
-        if axial_points is not None:
-            axial_points = check_count(axial_points, "the axial quadrature points (axial_points)",
-                                       maximum=MAX_RULE_POINTS)
-        if centerline_points is not None:
-            centerline_points = check_count(centerline_points, "the centreline quadrature points (centerline_points)",
-                                            maximum=MAX_RULE_POINTS)
-        if not isinstance(section_points, (tuple, list, np.ndarray)) or len(section_points) != 2:
-            raise ValueError(f"section_points must be two counts (ny, nz), got {section_points!r}")
-        section_points = tuple(check_count(n, "the section quadrature points (section_points)",
-                                           maximum=MAX_RULE_POINTS) for n in section_points)
+        axial_points, section_points, centerline_points = check_rule_points(axial_points, section_points,
+                                                                            centerline_points)
         if not isinstance(beam, Beam):
             raise ValueError(f"beam must be a skfem_crbf Beam (straight_beam, arc_beam), got {type(beam).__name__}")
         self.beam, self.element, self.material, self.model = beam, element, material, model
@@ -122,7 +115,8 @@ class BeamModel:
             maps = [m] * beam.nnodes
         if len(maps) != beam.nnodes:
             raise ValueError(f"need one nodal map per node ({beam.nnodes}), got {len(maps)}")
-        self.layout = NodalLayout(maps)
+        self.joints = list(joints)
+        self.layout = NodalLayout(maps, joint_ties(self.joints, maps))
         if self.layout.parent != self.parent:
             raise ValueError(f"nodal maps are on parent {self.layout.parent!r}, element "
                              f"{element!r} needs {self.parent!r}")
@@ -150,6 +144,7 @@ class BeamModel:
         self.rotation_frame = rotation_frame
         if rotation_frame == "reference":
             self.layout.set_reference(self.e0)
+        check_joints(self.layout, self.joints, self.e0)
         self.p0 = self.layout.from_ancf(self.e0)
         # e[_gather] is the (nel, 3, nsh) nodal-matrix array, contiguous, in one indexing step
         nd, nel = self.element_dofs.shape
@@ -372,8 +367,9 @@ class BeamModel:
             if names is not None and not sel:
                 raise ValueError(f"node {k} ({self.layout.maps[k].name}) has none of the DOFs {names}; "
                                  f"it has {mnames}")
-            out.extend(self.layout.p_offsets[k] + np.array(list(sel), dtype=int))
-        return np.array(out, dtype=int)
+            out.extend(self.layout.node_dofs(k)[list(sel)])
+        out = np.array(out, dtype=int)
+        return out[np.sort(np.unique(out, return_index=True)[1])]  # tied nodes share indices: list them once
 
     def clamp(self, where) -> np.ndarray:
         """DOFs of a clamp: every reduced coordinate of the selected nodes."""

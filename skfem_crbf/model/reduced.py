@@ -48,6 +48,9 @@ class ReducedMap:
             raise RuntimeError("element DOFs are not node blocks; the element-level mapping needs them")
         self._t = t
         self._free_nodes = np.where(layout.padded_dofs >= 0, np.append(index, -1)[layout.padded_dofs], -1)
+        self._slots = np.where(self._free_nodes >= 0, self._free_nodes, self.n)
+        kept = self._free_nodes[self._free_nodes >= 0]
+        self._shared = np.unique(kept).size != kept.size  # tied nodes (joints) share coordinates
         self.assembler = Assembler(np.concatenate([self._free_nodes[t[0]], self._free_nodes[t[1]]], axis=1),
                                    self.n)
         # Node-level blocks go to each node's first element, slot 0 or 1 of its node pair.
@@ -68,9 +71,11 @@ class ReducedMap:
         if Bn is None:
             return R[self.free]
         rn = np.einsum("kam,ka->km", Bn, R.reshape(Bn.shape[0], -1))
-        out = np.zeros(self.n + 1)
-        out[np.where(self._free_nodes >= 0, self._free_nodes, self.n)] = rn
-        return out[:self.n]
+        if not self._shared:  # each kept coordinate belongs to one node: a plain assignment
+            out = np.zeros(self.n + 1)
+            out[self._slots] = rn
+            return out[:self.n]
+        return np.bincount(self._slots.ravel(), weights=rn.ravel(), minlength=self.n + 1)[:self.n]
 
     def blockdiag(self, Xn: np.ndarray) -> np.ndarray:
         """Element arrays (nel, 2 ne, 2 s) of node-level blocks (nnodes, ne, s)."""
