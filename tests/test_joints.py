@@ -93,3 +93,39 @@ def test_joint_errors():
         Joint("rigid", 3, 3)
     with pytest.raises(ValueError, match="same cross-section"):
         join_beams(straight_beam(1.0, 2, 0.1, 0.1), straight_beam(1.0, 2, 0.2, 0.1))
+
+
+def test_support_reaction_of_a_hanging_beam_is_its_weight():
+    # at the static equilibrium of a clamped hanging beam with a tip mass the support carries the total weight
+    from skfem_crbf.model.bodies import tip_body
+    m = BeamModel(straight_beam(1.0, 4, 0.02, 0.02, direction=(0, -1, 0), normal=(1, 0, 0)), "crbf18", Material(2e9, 0.3, 7200.0),
+                  "ecm", rotation="rotation_vector")
+    body = tip_body(m, 4, 3.0)
+    g = (0.0, -9.81, 0.0)
+    loads = [gravity(m, g), body.gravity(m.n_e, g)]
+    st = solve_static(m, loads, m.clamp(0))
+    s = BeamSystem(m, m.clamp(0), loads=loads, bodies=[body])
+    q = st.p[s.free]
+    F = sensors.JointReaction(0).measure(s, q, np.zeros(s.n), 0.0)
+    weight = (7200.0 * 0.02 * 0.02 * 1.0 + 3.0) * 9.81
+    np.testing.assert_allclose([F["reaction_x"], F["reaction_y"], F["reaction_z"]], [0.0, weight, 0.0],
+                               rtol=0, atol=1e-8 * weight)
+
+
+def test_joint_reaction_balances_the_second_members_momentum():
+    # Newton for member b as a whole: d/dt (its momentum) = joint force on it + its weight
+    beam = join_beams(straight_beam(1.0, 3, 0.1, 0.1), straight_beam(1.0, 3, 0.1, 0.1, origin=(1.0, 0, 0)))
+    m = BeamModel(beam, "ancf24", Material(2e7, 0.0, 5400.0), "ecm", joints=[Joint("spherical", 3, 4)])
+    s = BeamSystem(m, m.spherical_joint(0), loads=gravity(m, (0, -9.81, 0)))
+    out = {}
+
+    def grab(t, row, q, v):
+        e, ed = s.velocities(q, v, t)
+        momentum = (s.M @ ed).reshape(m.layout.nnodes, -1, 3)[4:, 0].sum(axis=0)  # position rows of member b
+        out[round(t, 6)] = (momentum, s.ancf_residual(q, v, t)[4 * m.layout.ne:4 * m.layout.ne + 3])
+    simulate(s, 0.4, 0.01, sensors=[sensors.Energy()], h=5e-4, rho_inf=1.0, callback=grab, rotation_warning=False)
+    weight = np.array([0.0, -9.81 * 5400.0 * 0.01 * 1.0, 0.0])
+    for t in (0.1, 0.2, 0.3):
+        dp = (out[round(t + 0.01, 6)][0] - out[round(t - 0.01, 6)][0]) / 0.02
+        F = out[round(t, 6)][1]
+        np.testing.assert_allclose(dp, F + weight, rtol=0, atol=2e-2 * np.abs(weight).max())

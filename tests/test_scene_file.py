@@ -100,3 +100,60 @@ def test_unreadable_scene_file(tmp_path):
         load_scene(bad)
     with pytest.raises(SceneError, match="cannot be read"):
         load_scene(tmp_path / "missing.json")
+
+
+def _scene_file(name, **changes):
+    data = json.loads((EXAMPLE.parent / f"{name}.json").read_text())
+    for key, value in changes.items():
+        section, _, field = key.partition("__")
+        data[section][field] = value
+    return data
+
+
+def test_double_pendulum_scene_equals_the_example(tmp_path):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("dp", EXAMPLE.parents[1] / "double_pendulum.py")
+    dp = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(dp)
+    _, ref = dp.double_pendulum("ancf24", 2, 2e-3, 0.3)
+    data = _scene_file("double_pendulum", simulation__t_end=0.3)
+    for m in data["members"]:
+        m["elements"] = 2
+    scene = load_scene(data)
+    r = simulate(scene.system, scene.t_end, scene.dt_out, sensors=scene.sensors, **scene.options)
+    np.testing.assert_allclose(r.history["b_y"], ref.history["b_y"], rtol=0, atol=1e-13)
+    assert {"joint_x", "joint_y", "joint_z"} <= set(r.history)
+
+
+def test_spin_up_scene_equals_the_example_and_reports_the_hub_rotation():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("su", EXAMPLE.parents[1] / "spin_up.py")
+    su = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(su)
+    ref = su.spin_up("ancf24", 2, 5e-3, 4.0, 3.0)
+    data = _scene_file("spin_up", simulation__t_end=3.0)
+    data["beam"]["elements"] = 2
+    data["simulation"]["options"].update(h=5e-3)
+    scene = load_scene(data)
+    r = simulate(scene.system, scene.t_end, scene.dt_out, sensors=scene.sensors, **scene.options)
+    np.testing.assert_allclose(r.history["tip_y"], ref.history["tip_y"], rtol=0, atol=1e-12)
+    # the tip section turns with the hub, less its bending slope under the inertia load rho A alpha x:
+    # quasi-statically alpha rho A L^4 / (8 EI) (measured within 8 % at 2 elements, t = 3 s)
+    hub = scene.system.motions[0].angle
+    lag = hub(3.0) - r.history["rotation_z"][-1]
+    assert lag == pytest.approx(hub.d2(3.0) * 1.2 * 10.0**4 / (8 * 1.4e4), rel=0.15)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda d: d["joints"][0]["b"].update(member=5), r"scene.joints\[0\].b.member: expected a member index in 0..1"),
+    (lambda d: d["joints"][0].update(type="prismatic"), r"scene.joints\[0\].type: expected one of"),
+    (lambda d: d["joints"][0].update(b={"member": 1, "node": "tip"}), r"scene: spherical joint .* not at the same"),
+    (lambda d: d["beam"].update(section={"EA": 1.0}), r"scene.beam: give section properties or"),
+    (lambda d: d.pop("members"), r"scene.joints: joints need several members"),
+    (lambda d: d["sensors"].append({"type": "reaction", "node": {"s": 1.0}}), r"with several members give"),
+])
+def test_bad_multibody_scene(edit, message):
+    data = _scene_file("double_pendulum")
+    edit(data)
+    with pytest.raises(SceneError, match=message):
+        load_scene(data)

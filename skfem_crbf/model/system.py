@@ -295,6 +295,26 @@ class BeamSystem:
         e, Bn, _ = self.layout.evaluate_nodes(p, second=False)
         return e, np.einsum("kam,km->ka", Bn, self.layout.padded(pd)).ravel()
 
+    def ancf_residual(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """``M e'' + f_int(e) - F_ext(e, t)`` on all ANCF coordinates, with the accelerations of the motion.
+
+        Zero on every coordinate a node owns alone; at coordinates that a
+        joint or a support eliminates it is the force the constraint
+        exerts on that node (the joint reaction sensor reads it there).
+        """
+        qdd = self.acceleration(q, v, t)
+        pdd = self._driven_accelerations(t)
+        pdd = np.zeros(self.model.n_p) if pdd is None else pdd
+        pdd[self.free] = qdd
+        e, Bn, Hn, pdn, gamma = self._kinematics(q, v, t)
+        if self.identity:
+            edd = pdd
+        else:
+            edd = np.einsum("kam,km->ka", Bn, self.layout.padded(pdd)).ravel()
+            if gamma is not None:
+                edd = edd + gamma
+        return self.M @ edd + self.model._assemble_vector(self._elastic(e, False)) - self.external_force(e, t)
+
     def energies(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict:
         """Kinetic, strain and load potential energy (gravity, dead forces) and their sum (J)."""
         e, ed = self.velocities(q, v, t)

@@ -103,6 +103,56 @@ class RotatingFrameDisplacement:
         return dict(zip(self.columns(), u))
 
 
+class NodeRotation:
+    """Rotation of a node's cross-section from its reference, as a rotation vector (rad).
+
+    The section frame is ``(a2 x a3, a2, a3)`` made orthonormal (Gram-Schmidt
+    on a2, a3; exact for CRBF nodes), and the rotation ``A A0^T`` is
+    reported by its axis times its angle (at most pi).
+    """
+
+    def __init__(self, node: int, name: str = "rotation"):
+        self.node, self.name = int(node), str(name)
+
+    def columns(self) -> dict[str, str]:
+        return {f"{self.name}_{a}": "rad" for a in AXES}
+
+    def _frame(self, model, e):
+        names = model.elem.dofnames
+        E = np.asarray(e).reshape(model.layout.nnodes, -1, 3)[model.nodes(self.node)[0]]
+        a2, a3 = E[names.index("r_y")], E[names.index("r_z")]
+        a2 = a2 / np.linalg.norm(a2)
+        a3 = a3 - (a3 @ a2) * a2
+        a3 = a3 / np.linalg.norm(a3)
+        return np.column_stack([np.cross(a2, a3), a2, a3])
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        from scipy.spatial.transform import Rotation
+        model = system.model
+        R = self._frame(model, system.ancf(q, t)) @ self._frame(model, model.e0).T
+        return dict(zip(self.columns(), Rotation.from_matrix(R).as_rotvec()))
+
+
+class JointReaction:
+    """Force (N) that a joint or support exerts on one node, from Newton's law at the node's position.
+
+    ``F = (M e'' + f_int - F_ext)`` at the node's position rows: for a joint
+    between members a and b the force on member b's node (member a's node
+    feels ``-F``); for a supported node the support's reaction.  It costs
+    one acceleration solve per sample.
+    """
+
+    def __init__(self, node: int, name: str = "reaction"):
+        self.node, self.name = int(node), str(name)
+
+    def columns(self) -> dict[str, str]:
+        return {f"{self.name}_{a}": "N" for a in AXES}
+
+    def measure(self, system, q, v, t) -> dict[str, float]:
+        k = system.model.nodes(self.node)[0] * system.model.layout.ne
+        return dict(zip(self.columns(), system.ancf_residual(q, v, t)[k:k + 3]))
+
+
 class Strain:
     """Green-Lagrange tensor strains ``eps_xx``, ``eps_xy``, ``eps_xz`` (-) at a material point.
 

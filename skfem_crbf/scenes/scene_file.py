@@ -14,25 +14,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..elements.registry import ELEMENTS
 from ..forces.follower import follower_force, line_load
-from ..forces.integration import INTEGRATIONS
 from ..forces.loads import gravity, nodal_moment, point_load, scaled
-from ..forces.material import MODELS, Material
-from ..kinematics.geometry import straight_beam
-from ..kinematics.rotations import ROTATIONS
-from ..model.beam import BeamModel
 from ..model.bodies import sphere_inertia, tip_body
 from ..model.motion import RigidRotation
 from ..model.system import BeamSystem
 from ..output import sensors as sensor_lib
 from ..solvers.dynamic import INTEGRATORS, integrator_options
-from .scene_keys import (SceneError, choice, count, get, items, node, number, table, text, time_function,
-                         vector)
+from .scene_beam import build_model, resolve_node as _node, wrap as _wrap
+from .scene_keys import SceneError, choice, get, items, number, table, text, time_function, vector
 
-TOP_KEYS = {"title", "beam", "supports", "bodies", "loads", "motions", "sensors", "simulation"}
-BEAM_KEYS = {"length", "elements", "element", "width", "height", "origin", "direction", "normal", "material",
-             "elastic_model", "integration", "rotation", "rotation_frame"}
+TOP_KEYS = {"title", "beam", "members", "joints", "supports", "bodies", "loads", "motions", "sensors", "simulation"}
 
 
 @dataclass
@@ -63,37 +55,6 @@ def _read(source) -> dict:
     return table(data, f"scene file {path}")
 
 
-def _beam(d: dict, path: str) -> BeamModel:
-    d = table(d, path, BEAM_KEYS)
-    mat = table(get(d, "material", path), f"{path}.material", {"E", "nu", "rho"})
-    material = Material(number(get(mat, "E", f"{path}.material"), f"{path}.material.E", positive=True),
-                        number(get(mat, "nu", f"{path}.material", 0.0), f"{path}.material.nu"),
-                        number(get(mat, "rho", f"{path}.material"), f"{path}.material.rho", positive=True))
-    beam = straight_beam(number(get(d, "length", path), f"{path}.length", positive=True),
-                         count(get(d, "elements", path), f"{path}.elements"),
-                         number(get(d, "width", path), f"{path}.width", positive=True),
-                         number(get(d, "height", path), f"{path}.height", positive=True),
-                         origin=vector(get(d, "origin", path, [0, 0, 0]), f"{path}.origin"),
-                         direction=vector(get(d, "direction", path, [1, 0, 0]), f"{path}.direction"),
-                         normal=vector(get(d, "normal", path, [0, 1, 0]), f"{path}.normal"))
-    element = choice(get(d, "element", path, "ancf24"), f"{path}.element", ELEMENTS)
-    rotation = get(d, "rotation", path, None)
-    if rotation is not None:
-        if not ELEMENTS[element].has_rotation:
-            raise SceneError(f"{path}.rotation: element {element!r} has no rotation parameters")
-        rotation = choice(rotation, f"{path}.rotation", ROTATIONS)
-    return BeamModel(beam, element, material, choice(get(d, "elastic_model", path, "ecm"),
-                                                     f"{path}.elastic_model", MODELS),
-                     rotation=rotation,
-                     integration=choice(get(d, "integration", path, "full"), f"{path}.integration", INTEGRATIONS),
-                     rotation_frame=choice(get(d, "rotation_frame", path, "reference"), f"{path}.rotation_frame",
-                                           ("reference", "global")))
-
-
-def _node(model, value, path):
-    return node(value, path, model.layout.nnodes, float(np.ptp(model.beam.mesh.p[0])))
-
-
 def _supports(model, data, path) -> np.ndarray:
     fixed = []
     for i, s in enumerate(items(data, path)):
@@ -109,16 +70,6 @@ def _supports(model, data, path) -> np.ndarray:
             names = [text(n, f"{p}.names[{j}]") for j, n in enumerate(items(get(s, "names", p), f"{p}.names"))]
             fixed.append(_wrap(lambda: model.dofs(k, names), f"{p}.names"))
     return np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=np.int64)
-
-
-def _wrap(build, path):
-    """Run ``build``; a ValueError from the package gets the key path in front."""
-    try:
-        return build()
-    except SceneError:
-        raise
-    except (ValueError, TypeError) as exc:
-        raise SceneError(f"{path}: {exc}") from None
 
 
 def _bodies(model, data, path) -> dict:
@@ -202,17 +153,20 @@ def _motions(model, data, path) -> list:
 
 def _sensors(model, bodies, motions, data, path) -> list:
     keys = {"position": {"node", "name"}, "displacement": {"node", "name"}, "strain": {"s", "y", "z", "name"},
-            "energy": set(), "body": {"body", "name"}, "hub_frame": {"node", "motion", "name"}}
+            "energy": set(), "body": {"body", "name"}, "hub_frame": {"node", "motion", "name"},
+            "rotation": {"node", "name"}, "reaction": {"node", "name"}}
     out = []
     for i, d in enumerate(items(data, path)):
         p = f"{path}[{i}]"
         kind = choice(get(table(d, p), "type", p), f"{p}.type", keys)
         d = table(d, p, keys[kind] | {"type"})
-        name = text(get(d, "name", p, {"strain": "eps", "body": get(d, "body", p, "body")}.get(kind, "node")),
-                    f"{p}.name")
-        if kind in ("position", "displacement"):
-            cls = sensor_lib.NodePosition if kind == "position" else sensor_lib.NodeDisplacement
-            out.append(cls(_node(model, get(d, "node", p), f"{p}.node"), name))
+        default = {"strain": "eps", "body": get(d, "body", p, "body"), "rotation": "rotation",
+                   "reaction": "reaction"}.get(kind, "node")
+        name = text(get(d, "name", p, default), f"{p}.name")
+        simple = {"position": sensor_lib.NodePosition, "displacement": sensor_lib.NodeDisplacement,
+                  "rotation": sensor_lib.NodeRotation, "reaction": sensor_lib.JointReaction}
+        if kind in simple:
+            out.append(simple[kind](_node(model, get(d, "node", p), f"{p}.node"), name))
         elif kind == "strain":
             s, y, z = (number(get(d, k, p, 0.0), f"{p}.{k}") for k in ("s", "y", "z"))
             out.append(sensor_lib.Strain(s, y, z, prefix=name))
@@ -242,7 +196,7 @@ def _sensors(model, bodies, motions, data, path) -> list:
 def load_scene(source) -> Scene:
     """Build a :class:`Scene` from a JSON file (path) or an already parsed dict."""
     data = table(_read(source), "scene", TOP_KEYS)
-    model = _wrap(lambda: _beam(get(data, "beam", "scene"), "scene.beam"), "scene.beam")
+    model = build_model(data)
     fixed = _supports(model, get(data, "supports", "scene", []), "scene.supports")
     bodies = _bodies(model, get(data, "bodies", "scene", []), "scene.bodies")
     loads = _loads(model, bodies, get(data, "loads", "scene", []), "scene.loads")
