@@ -186,3 +186,11 @@ def test_three_point_rule_is_exact_for_the_linear_solid():
     a, b = (solid_cantilever(SMALL_LOAD, (4, 2, 1), grading=4.0, intorder=k)["tip_displacement"][1]
             for k in (4, 6))
     assert abs(a / b - 1) < 1e-10  # round-off of two sparse LU solves
+
+
+@pytest.mark.parametrize("grading", [1e-300, 1e-6, 1e6, 1e300, float("nan"), True])
+def test_degenerate_grading_is_refused_with_one_line(grading):
+    # beyond [1e-3, 1e3] the smallest hexahedra degenerate (1e-300: a zero Jacobian deep in scikit-fem)
+    from skfem_crbf.solid import solid_cantilever
+    with pytest.raises(ValueError, match=r"grading .* must lie in \[0.001, 1000\]"):
+        solid_cantilever(6.25e4, mesh=(4, 2, 2), grading=grading)

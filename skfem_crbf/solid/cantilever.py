@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from ..scenes.paper import CANTILEVER
-from .geometry import tip_point
+from .geometry import check_grading, tip_point
 from .newton import SolidSolveError, solve_linear, solve_load_path
 from .svk import SolidModel
 
@@ -38,8 +38,7 @@ def _check_inputs(load, mesh, grading, load_steps, tol, max_iter, min_increment,
     if len(mesh_t) != 3 or any(n < 1 for n in mesh_t) or any(
             int(n) != n for n in mesh):
         raise ValueError(f"mesh must be three integer element counts >= 1, got {mesh!r}")
-    if not (math.isfinite(grading) and grading > 0):
-        raise ValueError(f"grading must be a finite ratio > 0, got {grading!r}")
+    check_grading(grading)
     if int(load_steps) != load_steps or load_steps < 1:
         raise ValueError(f"load_steps must be an integer >= 1, got {load_steps!r}")
     if not (tol > 0 and max_iter >= 1 and 0 < min_increment <= 1):

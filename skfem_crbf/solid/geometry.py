@@ -17,6 +17,20 @@ from ..scenes.paper import CANTILEVER
 __all__ = ["graded_nodes", "block_mesh", "tip_point", "end_face_area"]
 
 
+#: element size ratios (free end / clamp) a solid mesh may have: beyond them the smallest
+#: hexahedra degenerate (1e-300 gives a zero Jacobian, 1e-6 a Newton failure on 4 elements)
+GRADING_RANGE = (1e-3, 1e3)
+
+
+def check_grading(grading) -> float:
+    """The grading ratio, or a one-line ValueError outside :data:`GRADING_RANGE`."""
+    lo, hi = GRADING_RANGE
+    if isinstance(grading, bool) or not isinstance(grading, (int, float)) or not lo <= grading <= hi:
+        raise ValueError(f"grading (element size at the free end / at the clamp) must lie in [{lo:g}, {hi:g}], "
+                         f"got {grading!r}")
+    return float(grading)
+
+
 def graded_nodes(n: int, length: float, grading: float) -> np.ndarray:
     """Node coordinates on ``[0, length]`` graded geometrically toward 0.
 

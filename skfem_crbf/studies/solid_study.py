@@ -33,6 +33,7 @@ from ..output.tables import markdown_table, write_csv
 from ..scenes.paper import (ANALYTIC_SMALL_TIP, CANTILEVER, COMMERCIAL_TIP, LARGE_LOAD, SMALL_LOAD,
                             solve_cantilever)
 from ..solid import solid_cantilever
+from ..solid.geometry import check_grading
 from .static_tables import richardson_limit
 
 #: Three meshes, each twice as fine as the last in x, y and z.
@@ -145,8 +146,7 @@ def run_solid_study(out_dir, meshes=DEFAULT_MESHES, grading: float = DEFAULT_GRA
         ``csv`` and ``markdown`` paths and ``wall_time_s``.
     """
     meshes = _check_meshes(meshes)
-    if not grading > 0 or grading == float("inf"):  # also catches NaN, before any solve
-        raise ValueError(f"grading must be a finite ratio > 0, got {grading!r}")
+    check_grading(grading)  # before any solve
     loads = [float(p) for p in loads]
     if not loads or any(p not in COMMERCIAL_TIP for p in loads):
         raise ValueError(f"loads must be among {sorted(COMMERCIAL_TIP)} (the paper's), got {loads}")
