@@ -20,3 +20,22 @@ def test_readme_scripts_run(tmp_path, monkeypatch):
         code = code.replace("n_elements=25", "n_elements=3").replace("t_end=2.0", "t_end=0.05")
         exec(compile(code, "README.md", "exec"), {})
     assert (tmp_path / "run" / "frames.pvd").exists()
+
+
+def test_limits_page_quotes_the_code():
+    # docs/limits.md names each guard's constant and value: they must be the code's
+    from skfem_crbf.forces.quadrature import MAX_RULE_POINTS
+    from skfem_crbf.kinematics.checks import ELEMENT_BYTES
+    from skfem_crbf.kinematics.rotations import EulerXYZ, RotationVector
+    from skfem_crbf.solid.geometry import GRADING_RANGE
+    from skfem_crbf.solvers.dynamic import STEP_LIMIT
+    from skfem_crbf.solvers.monitors import ElementRotationMonitor
+    import inspect
+    text = (README.parent / "docs" / "limits.md").read_text()
+    limit_deg = inspect.signature(ElementRotationMonitor).parameters["limit_deg"].default
+    for quoted in (f"`ELEMENT_BYTES` = {ELEMENT_BYTES:g}", f"`STEP_LIMIT` = {STEP_LIMIT}",
+                   f"`MAX_RULE_POINTS` = {MAX_RULE_POINTS}", f"`GRADING_RANGE` = ({GRADING_RANGE[0]:g}, "
+                   f"{GRADING_RANGE[1]:g})", f"`singularity_threshold` = {EulerXYZ.singularity_threshold} of `EulerXYZ`",
+                   f"`singularity_threshold` = {RotationVector.singularity_threshold} of `RotationVector`",
+                   f"`limit_deg` = {limit_deg} of `ElementRotationMonitor`"):
+        assert quoted in text, quoted
