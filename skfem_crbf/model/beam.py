@@ -43,8 +43,9 @@ class BeamModel:
     material
         :class:`~skfem_crbf.forces.material.Material`.
     model
-        ``'gcm'`` (general continuum mechanics, Eq. 25) or ``'ecm'``
-        (enhanced continuum mechanics, Eq. 26).
+        ``'ecm'`` (default: enhanced continuum mechanics, Eq. 26, free of
+        Poisson locking) or ``'gcm'`` (general continuum mechanics, Eq. 25,
+        too stiff in bending where nu != 0: see docs/validation.md).
     maps
         Optional list of one :class:`~skfem_crbf.kinematics.maps.NodalMap` per node
         (mixed meshes); overrides ``element``'s map but must share its parent.
@@ -86,7 +87,7 @@ class BeamModel:
     """
 
     def __init__(self, beam: Beam, element: str = "ancf24", material: Material | None = None,
-                 model: str = "gcm", maps=None, rotation: str | None = None,
+                 model: str = "ecm", maps=None, rotation: str | None = None,
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
                  section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
                  kernel: str = "gram", integration: str = "full", rotation_frame: str = "reference",
