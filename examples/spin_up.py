@@ -34,10 +34,10 @@ L, T_SPIN = 10.0, 15.0
 
 
 def spin_up(element: str = "ancf24", elements: int = 8, h: float = 1e-3, omega: float = 4.0,
-            t_end: float = 30.0, dt_out: float = 0.01, progress: bool = False):
+            t_end: float = 30.0, dt_out: float = 0.01, progress: bool = False, integration: str = "full"):
     """Run the spin-up; returns the :class:`~skfem_crbf.solvers.dynamic.DynamicResult`."""
     rotation = {"rotation": "euler_xyz"} if ELEMENTS[element].has_rotation else {}
-    m = beam_model_from_section(SECTION, L, elements, element, "ecm", **rotation)
+    m = beam_model_from_section(SECTION, L, elements, element, "ecm", integration=integration, **rotation)
     angle = SpinUp(T_SPIN, omega)
     names = [n for n in ("r", "r_y", "r_z", "theta") if any(x.startswith(n + "^") for x in m.layout.names(0))]
     hub = RigidRotation(m, 0, (0.0, 0.0, 1.0), angle, names=names)  # the clamp: position and section, not r_x
@@ -54,9 +54,12 @@ def main(argv=None) -> dict:
     ap.add_argument("--h", type=float, default=1e-3, help="time step in s (default 1e-3)")
     ap.add_argument("--omega", type=float, default=4.0, help="final hub speed in rad/s (default 4; AeroBeams uses 6)")
     ap.add_argument("--t-end", type=float, default=30.0, help="end time in s (default 30)")
+    ap.add_argument("--integration", default="full", choices=["full", "selective"],
+                    help="integration option (default full; the linear elements need selective)")
     ap.add_argument("--out", default="spin_up", help="output folder (default spin_up)")
     args = ap.parse_args(argv)
-    r = spin_up(args.element, args.elements, args.h, args.omega, args.t_end, progress=True)
+    r = spin_up(args.element, args.elements, args.h, args.omega, args.t_end, progress=True,
+                integration=args.integration)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = [{"t": t, "tip_transverse": v, "tip_axial": u}

@@ -1,0 +1,92 @@
+"""Convergence of the multibody benchmark scenes (issue 13), for docs/multibody_results.md.
+
+    python -m benchmarks.multibody_sweep --json FILE [--workers 2] [--quick]
+    python -m benchmarks.page.multibody_page FILE
+
+Spin-up (examples/spin_up.py, w = 4 rad/s, 0-30 s): every element at 4, 8
+and 16 elements with 1 ms steps (ANCF24 also 32, the reference), ANCF24 at
+8 elements also with 2 ms and 0.5 ms (step convergence).  CRBF elements use
+Euler angles (the spin is their last angle; a rotation vector would meet
+its singularity at 2 pi), the linear elements the selective integration
+(they lock in bending with the full one).  Each run stores the tip's
+transverse and axial displacement in the hub frame every 0.01 s and its
+wall time.  ``--quick`` runs 3 s on smaller meshes (a smoke test of the
+pipeline, not the documented result).  Also the tip-mass pendulum's stiff
+limit and the double pendulum's energy, from their examples.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from skfem_crbf.studies.versioning import code_version
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+LINEAR = ("linbeam18", "crbf12")
+ELEMENTS = ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")
+
+
+def example(name: str):
+    """The module ``examples/<name>.py`` (examples/ is no package)."""
+    spec = importlib.util.spec_from_file_location(f"example_{name}", EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def spin_up_cases(quick: bool) -> list[dict]:
+    meshes, t_end = ((2, 4), 3.0) if quick else ((4, 8, 16), 30.0)
+    cases = [dict(element=el, elements=n, h=1e-3, t_end=t_end) for el in ELEMENTS for n in meshes]
+    cases.append(dict(element="ancf24", elements=4 if quick else 32, h=1e-3, t_end=t_end))
+    cases += [dict(element="ancf24", elements=meshes[-1] if quick else 8, h=h, t_end=t_end) for h in (2e-3, 5e-4)]
+    return cases
+
+
+def run_spin_up(case: dict) -> dict:
+    su = example("spin_up")
+    options = {"integration": "selective"} if case["element"] in LINEAR else {}
+    r = su.spin_up(case["element"], case["elements"], case["h"], 4.0, case["t_end"], **options)
+    return {**case, **options, "t": r.times.tolist(), "transverse": r.history["tip_y"].tolist(),
+            "axial": r.history["tip_x"].tolist(), "wall_time_s": r.wall_time_s, "steps": r.stats["steps"]}
+
+
+def run_checks() -> dict:
+    """The tip-mass pendulum's stiff limit and the double pendulum's energy (examples' own measures)."""
+    tm = example("tip_mass_pendulum").main(["--elements", "4", "--stiff", "--t-end", "1.0", "--h", "1e-3",
+                                            "--out", str(Path("/tmp") / "multibody_tip_mass")])
+    out = {"tip_mass": {"distance_m": tm["distance"], "energy_drift": tm["energy_drift"]}, "double_pendulum": []}
+    dp = example("double_pendulum")
+    for el in ("ancf24", "crbf18"):
+        _, r = dp.double_pendulum(el, 8, 2e-3, 2.0)
+        E = r.history["energy_total"]
+        out["double_pendulum"].append({"element": el, "elements": 8, "energy_variation": float(
+            np.ptp(E) / np.abs(r.history["energy_potential"]).max()), "wall_time_s": r.wall_time_s})
+    return out
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", required=True, help="result file")
+    ap.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    ap.add_argument("--quick", action="store_true", help="short runs on small meshes (pipeline check)")
+    args = ap.parse_args(argv)
+    if args.workers < 1:
+        raise SystemExit("--workers must be >= 1")
+    t0 = time.perf_counter()
+    cases = spin_up_cases(args.quick)
+    with ProcessPoolExecutor(args.workers) as pool:
+        runs = list(pool.map(run_spin_up, cases))
+    result = {"code_version": code_version(), "quick": args.quick, "spin_up": runs, "checks": run_checks(),
+              "wall_time_s": time.perf_counter() - t0}
+    Path(args.json).write_text(json.dumps(result))
+    print(f"wrote {args.json} ({len(runs)} spin-up runs, {result['wall_time_s']:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
