@@ -34,6 +34,21 @@ def test_virtual_work_of_a_rigid_section_rotation_is_m_dot_dtheta(follower, rng)
     assert not np.any(Q[k + 3:k + 6])  # nothing on r_x: the centreline tangent is not the section normal
 
 
+@pytest.mark.parametrize("follower", [False, True])
+def test_moment_torque_is_exact_on_a_deformed_section(follower, rng):
+    # stretched and sheared section vectors: the generalized forces still exert the torque M (for the
+    # follower moment M = l1 a2 x a3 + l2 a2 + l3 a3), so a free body gains exactly the moment's angular impulse
+    m = _model("ancf24")
+    e = m.e0 + 0.2 * rng.standard_normal(m.n_e)
+    load = nodal_moment(m, 2, (1.0, -2.0, 3.0), follower=follower)
+    Q = load.force(e).reshape(3, 4, 3)[2]
+    E = e.reshape(3, 4, 3)[2]
+    l1, l2, l3 = load.local
+    M = l1 * np.cross(E[2], E[3]) + l2 * E[2] + l3 * E[3] if follower else np.array([1.0, -2.0, 3.0])
+    np.testing.assert_allclose(np.cross(E[2], Q[2]) + np.cross(E[3], Q[3]), M, rtol=0, atol=1e-13)
+    assert not np.any(Q[:2])  # nothing on r and r_x
+
+
 @pytest.mark.parametrize("element", list(ELEMENTS))
 @pytest.mark.parametrize("follower", [False, True])
 def test_mapped_moment_tangent_matches_finite_differences(element, follower, rng):
@@ -56,9 +71,12 @@ def _rollup(element, n, h, f, follower=False, **kw):
 @pytest.mark.parametrize("n", [8, 32, 128])
 def test_thick_rollup_does_not_degrade_with_the_mesh(n):
     # with the moment on r_x the tip y fell to 0.64 of exact at 128 elements (the shear angle
-    # grows as the mesh resolves it); through the section vectors it stays within 2e-3
+    # grows as the mesh resolves it); through the section vectors it stays at the thin-beam value.
+    # Measured 1.0005, 1.0032, 1.0034: Euler-Bernoulli is itself off by O((kappa h)^2) = O(2.5e-2) for this
+    # thick section (the section shrinks by 0.4 % in y under the SVK bending), and the moment's torque is
+    # exactly M (an earlier formula applied M |a2|^2, 0.4 % less, and landed within 2e-3)
     tip, exact = _rollup("ancf24", n, 1.0, 0.25)
-    assert tip[1] / exact[1] == pytest.approx(1.0, abs=2e-3)
+    assert tip[1] / exact[1] == pytest.approx(1.0, abs=4e-3)
 
 
 def test_follower_equals_dead_for_a_moment_about_the_bending_axis():

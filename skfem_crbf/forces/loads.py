@@ -158,21 +158,25 @@ class NodalMoment:
     It works through the node's section vectors ``a2 = r_y``, ``a3 = r_z``
     (every element has them: ANCF coordinates or, for CRBF nodes, the
     columns of A), never through ``r_x``, which differs from the section
-    normal by the shear angle.  With ``a1 = a2 x a3``, the virtual rotation
-    of the section is
+    normal by the shear angle.  The generalized forces are
 
-        dtheta = a1 (a3 . da2 - a2 . da3) / 2 + a2 (a1 . da3) - a3 (a1 . da2),
+        Q_{a_j} = M' x a_j,    M' = (tr(G) I - G)^{-1} M,    G = a2 a2^T + a3 a3^T,
 
-    exact for a rigid rotation of an orthonormal section (then
-    ``da_i = dtheta x a_i``).  The virtual work ``M . dtheta`` with the
-    moment's section components ``m_i = M . a_i`` gives the generalized
-    forces
+    chosen so that a rigid rotation of the current section,
+    ``da_j = dphi x a_j``, does the work ``M . dphi`` exactly, however the
+    section is stretched or sheared (``sum_j a_j x Q_j = (tr(G) I - G) M' = M``:
+    the moment's torque and angular impulse are exact).  For an orthonormal
+    section (CRBF nodes) ``tr(G) I - G = I + a1 a1^T`` with ``a1 = a2 x a3``,
+    and the forces are ``Q_{a2} = m1 a3 / 2 - m3 a1``,
+    ``Q_{a3} = m2 a1 - m1 a2 / 2`` with ``m_i = M . a_i``.
 
-        Q_{a2} = m1 a3 / 2 - m3 a1,        Q_{a3} = m2 a1 - m1 a2 / 2.
+    A dead moment keeps its global vector M; a follower moment keeps its
+    section components ``l_i`` (those of M in the reference section),
+    ``M = l1 a2 x a3 + l2 a2 + l3 a3``.  The stiffness dQ/de is exact
+    (unsymmetric):
 
-    A dead moment keeps its global vector M (``m_i`` change with the
-    section); a follower moment keeps its section components, those of M in
-    the reference section.  The stiffness dQ/de is exact (unsymmetric).
+        dQ_j/da_k = -[a_j]x dM'/da_k + delta_jk [M']x,
+        dM'/da_k = (tr(G) I - G)^{-1} (dM/da_k - 2 M' a_k^T + (a_k . M') I + a_k M'^T).
     """
 
     def __init__(self, model, node: int, moment, follower: bool = False):
@@ -189,38 +193,35 @@ class NodalMoment:
         self.dead = False
         self.steady = True
 
-    def _section(self, e):
+    def _state(self, e):
         a2, a3 = (np.asarray(e)[i] for i in self.idx)
-        a1 = np.cross(a2, a3)
-        m = self.local if self.follower else np.array([self.moment @ a1, self.moment @ a2, self.moment @ a3])
-        return a1, a2, a3, m
+        l1, l2, l3 = self.local
+        M = l1 * np.cross(a2, a3) + l2 * a2 + l3 * a3 if self.follower else self.moment
+        A = (a2 @ a2 + a3 @ a3) * np.eye(3) - np.outer(a2, a2) - np.outer(a3, a3)
+        A_inv = np.linalg.inv(A)
+        return (a2, a3), M, A_inv, A_inv @ M
 
     def force(self, e, t=0.0):
-        a1, a2, a3, (m1, m2, m3) = self._section(e)
+        a, _, _, Mp = self._state(e)
         F = np.zeros(self.n_e)
-        F[self.idx[0]] = 0.5 * m1 * a3 - m3 * a1
-        F[self.idx[1]] = m2 * a1 - 0.5 * m1 * a2
+        for i, aj in zip(self.idx, a):
+            F[i] = np.cross(Mp, aj)
         return F
 
     def stiffness(self, e, t=0.0) -> sp.csr_matrix:
-        a1, a2, a3, (m1, m2, m3) = self._section(e)
-        S2, S3, I = skew(a2), skew(a3), np.eye(3)
-        # the part with the components m_i held fixed (the whole of it for a follower moment)
-        K22, K23 = m3 * S3, 0.5 * m1 * I - m3 * S2
-        K32, K33 = -m2 * S3 - 0.5 * m1 * I, m2 * S2
-        if not self.follower:  # dead: m1 = M.(a2 x a3), m2 = M.a2, m3 = M.a3 vary too
-            M = self.moment
-            dm1_2, dm1_3 = np.cross(a3, M), np.cross(M, a2)
-            K22 = K22 + 0.5 * np.outer(a3, dm1_2)
-            K23 = K23 + 0.5 * np.outer(a3, dm1_3) - np.outer(a1, M)
-            K32 = K32 + np.outer(a1, M) - 0.5 * np.outer(a2, dm1_2)
-            K33 = K33 - 0.5 * np.outer(a2, dm1_3)
-        i2, i3 = self.idx
+        a, M, A_inv, Mp = self._state(e)
+        I = np.eye(3)
+        l1, l2, l3 = self.local
+        dM = ([-l1 * skew(a[1]) + l2 * I, l1 * skew(a[0]) + l3 * I] if self.follower
+              else [np.zeros((3, 3)), np.zeros((3, 3))])
+        dMp = [A_inv @ (dM[k] - 2.0 * np.outer(Mp, a[k]) + (a[k] @ Mp) * I + np.outer(a[k], Mp)) for k in (0, 1)]
         rows, cols, vals = [], [], []
-        for ri, ci, blk in ((i2, i2, K22), (i2, i3, K23), (i3, i2, K32), (i3, i3, K33)):
-            rows.append(np.repeat(ri, 3))
-            cols.append(np.tile(ci, 3))
-            vals.append(blk.ravel())
+        for j in (0, 1):
+            for k in (0, 1):
+                blk = -skew(a[j]) @ dMp[k] + (skew(Mp) if j == k else 0.0)
+                rows.append(np.repeat(self.idx[j], 3))
+                cols.append(np.tile(self.idx[k], 3))
+                vals.append(blk.ravel())
         return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                              shape=(self.n_e, self.n_e))
 
