@@ -1,16 +1,20 @@
-"""Brute-force check of the advisor: every element at the paper's element counts, per scene and tolerance.
+"""Brute-force check of the advisor: every element and integration option at the paper's element counts.
 
-    python -m benchmarks.advisor_sweep --json FILE [--scenes ...] [--tols 0.01 0.001]
+    python -m benchmarks.advisor_sweep --json FILE [--charts docs/img] [--scenes ...] [--tols 0.01 0.001]
     python -m benchmarks.page.advisor_page FILE [--out docs/advisor_results.md]
 
-For each scene the sweep runs all five elements at the paper's element
-counts (1, 5, 15, 25, 35, 45, 55; the linear elements also 75 and 95),
-one case at a time, measures each one's error against the fine ANCF24
+For each scene the sweep runs all five elements with both integration
+options (``full``, the paper's rules, and ``selective``) at the paper's
+element counts (1, 5, 15, 25, 35, 45, 55; the linear elements also 75 and
+95), one case at a time, measures each one's error against the fine ANCF24
 reference and its wall time, and finds the cheapest configuration that
-meets each tolerance.  Then ``advise(..., verify=True)`` runs with a fresh
-cache, and the table compares: verified error <= tol, the recommendation's
-time against the brute-force cheapest (acceptance: at most 2x), and the
-advisor's probe time against the whole sweep (acceptance: at most 1/5).
+meets each tolerance, once among the ``full`` rows and once among all.
+Then ``advise(..., verify=True)`` runs twice with fresh caches, with
+``integration='full'`` and ``'both'``, and the tables compare: verified
+error <= tol, the recommendation's time against the brute-force cheapest of
+the same options (acceptance: at most 2x), the advisor's probe time against
+the sweep of those options (acceptance: at most 1/5), and what the
+selective option changes in the pick.
 """
 from __future__ import annotations
 
@@ -22,25 +26,36 @@ import time
 from pathlib import Path
 
 from skfem_crbf.elements.registry import ELEMENTS, element_spec
+from skfem_crbf.forces.integration import INTEGRATIONS
 from skfem_crbf.output.tables import markdown_table
-from skfem_crbf.studies.advisor import SCENES, _error, _evaluate, _scene, advise, reference_value
+from skfem_crbf.studies.advisor import SCENES, advise
+from skfem_crbf.studies.advisor_models import error, evaluate, reference_value, scene_spec
 from skfem_crbf.studies.versioning import code_version
 
 COUNTS = (1, 5, 15, 25, 35, 45, 55)
 #: the linear elements (LINBEAM18 parent) converge slower: the paper runs them to 95 elements
 LINEAR_EXTRA = (75, 95)
+#: the advisor's option sets compared: the paper's rules only, and both options
+OPTION_SETS = {"full": ("full",), "both": INTEGRATIONS}
 
 
 def brute_force(scene: str, quantity: str, cache: Path) -> list[dict]:
-    kind, params = _scene(scene)
+    """Every element x option x count of ``scene``: ``element``, ``integration``, ``elements``, ``error``, ``time_s``."""
+    kind, params = scene_spec(scene)
     ref = reference_value(kind, params, quantity, cache)
+    if kind == "static":  # first-call costs (imports, compiled kernels) would bias the first timings
+        for el in ELEMENTS:
+            for integ in INTEGRATIONS:
+                evaluate(kind, params, el, 2, quantity, cache, integration=integ)
     rows = []
     for el in ELEMENTS:
         counts = COUNTS + (LINEAR_EXTRA if element_spec(el).parent == "linbeam18" else ())
-        for n in counts:
-            value, wall = _evaluate(kind, params, el, n, quantity, cache)
-            rows.append({"element": el, "elements": n, "error": _error(kind, value, ref), "time_s": wall})
-            print(f"  {scene} {el} n={n}: error {rows[-1]['error']:.2e}, {wall:.3f} s", file=sys.stderr)
+        for integ in INTEGRATIONS:
+            for n in counts:
+                value, wall = evaluate(kind, params, el, n, quantity, cache, integration=integ)
+                rows.append({"element": el, "integration": integ, "elements": n,
+                             "error": error(kind, value, ref), "time_s": wall})
+                print(f"  {scene} {el} {integ} n={n}: error {rows[-1]['error']:.2e}, {wall:.3f} s", file=sys.stderr)
     return rows
 
 
@@ -50,44 +65,80 @@ def main(argv=None) -> int:
     ap.add_argument("--quantity", default="tip", choices=["tip", "strain"])
     ap.add_argument("--tols", nargs="+", type=float, default=[0.01, 0.001])
     ap.add_argument("--json", default=None, help="the results (benchmarks.page.advisor_page makes the page of it)")
+    ap.add_argument("--charts", default=None, metavar="DIR",
+                    help="write the advisor's chart (both options, first tolerance) of each scene to "
+                         "DIR/advisor_<scene>.png (the page shows them from docs/img)")
     args = ap.parse_args(argv)
+    if args.charts:
+        Path(args.charts).mkdir(parents=True, exist_ok=True)
     out = {"command": "python -m benchmarks.advisor_sweep " + " ".join(argv if argv is not None else sys.argv[1:]),
            "date": time.strftime("%Y-%m-%d %H:%M"), "code_version": code_version(), "quantity": args.quantity,
-           "scenes": {}}
+           "scenes": {}, "charts": []}
     for scene in args.scenes:
         cache = Path(tempfile.mkdtemp(prefix="advisor-sweep-"))
         rows = brute_force(scene, args.quantity, cache)
-        sweep_time = sum(r["time_s"] for r in rows)
-        out["scenes"][scene] = {"sweep": rows, "sweep_time_s": sweep_time, "advice": {}}
+        sc = out["scenes"][scene] = {"sweep": rows, "advice": {},
+                                     "sweep_time_s": {name: sum(r["time_s"] for r in rows if r["integration"] in opts)
+                                                      for name, opts in OPTION_SETS.items()}}
         for tol in args.tols:
-            ok = [r for r in rows if r["error"] <= tol]
-            best = min(ok, key=lambda r: r["time_s"]) if ok else None
-            adv = advise(scene, args.quantity, tol, verify=True,
-                         cache_dir=tempfile.mkdtemp(prefix="advisor-probes-"))
-            out["scenes"][scene]["advice"][str(tol)] = {"advice": adv.as_dict(), "cheapest": best}
+            entry = sc["advice"][str(tol)] = {}
+            for name, opts in OPTION_SETS.items():
+                ok = [r for r in rows if r["error"] <= tol and r["integration"] in opts]
+                chart = None
+                if args.charts and name == "both" and tol == args.tols[0]:
+                    chart = Path(args.charts) / f"advisor_{scene}.png"
+                    out["charts"].append({"scene": scene, "tol": tol, "file": chart.name})
+                adv = advise(scene, args.quantity, tol, verify=True, integration=name, chart=chart,
+                             cache_dir=tempfile.mkdtemp(prefix="advisor-probes-"))
+                entry[name] = {"advice": adv.as_dict(), "candidates": adv.candidates,
+                               "cheapest": min(ok, key=lambda r: r["time_s"]) if ok else None}
     print(comparison_table(out))
+    print(option_table(out))
     if args.json:
         Path(args.json).write_text(json.dumps(out, indent=1, default=float))
     return 0
 
 
+def _config(d: dict, n: bool = True) -> str:
+    return f"{element_spec(d['element']).display_name} {d['integration']}" + (f" n={d['elements']}" if n else "")
+
+
 def comparison_table(results: dict) -> str:
-    """Per scene and tolerance: the advice, its verified error and time against the sweep's cheapest."""
+    """Per scene, tolerance and option set: the advice, its verified error and time against the sweep's cheapest."""
     body = []
     for scene, sc in results["scenes"].items():
-        sweep_time = sc["sweep_time_s"]
         for tol, entry in sc["advice"].items():
-            d, best, tol = entry["advice"], entry["cheapest"], float(tol)
-            ratio = d["verified_time_s"] / best["time_s"] if best else float("nan")
-            cheapest = ([f"{element_spec(best['element']).display_name} n={best['elements']}",
-                         f"{best['time_s']:.3f}", f"{ratio:.2f}"] if best else ["none meets it", "-", "-"])
-            body.append([scene, f"{tol:g}", f"{element_spec(d['element']).display_name} n={d['elements']}",
-                         f"{d['verified_error']:.2e} {'ok' if d['verified_error'] <= tol else 'MISSED'}",
-                         f"{d['verified_time_s']:.3f}", *cheapest, f"{d['probe_time_s']:.2f}",
-                         f"{sweep_time:.2f}", f"{d['probe_time_s'] / sweep_time:.2f}"])
-    return markdown_table(["scene", "tol", "advised", "verified error", "advised time (s)", "cheapest in sweep",
-                           "its time (s)", "time ratio", "probe time (s)", "sweep time (s)", "probe / sweep"],
-                          body, "lrlrrlrrrrr")
+            for name, e in entry.items():
+                d, best, tol_f, sweep_time = e["advice"], e["cheapest"], float(tol), sc["sweep_time_s"][name]
+                ratio = d["verified_time_s"] / best["time_s"] if best else float("nan")
+                cheapest = [_config(best), f"{best['time_s']:.3f}", f"{ratio:.2f}"] if best else \
+                    ["none meets it", "-", "-"]
+                body.append([scene, f"{tol_f:g}", name, _config(d),
+                             f"{d['verified_error']:.2e} {'ok' if d['verified_error'] <= tol_f else 'MISSED'}",
+                             f"{d['verified_time_s']:.3f}", *cheapest, f"{d['probe_time_s']:.2f}",
+                             f"{sweep_time:.2f}", f"{d['probe_time_s'] / sweep_time:.2f}"])
+    return markdown_table(["scene", "tol", "options", "advised", "verified error", "advised time (s)",
+                           "cheapest in sweep", "its time (s)", "time ratio", "probe time (s)", "sweep time (s)",
+                           "probe / sweep"], body, "lrllrrlrrrrr")
+
+
+def option_table(results: dict) -> str:
+    """Per scene and tolerance: the pick with ``full`` only beside the pick with both options."""
+    body = []
+    for scene, sc in results["scenes"].items():
+        for tol, entry in sc["advice"].items():
+            f, b = entry["full"]["advice"], entry["both"]["advice"]
+            same = (f["element"], f["integration"], f["elements"]) == (b["element"], b["integration"], b["elements"])
+            body.append([scene, f"{float(tol):g}"]
+                        + [x for d in (f, b) for x in (_config(d), f"{d['predicted_error']:.2e}",
+                                                       f"{d['verified_error']:.2e}", f"{d['verified_time_s']:.3f}")]
+                        + ["same pick" if same else f"{b['verified_time_s'] / f['verified_time_s']:.2f}",
+                           f"{len(entry['full']['candidates'])} / {len(entry['both']['candidates'])}",
+                           f"{b['probe_time_s'] / f['probe_time_s']:.2f}"])
+    return markdown_table(["scene", "tol", "full only: pick", "predicted error", "verified error", "time (s)",
+                           "both: pick", "predicted error", "verified error", "time (s)",
+                           "time both / full", "candidates full / both", "probe time both / full"], body,
+                          "lrlrrrlrrrrrr")
 
 
 if __name__ == "__main__":

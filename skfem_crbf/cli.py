@@ -221,18 +221,20 @@ def cmd_advise(args) -> int:
     if args.chart:
         chart = Path(args.chart)
         _writable_dir(str(chart.parent if str(chart.parent) else "."))
-    adv = advise(args.scene, args.quantity, args.tol, verify=args.verify, cache_dir=args.cache, chart=chart)
+    adv = advise(args.scene, args.quantity, args.tol, verify=args.verify, cache_dir=args.cache, chart=chart,
+                 integration=args.integration)
     if args.json:
         print(json.dumps(adv.as_dict()))
         return 0
     unit = "relative error" if args.scene.startswith("cantilever") else "NRMSE"
     print(f"{args.scene}, {args.quantity} within {args.tol:g} ({unit}):")
-    print(f"  use {element_spec(adv.element).display_name} with {adv.elements} elements ({adv.integrator}): predicted "
-          f"error {adv.predicted_error:.2e}, predicted time {adv.predicted_time_s:.2f} s")
+    print(f"  use {element_spec(adv.element).display_name} with {adv.elements} elements, {adv.integration} "
+          f"integration ({adv.integrator}): predicted error {adv.predicted_error:.2e}, "
+          f"predicted time {adv.predicted_time_s:.2f} s")
     if adv.runner_up:
         r = adv.runner_up
-        print(f"  runner-up: {element_spec(r['element']).display_name} with {r['elements']} elements: "
-              f"{r['predicted_error']:.2e}, {r['predicted_time_s']:.2f} s")
+        print(f"  runner-up: {element_spec(r['element']).display_name} with {r['elements']} elements, "
+              f"{r['integration']} integration: {r['predicted_error']:.2e}, {r['predicted_time_s']:.2f} s")
     print(f"  probes took {adv.probe_time_s:.1f} s" + (f"; chart {chart}" if chart else ""))
     if adv.verified_error is not None:
         print(f"  verified against fine ANCF24: error {adv.verified_error:.2e} in {adv.verified_time_s:.2f} s")

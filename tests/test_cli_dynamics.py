@@ -30,6 +30,22 @@ def test_pendulum_writes_history_summary_and_frames(tmp_path, capsys):
     assert np.isclose(reader.time_values[-1], 0.1)
 
 
+def test_pendulum_default_mesh_meets_one_percent_without_a_rotation_warning(tmp_path, capsys):
+    from skfem_crbf.studies.cases import nrmse, run_case
+    from skfem_crbf.studies.dynamics import REFERENCE
+    out = tmp_path / "run"
+    assert main(["pendulum", "--out", str(out), "--quiet", "--no-vtk"]) == 0  # thin, ANCF24, 2 s
+    assert "warning" not in capsys.readouterr().err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["element"] == "ancf24" and summary["max_element_rotation_deg"] < 30
+    with open(out / "history.csv") as fh:
+        tip_x = np.array([float(r["tip_x [m]"]) for r in csv.DictReader(fh)])
+    # against the converged ANCF24 (55 elements, 2 ms): the default mesh is within 1 % NRMSE of tip X
+    # (the former default, 5 elements, was about 5 %)
+    ref = run_case({**REFERENCE, "preset": "thin"}, tmp_path / "ref")["history"]["tip_x"]
+    assert nrmse(tip_x, ref) <= 0.01
+
+
 def test_convergence_command_writes_tables_and_charts(tmp_path):
     out = tmp_path / "conv"
     assert main(["convergence", "--preset", "thick", "--counts", "ancf24=1,2", "crbf12=2",

@@ -1,6 +1,6 @@
 """Assemble docs/advisor_results.md from the JSON file of one benchmarks.advisor_sweep run.
 
-    python -m benchmarks.advisor_sweep --json advisor.json
+    python -m benchmarks.advisor_sweep --json advisor.json --charts docs/img
     python -m benchmarks.page.advisor_page advisor.json [--out docs/advisor_results.md]
 """
 from __future__ import annotations
@@ -8,16 +8,41 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from benchmarks.advisor_sweep import comparison_table
+from benchmarks.advisor_sweep import comparison_table, option_table
 from skfem_crbf.studies.pages.common import fill_file, page_main
 
 HERE = Path(__file__).resolve().parent
 
 
+def summary(results: dict) -> str:
+    """One sentence of counts: where the option changes the pick, and whether every pick met its tolerance."""
+    entries = [(float(tol), e) for sc in results["scenes"].values() for tol, e in sc["advice"].items()]
+    changed = [e for _, e in entries if (e["full"]["advice"]["element"], e["full"]["advice"]["integration"],
+                                         e["full"]["advice"]["elements"]) !=
+               (e["both"]["advice"]["element"], e["both"]["advice"]["integration"], e["both"]["advice"]["elements"])]
+    selective = sum(e["both"]["advice"]["integration"] == "selective" for _, e in entries)
+    faster = sum(e["both"]["advice"]["verified_time_s"] < e["full"]["advice"]["verified_time_s"] for e in changed)
+    met = sum(e[k]["advice"]["verified_error"] <= tol for tol, e in entries for k in ("full", "both"))
+    return (f"With both options the advisor picks `selective` in {selective} of the {len(entries)} scene and "
+            f"tolerance pairs; its pick differs from the `full`-only pick in {len(changed)}, and the verified run "
+            f"of the new pick is faster in {faster} of those. {met} of the {2 * len(entries)} advised runs meet "
+            f"their tolerance.")
+
+
+def charts(results: dict) -> str:
+    """The advisor's charts written by the sweep (``--charts docs/img``), one per scene."""
+    items = results.get("charts", [])
+    if not items:
+        return "(the sweep ran without `--charts`: no charts)"
+    return "\n\n".join(f"![{c['scene']}, tol {c['tol']:g}: probes and predictions](img/{c['file']})" for c in items)
+
+
 def page(results: dict) -> str:
     """docs/advisor_results.md from the sweep's results."""
     return fill_file(HERE / "advisor_template.md", {"command": results["command"], "date": results["date"],
-                                                    "table": comparison_table(results)})
+                                                    "table": comparison_table(results),
+                                                    "options": option_table(results), "summary": summary(results),
+                                                    "charts": charts(results)})
 
 
 def main(argv=None) -> int:

@@ -1,12 +1,21 @@
-"""Model no more than a scene needs: recommend element type, mesh and integrator for a tolerance.
+"""Model no more than a scene needs: recommend element, mesh, integration option and integrator for a tolerance.
 
-The paper's finding (section 7.3) is that no element wins everywhere.
-:func:`advise` measures instead of guessing:
+The paper's finding (section 7.3) is that no element wins everywhere, and
+the locking study (``docs/locking.md``) that the integration option can
+matter as much as the element.  :func:`advise` measures instead of
+guessing, over every *configuration* (element type, integration option
+``'full'`` or ``'selective'``):
 
-1. *Probes*: every element type on coarse meshes (pendulum ``n, 2n, 3n``;
-   cantilever 8 and 16), timed one at a time (pendulum probes with 5 ms
-   steps, half the cost; the recommendation runs at 2 ms).
-2. *Error model*: each element type's limit is extrapolated from its
+1. *Probes*: every configuration on coarse meshes (pendulum ``n, 2n, 3n``,
+   see :func:`~.advisor_models.probe_meshes`; cantilever 8 and 16), timed one
+   at a time (pendulum probes with 5 ms steps, half the cost; the
+   recommendation runs at 2 ms).  The ``full`` configurations go first;
+   a ``selective`` one is skipped when its element's full-rule cost
+   model says that even one element takes longer than 1.5 times the best
+   candidate so far (both options cost the same per evaluation), or when
+   (pendulum) its probes would take the selective ones past the time the
+   full ones took.
+2. *Error model*: each configuration's limit is extrapolated from its
    probes (Richardson: observed order p from three meshes, at least 2 -
    coarse probes are pre-asymptotic and understate it, which would send
    the advice to needlessly fine meshes; p = 2 with two probes - then
@@ -15,13 +24,15 @@ The paper's finding (section 7.3) is that no element wins everywhere.
    differences between successive probes).  The predicted error of n
    elements is ``floor + err_3 (n_3/n)^p``: ``err_3`` the finest probe's
    distance to its own limit, ``floor`` the distance of that limit to the
-   ANCF24 limit (the CRBF elements converge to a slightly different
-   answer: their cross-sections are rigid at the nodes).
-3. *Cost model*: ``time(n) = a + b n`` fitted to each type's probe timings
-   (per-step cost is linear in the mesh, see the benchmarks).
-4. The cheapest (element, n) whose predicted error is below ``tol`` (with
-   a safety factor) wins; the best configuration of another element type
-   is the runner-up.
+   limit of ANCF24 with ``full`` rules (the CRBF elements converge to a
+   slightly different answer: their cross-sections are rigid at the nodes;
+   zero for ANCF24 with either option, whose limits are the same).
+3. *Cost model*: ``time(n) = a + b n`` fitted to each configuration's probe
+   timings (per-step cost is linear in the mesh, see the benchmarks).
+4. The cheapest (element, integration, n) whose predicted error is below
+   ``tol`` (with a safety factor) wins; the next cheapest configuration
+   (another element, or the same element with the other option) is the
+   runner-up.
 
 Tip quantity: the tip deflection (cantilever) or the tip-X history
 (pendulum); strain: eps_xx at mid-span (top fibre for the cantilever,
@@ -29,7 +40,6 @@ centroid for the pendulum).  Static errors are relative, dynamic ones NRMSE.
 """
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,17 +47,31 @@ from pathlib import Path
 import numpy as np
 
 from ..elements.registry import ELEMENTS, element_spec
-from .static_tables import observed_order, richardson_extrapolate
+from ..forces.integration import INTEGRATIONS
+from .advisor_models import (SCENES, error as _error, evaluate as _evaluate, extrapolate as _extrapolate,
+                             probe_meshes, reference_value, scene_spec as _scene)
 
-SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thick")
+__all__ = ["SCENES", "Advice", "advise", "reference_value"]
+
 PROBE_STEP = 5e-3
 SAFETY = 0.7  # aim below the tolerance: the error model is an estimate
-Q_MIN = 2.0  # coarse probes are pre-asymptotic and understate the order (both parents converge at >= 2)
+PRUNE_MARGIN = 1.5  # a configuration is skipped only well clear of the best: probe timings are noisy
+#: pendulum: the selective probes may take this times as long as the full ones (the advisor's time
+#: at most doubles; the static probes take milliseconds, and a budget would only add timing noise)
+PROBE_BUDGET = 1.0
+#: the ``integration`` argument of :func:`advise`: one option, or both
+INTEGRATION_CHOICES = (*INTEGRATIONS, "both")
 
 
 @dataclass
 class Advice:
-    """A recommendation and the evidence behind it."""
+    """A recommendation and the evidence behind it.
+
+    ``candidates`` holds every configuration that reaches the tolerance on
+    the probes' trend, cheapest first; ``probes`` every probe run;
+    ``skipped`` the configurations not probed (``element``, ``integration``,
+    ``reason``: ``'cannot be cheaper'`` than a candidate, or ``'probe budget'``).
+    """
 
     scene: str
     quantity: str
@@ -59,107 +83,103 @@ class Advice:
     predicted_time_s: float
     probe_time_s: float
     runner_up: dict
+    integration: str = "full"
     probes: list = field(default_factory=list)
+    candidates: list = field(default_factory=list)
+    skipped: list = field(default_factory=list)
     verified_error: float | None = None
     verified_time_s: float | None = None
 
     def as_dict(self) -> dict:
-        d = {k: getattr(self, k) for k in ("scene", "quantity", "tol", "element", "elements", "integrator",
-                                           "predicted_error", "predicted_time_s", "probe_time_s", "runner_up")}
+        d = {k: getattr(self, k) for k in ("scene", "quantity", "tol", "element", "elements", "integration",
+                                           "integrator", "predicted_error", "predicted_time_s", "probe_time_s",
+                                           "runner_up", "skipped")}
         if self.verified_error is not None:
             d.update(verified_error=self.verified_error, verified_time_s=self.verified_time_s)
         return d
 
 
-# ------------------------------------------------------------------ scenes
-def _scene(scene):
-    """(kind, parameters) of a named scene or a JSON scene file."""
-    if not isinstance(scene, (str, Path)):
-        raise ValueError(f"scene must be one of {', '.join(SCENES)} or a JSON scene file, got {scene!r}")
-    scene = str(scene)
-    if scene in ("cantilever-small", "cantilever-large"):
-        from ..scenes.paper import LARGE_LOAD, SMALL_LOAD
-        return "static", {"load": SMALL_LOAD if scene.endswith("small") else LARGE_LOAD, "model": "gcm"}
-    if scene in ("pendulum-thin", "pendulum-thick"):
-        return "dynamic", {"preset": scene.split("-")[1]}
-    path = Path(scene)
-    if not path.is_file():
-        raise ValueError(f"unknown scene {scene!r}: choose from {', '.join(SCENES)} or give a JSON scene file")
-    try:
-        spec = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"scene file {scene}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ValueError(f"scene file {scene}: cannot be read ({exc})") from None
-    if not isinstance(spec, dict):
-        raise ValueError(f"scene file {scene}: must hold one JSON object (keys kind, E, nu, rho, length, "
-                         f"width, height, model), got {json.dumps(spec)[:40]}")
-    kind = spec.pop("kind", "pendulum")
-    if kind != "pendulum":
-        raise ValueError(f"scene file {scene}: only kind 'pendulum' is supported, got {kind!r}")
-    from ..forces.material import Material
-    from ..kinematics.geometry import straight_beam
-    from .cases import normalize
-    try:
-        normalize({"preset": spec})
-        Material(spec["E"], spec["nu"], spec["rho"])
-        straight_beam(spec["length"], 1, spec["width"], spec["height"])
-        if not spec["rho"] > 0:
-            raise ValueError(f"rho: a pendulum needs a positive density, got {spec['rho']!r}")
-    except ValueError as exc:
-        raise ValueError(f"scene file {scene}: {str(exc).removeprefix('preset: ')}") from None
-    return "dynamic", {"preset": spec}
+def _check(quantity, tol, max_elements, integration, element_types) -> tuple:
+    """The arguments of :func:`advise` checked; returns the element types."""
+    if not isinstance(quantity, str) or quantity not in ("tip", "strain"):
+        raise ValueError(f"quantity must be 'tip' or 'strain', got {quantity!r}")
+    if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and 0 < tol < 1):
+        raise ValueError(f"tolerance must lie in (0, 1), got {tol!r}")
+    if isinstance(max_elements, bool) or not isinstance(max_elements, int) or max_elements < 1:
+        raise ValueError(f"max_elements must be an integer >= 1, got {max_elements!r}")
+    if not isinstance(integration, str) or integration not in INTEGRATION_CHOICES:
+        raise ValueError(f"integration must be one of {', '.join(INTEGRATION_CHOICES)}, got {integration!r}")
+    types = tuple(ELEMENTS) if element_types is None else tuple(element_types)
+    bad = [t for t in types if not isinstance(t, str) or t not in ELEMENTS]
+    if not types or bad:
+        raise ValueError(f"element_types must be names from {', '.join(ELEMENTS)}, got {element_types!r}")
+    return types
 
 
-def _evaluate(kind, params, element, n, quantity, cache, options=None):
-    """(value, wall time) of one configuration: a float (static) or a history (dynamic)."""
-    if kind == "static":
-        from ..output.sensors import StrainProbe
-        from ..scenes.paper import solve_cantilever
-        t0 = time.perf_counter()
-        r = solve_cantilever(element, n, params["load"], params["model"])
-        wall = time.perf_counter() - t0
-        if quantity == "tip":
-            return r["tip_displacement"][1], wall
-        m = r["_model"]
-        eps = StrainProbe(m, 0.5 * float(np.ptp(m.beam.mesh.p[0])), y=m.beam.width / 2).strain(r["_result"].e)[0]
-        return eps, wall
-    from .cases import run_case
-    r = run_case({"preset": params["preset"], "element": element, "elements": n, "options": options or {}}, cache)
-    if not r["completed"]:
-        return None, r["wall_time_s"]
-    return r["history"]["tip_x" if quantity == "tip" else "eps_xx"], r["wall_time_s"]
+def _cost_model(pr) -> tuple[float, float]:
+    """``(a, b)`` of ``time(n) = a + b n`` fitted to probe runs ``(n, value, time)``."""
+    b, a0 = np.polyfit(np.array([x[0] for x in pr], float), np.array([x[2] for x in pr]), 1)
+    return max(a0, 0.0), max(b, 1e-6)
 
 
-def _error(kind, value, ref):
-    if value is None:
-        return float("inf")
-    if kind == "static":
-        return abs(value - ref) / abs(ref)
-    from .cases import nrmse
-    return nrmse(value, ref)
+def _candidate(kind, el, integ, pr, ref, tol, max_elements, integrator):
+    """The cheapest mesh of one configuration predicted to reach ``tol``, or None."""
+    if any(x[1] is None for x in pr):
+        return None  # a probe failed: this configuration is not advised
+    ns = [x[0] for x in pr]
+    own, q = _extrapolate(kind, ns, [x[1] for x in pr])
+    # error = model difference to the reference limit (a floor: e.g. the CRBF
+    # elements' rigid nodal sections) + own discretisation error ~ n^-q.  ANCF24 is the
+    # reference's model with either option (the selective rules are consistent: one limit),
+    # so its floor is zero; from coarse probes the two limits' distance is mostly extrapolation error.
+    floor = 0.0 if el == "ancf24" else _error(kind, own, ref)
+    e3 = _error(kind, pr[-1][1], own)
+    a0, b = _cost_model(pr)
+    budget = SAFETY * tol - floor
+    if budget <= 0 or not np.isfinite(e3):
+        return None
+    # err(n) = floor + e3 (n3 / n)^q <= SAFETY tol  <=>  n >= n3 (e3 / budget)^(1/q)
+    n_need = max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q))))
+    if n_need > max_elements:
+        return None
+    return {"element": el, "integration": integ, "elements": n_need, "integrator": integrator,
+            "predicted_error": float(floor + e3 * (ns[-1] / n_need) ** q),
+            "predicted_time_s": float(a0 + b * n_need), "order": float(q), "model_floor": float(floor)}
 
 
-def _extrapolate(kind, ns, values):
-    """Richardson limit of two or three probe values (scalars or histories).
+def _probe_selective(kind, configs, probes, candidates, probe, budget, candidate) -> list[dict]:
+    """Probe the selective configurations that can win, within ``budget`` seconds; returns the skipped ones.
 
-    With two probes the order is taken as :data:`Q_MIN`.
+    Both options cost the same per evaluation (docs/locking.md, section 5), so a
+    selective configuration whose element takes longer with full rules on one
+    element (``a + b`` of its cost model) than :data:`PRUNE_MARGIN` times the best
+    candidate so far cannot win.  The rest go cheapest bound first, so that each
+    new candidate prunes more, and one whose probes the full-rule cost model puts
+    past the budget is skipped as well.  ``probes`` and ``candidates`` grow in place.
     """
-    if len(ns) == 2:
-        return richardson_extrapolate(ns[0], ns[1], np.asarray(values[0], float),
-                                      np.asarray(values[1], float), Q_MIN), Q_MIN
-    v1, v2, v3 = (np.asarray(v, float) for v in values)
-    d1, d2 = np.linalg.norm(v2 - v1), np.linalg.norm(v3 - v2)
-    ratio = d1 / d2 if d2 > 0 else np.inf
-    p = observed_order(ns, ratio, lo=0.3, default=Q_MIN) if np.isfinite(ratio) and ratio > 1.0 else Q_MIN
-    p = max(p, Q_MIN)
-    return richardson_extrapolate(ns[1], ns[2], v2, v3, p), p
+    models = {el: _cost_model(pr) for (el, integ), pr in probes.items() if integ == "full"}
+    bound = {c: sum(models.get(c[0], (0.0, 0.0))) for c in configs if c[1] != "full"}
+    skipped, spent = [], 0.0
+    for el, integ in sorted(bound, key=bound.get):
+        a0, b = models.get(el, (0.0, 0.0))
+        cost = sum(a0 + b * n for n in probe_meshes(kind, el, integ))
+        best = min((c["predicted_time_s"] for c in candidates), default=np.inf)
+        reason = ("cannot be cheaper" if bound[(el, integ)] > PRUNE_MARGIN * best else
+                  "probe budget" if spent + cost > budget else None)
+        if reason:
+            skipped.append({"element": el, "integration": integ, "reason": reason})
+            continue
+        probes[(el, integ)] = probe(el, integ)
+        spent += sum(x[2] for x in probes[(el, integ)])
+        c = candidate(el, integ, probes[(el, integ)])
+        candidates += [c] if c else []
+    return skipped
 
 
-# ------------------------------------------------------------------ advice
 def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = False,
-           cache_dir=None, max_elements: int = 200, chart=None) -> Advice:
-    """Recommend the cheapest element type, element count and integrator for ``tol``.
+           cache_dir=None, max_elements: int = 200, chart=None, integration: str = "both",
+           element_types=None) -> Advice:
+    """Recommend the cheapest element type, element count, integration option and integrator for ``tol``.
 
     Parameters
     ----------
@@ -175,102 +195,119 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
         Run the recommendation against a fine ANCF24 reference.
     cache_dir
         Folder for dynamic run results (default: a temporary folder).
+    max_elements
+        No configuration needing more elements is advised.
     chart
         Optional PNG path for the speed-against-accuracy chart of the probes.
+    integration
+        ``'full'``, ``'selective'`` or ``'both'`` (the options considered).
+    element_types
+        Element names to consider (default: every registered element).
+        ANCF24 with ``full`` rules is probed for the reference either way.
     """
-    if not isinstance(quantity, str) or quantity not in ("tip", "strain"):
-        raise ValueError(f"quantity must be 'tip' or 'strain', got {quantity!r}")
-    if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and 0 < tol < 1):
-        raise ValueError(f"tolerance must lie in (0, 1), got {tol!r}")
-    if isinstance(max_elements, bool) or not isinstance(max_elements, int) or max_elements < 1:
-        raise ValueError(f"max_elements must be an integer >= 1, got {max_elements!r}")
+    types = _check(quantity, tol, max_elements, integration, element_types)
     kind, params = _scene(scene)
     if cache_dir is None:
         import tempfile
         cache_dir = tempfile.mkdtemp(prefix="skfem-crbf-advise-")
     cache = Path(cache_dir)
     integrator = "newton" if kind == "static" else "genalpha"
+    configs = [(el, integ) for el in types for integ in (INTEGRATIONS if integration == "both" else (integration,))]
+    probed = configs + ([("ancf24", "full")] if ("ancf24", "full") not in configs else [])
     # Dynamic probes run with 5 ms steps: their time error (about 0.2 % NRMSE on the
     # thin pendulum) largely cancels in the differences between probes that drive the
     # error model, and they cost half as much; the recommendation runs at 2 ms.
     probe_options = None if kind == "static" else {"h": PROBE_STEP}
     if kind == "static":  # first-call costs (imports, compiled kernels) would bias the cost model
-        for el in ELEMENTS:
-            _evaluate(kind, params, el, 2, quantity, cache)
-    t_start = time.perf_counter()
-    probes = {}
-    for el in ELEMENTS:
-        probes[el] = [(n, *_evaluate(kind, params, el, n, quantity, cache, probe_options))
-                      for n in (element_spec(el).static_probes if kind == "static" else element_spec(el).probes)]
-    probe_time = time.perf_counter() - t_start
+        for el, integ in probed:
+            _evaluate(kind, params, el, 2, quantity, cache, integration=integ)
 
-    a = probes["ancf24"]
+    def probe(el, integ):
+        return [(n, *_evaluate(kind, params, el, n, quantity, cache, probe_options, integ))
+                for n in probe_meshes(kind, el, integ)]
+
+    t_start = time.perf_counter()
+    probes = {c: probe(*c) for c in probed if c[1] == "full"}
+    a = probes[("ancf24", "full")]
     ref, _ = _extrapolate(kind, [x[0] for x in a], [x[1] for x in a])
-    candidates = []
-    for el, pr in probes.items():
-        if any(x[1] is None for x in pr):
-            continue  # a probe failed: this element type is not advised
-        ns = [x[0] for x in pr]
-        own, q = _extrapolate(kind, ns, [x[1] for x in pr])
-        # error = model difference to the ANCF24 limit (a floor: e.g. the CRBF
-        # elements' rigid nodal sections) + own discretisation error ~ n^-q
-        floor = 0.0 if el == "ancf24" else _error(kind, own, ref)
-        e3 = _error(kind, pr[-1][1], own)
-        times = np.array([x[2] for x in pr])
-        b, a0 = np.polyfit(np.array(ns, float), times, 1)
-        b, a0 = max(b, 1e-6), max(a0, 0.0)
-        budget = SAFETY * tol - floor
-        if budget <= 0 or not np.isfinite(e3):
-            continue
-        q = max(q, Q_MIN)
-        # err(n) = floor + e3 (n3 / n)^q <= SAFETY tol  <=>  n >= n3 (e3 / budget)^(1/q)
-        n_need = max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q))))
-        if n_need > max_elements:
-            continue
-        err_n = floor + e3 * (ns[-1] / n_need) ** q
-        candidates.append({"element": el, "elements": n_need, "integrator": integrator,
-                           "predicted_error": float(err_n), "predicted_time_s": float(a0 + b * n_need),
-                           "order": float(q), "model_floor": float(floor)})
+    candidates = [c for el, integ in configs if integ == "full"
+                  if (c := _candidate(kind, el, integ, probes[(el, integ)], ref, tol, max_elements, integrator))]
+    # the probes' own times, not the clock: a cached probe costs what it cost when it ran
+    budget = PROBE_BUDGET * sum(x[2] for pr in probes.values() for x in pr) \
+        if kind == "dynamic" and integration == "both" else np.inf
+    skipped = _probe_selective(kind, configs, probes, candidates, probe, budget,
+                               lambda el, integ, pr: _candidate(kind, el, integ, pr, ref, tol, max_elements,
+                                                                integrator))
+    probe_time = time.perf_counter() - t_start
     if not candidates:
-        raise RuntimeError(f"no element type reaches {tol:g} within {max_elements} elements on the probes' trend")
+        hint = "; integration 'both' adds the locking-free option" if integration == "full" else ""
+        raise RuntimeError(f"no element type reaches {tol:g} within {max_elements} elements on the probes' trend "
+                           f"(integration: {integration}{hint})")
     candidates.sort(key=lambda c: c["predicted_time_s"])
     best = candidates[0]
-    runner = next((c for c in candidates[1:] if c["element"] != best["element"]), {})
-    probe_rows = [{"element": el, "elements": n, "error": _error(kind, v, ref), "time_s": t}
-                  for el, pr in probes.items() for n, v, t in pr]
+    probe_rows = [{"element": el, "integration": integ, "elements": n, "error": _error(kind, v, ref), "time_s": t}
+                  for (el, integ), pr in probes.items() for n, v, t in pr]
     adv = Advice(scene, quantity, tol, best["element"], best["elements"], best["integrator"],
-                 best["predicted_error"], best["predicted_time_s"], probe_time, runner, probe_rows)
+                 best["predicted_error"], best["predicted_time_s"], probe_time,
+                 candidates[1] if len(candidates) > 1 else {}, best["integration"], probe_rows, candidates,
+                 skipped)
     if chart is not None:
-        _chart(chart, adv, candidates)
+        _chart(chart, adv)
     if verify:
-        value, wall = _evaluate(kind, params, adv.element, adv.elements, quantity, cache)
+        value, wall = _evaluate(kind, params, adv.element, adv.elements, quantity, cache,
+                                integration=adv.integration)
         adv.verified_error = _error(kind, value, reference_value(kind, params, quantity, cache))
         adv.verified_time_s = wall
     return adv
 
 
-def reference_value(kind, params, quantity, cache):
-    """Fine ANCF24 reference: 80 elements (static), 55 elements with 2 ms steps (dynamic)."""
-    if kind == "static":
-        return _evaluate(kind, params, "ancf24", 80, quantity, cache)[0]
-    from .cases import run_case
-    from .dynamics import REFERENCE
-    r = run_case({**REFERENCE, "preset": params["preset"]}, cache)
-    return r["history"]["tip_x" if quantity == "tip" else "eps_xx"]
+# ------------------------------------------------------------------ chart
+def _readable_log_axis(axis, values) -> None:
+    """Plain-number labels on a log axis, at 1, 2, 5 (or finer) per decade when it spans few decades.
+
+    Matplotlib labels the minor ticks of a log axis that spans less than a
+    decade or so, and those labels run into each other.
+    """
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    v = np.asarray([x for x in values if np.isfinite(x) and x > 0], float)
+    decades = np.log10(v.max() / v.min()) if v.size else 3.0
+    subs = (1.0,) if decades > 3 else (1.0, 2.0, 5.0) if decades > 0.8 else (1.0, 1.5, 2.0, 3.0, 5.0, 7.0)
+    axis.set_major_locator(LogLocator(base=10, subs=subs))
+    axis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:.3g}"))
+    axis.set_minor_formatter(NullFormatter())
 
 
-def _chart(path, adv, candidates):
+def _chart(path, adv: Advice) -> None:
     from ..output.charts import pyplot, save_chart
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for el in ELEMENTS:
-        pts = sorted((r["error"], r["time_s"]) for r in adv.probes if r["element"] == el and np.isfinite(r["error"]))
+    fig, ax = plt.subplots(figsize=(8.5, 4.8))
+    colours = {el: f"C{k}" for k, el in enumerate(ELEMENTS)}
+    styles = {"full": ("o", "-"), "selective": ("s", "--")}
+    xs, ys = [adv.tol], []
+    probed = {(r["element"], r["integration"]) for r in adv.probes}
+    for el, integ in [(el, integ) for el in ELEMENTS for integ in INTEGRATIONS if (el, integ) in probed]:
+        pts = sorted((r["error"], r["time_s"]) for r in adv.probes
+                     if (r["element"], r["integration"]) == (el, integ) and np.isfinite(r["error"]) and r["error"] > 0)
         if pts:
-            ax.loglog(*zip(*pts), "o-", label=f"{element_spec(el).display_name} probes")
-    for c in candidates:
-        ax.loglog(c["predicted_error"], c["predicted_time_s"], "x", color="k")
-    ax.loglog(adv.predicted_error, adv.predicted_time_s, "*", ms=14, color="tab:red", label="recommended")
-    ax.axvline(adv.tol, color="grey", ls="--", lw=0.8)
+            marker, line = styles[integ]
+            ax.loglog(*zip(*pts), marker=marker, ls=line, color=colours[el],
+                      label=f"{element_spec(el).display_name} {integ} probes")
+            xs += [p[0] for p in pts]
+            ys += [p[1] for p in pts]
+    marks = {"full": "x", "selective": "+"}
+    for c in adv.candidates:
+        ax.loglog(c["predicted_error"], c["predicted_time_s"], marks[c["integration"]], color=colours[c["element"]],
+                  ms=9, mew=1.5)
+    for integ in sorted({c["integration"] for c in adv.candidates}):
+        ax.loglog([], [], marks[integ], color="k", ms=9, mew=1.5, label=f"prediction at the advised mesh, {integ}")
+    ax.loglog(adv.predicted_error, adv.predicted_time_s, "*", ms=15, color="tab:red",
+              label=f"recommended: {element_spec(adv.element).display_name} {adv.integration}, n={adv.elements}")
+    xs += [c["predicted_error"] for c in adv.candidates]
+    ys += [c["predicted_time_s"] for c in adv.candidates]
+    ax.axvline(adv.tol, color="grey", ls=":", lw=1.0, label=f"tolerance {adv.tol:g}")
+    _readable_log_axis(ax.xaxis, xs)
+    _readable_log_axis(ax.yaxis, ys)
     ax.set(xlabel=f"estimated error of {adv.quantity}", ylabel="wall time (s)",
-           title=f"{adv.scene}: probes and predictions (x) for tol {adv.tol:g}")
-    save_chart(fig, ax, path, legend_size=7)
+           title=f"{adv.scene}: probes and predictions for tol {adv.tol:g}")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    save_chart(fig, ax, path, legend=False)

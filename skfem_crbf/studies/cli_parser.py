@@ -17,6 +17,10 @@ from ..solvers.dynamic import INTEGRATORS, STEP_LIMIT
 from .cli_checks import cases_help, positive_int
 
 
+#: ``pendulum --elements``: ANCF24 on the thin pendulum within 1 % NRMSE of tip X (the advisor: 14)
+PENDULUM_ELEMENTS = 15
+
+
 def _version() -> str:
     from importlib.metadata import PackageNotFoundError, version
     try:
@@ -75,7 +79,10 @@ def build_parser(parser_class, commands: dict) -> argparse.ArgumentParser:
 
     d = sub.add_parser("pendulum", help="the paper's pendulum under gravity (sections 7.2-7.3)")
     _beam_options(d, None)
-    d.add_argument("--elements", type=int, default=5, help="number of elements")
+    d.add_argument("--elements", type=int, default=PENDULUM_ELEMENTS,
+                   help="number of elements (default: %(default)s, a round count just above the 14 ANCF24 "
+                   "elements that `skfem-crbf advise --scene pendulum-thin --tol 0.01` finds for 1 %% NRMSE of "
+                   "tip X with full rules)")
     d.add_argument("--preset", choices=["thin", "thick"], default="thin", help="the paper's beam")
     d.add_argument("--integrator", choices=list(INTEGRATORS), default="genalpha", help="time integrator")
     d.add_argument("--t-end", type=float, default=2.0, help="end time (s)")
@@ -120,11 +127,14 @@ def build_parser(parser_class, commands: dict) -> argparse.ArgumentParser:
     b.add_argument("--quick", action="store_true", help="coarser meshes and shorter runs")
     b.set_defaults(func=commands["stability"])
 
-    a = sub.add_parser("advise", help="recommend element, mesh and integrator for a tolerance")
+    a = sub.add_parser("advise", help="recommend element, mesh, integration option and integrator for a tolerance")
     a.add_argument("--scene", required=True, help="cantilever-small, cantilever-large, pendulum-thin, "
                    "pendulum-thick or a JSON scene file (one object: E, nu, rho, length, width, height, model)")
     a.add_argument("--quantity", choices=["tip", "strain"], default="tip", help="the quantity to get right")
     a.add_argument("--tol", type=float, default=0.01, help="target error, in (0, 1)")
+    a.add_argument("--integration", choices=[*INTEGRATIONS, "both"], default="both",
+                   help="integration options to consider: full (the paper's rules), selective (locking-free) "
+                   "or both")
     a.add_argument("--verify", action="store_true", help="run the recommendation against a fine ANCF24")
     a.add_argument("--cache", default=None, help="folder for the probe runs, reused when given again "
                    "(default: a temporary folder)")
