@@ -8,6 +8,7 @@ reference (:class:`~skfem_crbf.model.system.BeamSystem`).
 """
 from __future__ import annotations
 
+import math
 from typing import Protocol
 
 import numpy as np
@@ -73,22 +74,27 @@ class RigidRotation:
         layout = model.layout
         all_dofs = np.concatenate([layout.node_dofs(k) for k in self.nodes])
         self.dofs = all_dofs if names is None else model.dofs(self.nodes, list(names))
-        self._pick = np.searchsorted(all_dofs, self.dofs)
+        where = {int(d): i for i, d in enumerate(all_dofs)}  # node order (tied nodes need not be sorted)
+        self._pick = np.array([where[int(d)] for d in self.dofs], dtype=np.int64)
         ne = layout.ne
         self._e0 = np.array([model.e0[k * ne:(k + 1) * ne] for k in self.nodes])  # (m, ne)
-        self._position = np.array([name == "r" for name in model.elem.dofnames])
+        position = np.array([name == "r" for name in model.elem.dofnames])
+        # every nodal vector as a row, positions relative to the axis (they turn about it)
+        X = self._e0.reshape(len(self.nodes), -1, 3).copy()
+        X[:, position] -= self.center
+        self._X = X.reshape(-1, 3)
+        self._shift = np.zeros_like(X)
+        self._shift[:, position] = self.center
+        self._shift = self._shift.reshape(-1, 3)
+        self._K2 = self.K @ self.K
 
     def _ancf(self, t):
-        th, w, a = self.angle(t), self.angle.d1(t), self.angle.d2(t)
-        R = np.eye(3) + np.sin(th) * self.K + (1.0 - np.cos(th)) * (self.K @ self.K)
-        X = self._e0.reshape(len(self.nodes), -1, 3).copy()
-        X[:, self._position] -= self.center  # positions relative to the axis
-        Y = X @ R.T
-        e = Y.copy()
-        e[:, self._position] += self.center
-        ed = w * (Y @ self.K.T)
-        edd = Y @ (a * self.K + w * w * (self.K @ self.K)).T
-        return e.reshape(len(self.nodes), -1), ed.reshape(len(self.nodes), -1), edd.reshape(len(self.nodes), -1)
+        th, w, a = float(self.angle(t)), float(self.angle.d1(t)), float(self.angle.d2(t))
+        K, K2 = self.K, self._K2
+        Y = self._X @ (np.eye(3) + math.sin(th) * K + (1.0 - math.cos(th)) * K2).T
+        shape = (len(self.nodes), -1)
+        return ((Y + self._shift).reshape(shape), (w * (Y @ K.T)).reshape(shape),
+                (Y @ (a * K + w * w * K2).T).reshape(shape))
 
     def state(self, t: float):
         e, ed, edd = self._ancf(t)
@@ -96,6 +102,9 @@ class RigidRotation:
         p, v, acc = [], [], []
         for i, k in enumerate(self.nodes):
             m, A0 = layout.node_map(k)
+            if m.is_identity:  # ANCF node: the reduced coordinates are the ANCF ones
+                p.append(e[i]), v.append(ed[i]), acc.append(edd[i])
+                continue
             pk = m.from_ancf(e[i][None, :], None if A0 is None else A0[None])[0]
             _, B, H = m.evaluate(pk[None, :], second=True, A0=None if A0 is None else A0[None])
             B = B[0]
