@@ -160,6 +160,29 @@ def cmd_pendulum(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    from .scenes.scene_file import load_scene, run_scene
+    scene = load_scene(args.scene)
+    if args.t_end is not None:
+        if not args.t_end > 0:
+            raise _CliError(f"--t-end must be > 0, got {args.t_end!r}")
+        scene.t_end = float(args.t_end)
+    checks.check_steps(scene.t_end, scene.dt_out, scene.options.get("h") if scene.integrator == "genalpha" else None,
+                       args.max_steps, names=("simulation.t_end", "simulation.dt_out", "simulation.options.h"),
+                       fix="choose a larger dt_out or h, a shorter t_end or raise --max-steps")
+    if args.max_steps != STEP_LIMIT:
+        scene.options["step_limit"] = args.max_steps
+    out = _writable_dir(args.out)
+    result, failure = run_scene(scene, out, progress=not args.quiet, frame_every=args.frame_every,
+                                vtk=not args.no_vtk)
+    if failure is not None:
+        t = float(result.times[-1]) if result.times.size else 0.0
+        print(f"skfem-crbf: error: {failure}; results up to t = {t:.4g} s are in {out}", file=sys.stderr)
+        return 1
+    print(f"{scene.title}: {result.stats['steps']} steps, {result.wall_time_s:.2f} s; wrote {out / 'history.csv'}")
+    return 0
+
+
 def _counts(spec: list[str] | None):
     """``--counts ancf24=1,5,25 crbf12=5,95`` -> {element: [n, ...]}."""
     if not spec:
@@ -266,7 +289,7 @@ def cmd_sweep(args) -> int:
 
 COMMANDS = {"cantilever": cmd_cantilever, "tables": cmd_tables, "paper": cmd_paper, "pendulum": cmd_pendulum,
             "convergence": cmd_convergence, "cpu-times": cmd_cpu_times, "stability": cmd_stability,
-            "advise": cmd_advise, "sweep": cmd_sweep, "solid-cantilever": cmd_solid}
+            "advise": cmd_advise, "run": cmd_run, "sweep": cmd_sweep, "solid-cantilever": cmd_solid}
 
 
 def build_parser() -> argparse.ArgumentParser:

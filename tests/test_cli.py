@@ -23,3 +23,25 @@ def test_cantilever_json(capsys):
 def test_bad_input_is_one_line_error(argv, code, names, cli_error):
     # code 2: the arguments are malformed; 1: the library rejects their values
     assert names in cli_error(argv, code)
+
+
+def test_run_a_scene_file(tmp_path, capsys):
+    # skfem-crbf run writes the scene's sensors (units in the header), its summary with the scene, the frames
+    from pathlib import Path
+    scene = Path(__file__).parents[1] / "examples" / "scenes" / "double_pendulum.json"
+    assert main(["run", str(scene), "--out", str(tmp_path), "--t-end", "0.1", "--quiet"]) == 0
+    header = (tmp_path / "history.csv").read_text().splitlines()[0]
+    assert header.startswith("t [s],a_x [m]") and "joint_x [N]" in header
+    rows = (tmp_path / "history.csv").read_text().splitlines()[1:]
+    assert len(rows) == 11 and float(rows[-1].split(",")[0]) == pytest.approx(0.1)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["completed"] and summary["scene"]["joints"][0]["type"] == "spherical"
+    assert (tmp_path / "frames.pvd").exists()
+
+
+def test_run_bad_scene_names_the_key(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"beam": {"length": 1.0, "elements": 0}}))
+    assert main(["run", str(bad), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "scene.beam" in err

@@ -143,6 +143,18 @@ def build_parser(parser_class, commands: dict) -> argparse.ArgumentParser:
     a.add_argument("--json", action="store_true", help="print one JSON object")
     a.set_defaults(func=commands["advise"])
 
+    r = sub.add_parser("run", help="run a scene file (JSON: beams, bodies, joints, loads, motions, sensors; "
+                       "docs/multibody.md)")
+    r.add_argument("scene", help="the scene file, e.g. examples/scenes/double_pendulum.json")
+    r.add_argument("--out", required=True, help="output folder (history.csv, summary.json, frames.pvd)")
+    r.add_argument("--t-end", type=float, default=None, help="end time in s (default: the scene's)")
+    r.add_argument("--max-steps", type=positive_int, default=STEP_LIMIT,
+                   help="refuse (or stop) a run of more integration steps or output samples")
+    r.add_argument("--no-vtk", action="store_true", help="do not write VTK frames")
+    r.add_argument("--frame-every", type=positive_int, default=5, help="write every n-th sample as a frame")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=commands["run"])
+
     w = sub.add_parser("sweep", help="run a list of pendulum cases (resumable; local processes or Dask)")
     w.add_argument("--cases", required=True, help=cases_help())
     w.add_argument("--out", required=True, help="result folder: one file per finished case")
