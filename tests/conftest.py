@@ -75,11 +75,11 @@ def load_tangent_check(model, load, p, h=1e-6, rtol=1e-6):
     np.testing.assert_allclose(K.toarray(), fd, rtol=0, atol=rtol * np.abs(fd).max())
 
 
-def iteration_matrix_check(system, q, v, qdd, d, beta_p=0.3, x=1e-6, rtol=1e-5):
-    """Assert ``S d = d/dx r(q + beta_p x d, v, qdd + x d)`` for the iteration matrix S (gamma_p = 0)."""
+def iteration_matrix_check(system, q, v, qdd, d, beta_p=0.3, x=1e-6, rtol=1e-5, t=0.0):
+    """Assert ``S d = d/dx r(q + beta_p x d, v, qdd + x d, t)`` for the iteration matrix S (gamma_p = 0)."""
     from skfem_crbf.model.linalg import band_to_dense
-    _, ab = system.residual(q, v, qdd, tangent=True, beta_p=beta_p, gamma_p=0.0)
+    _, ab = system.residual(q, v, qdd, t, tangent=True, beta_p=beta_p, gamma_p=0.0)
     S = band_to_dense(ab, system.assembler.kl, system.assembler.ku)
-    fd = (system.residual(q + beta_p * x * d, v, qdd + x * d)
-          - system.residual(q - beta_p * x * d, v, qdd - x * d)) / (2 * x)
+    fd = (system.residual(q + beta_p * x * d, v, qdd + x * d, t)
+          - system.residual(q - beta_p * x * d, v, qdd - x * d, t)) / (2 * x)
     np.testing.assert_allclose(S @ d, fd, rtol=0, atol=rtol * np.abs(fd).max())

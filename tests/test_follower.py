@@ -69,3 +69,18 @@ def test_line_load_total_and_cantilever_deflection():
         line_load(m, (0, q, 0), elements=lambda s: s > 10 * L)
     with pytest.raises(ValueError, match="indices"):
         line_load(m, (0, q, 0), elements=[99])
+
+
+@pytest.mark.parametrize("element", ["ancf24", "crbf18", "linbeam18"])
+def test_time_scaled_follower_loads_in_the_iteration_matrix(element, rng):
+    # follower moment and force, scaled by a ramp, at a time inside the ramp: S = dr/dq'' + beta dr/dq
+    from skfem_crbf import nodal_moment, scaled
+    from skfem_crbf.forces.time_functions import Ramp
+    m = _model(element, n=4)
+    ramp = Ramp(0.0, 1.0, 2.0)
+    loads = [scaled(nodal_moment(m, 4, (3.0, -2.0, 5.0), follower=True), ramp),
+             scaled(follower_force(m, 3, (1.0, 40.0, -20.0)), ramp)]
+    s = BeamSystem(m, m.clamp(0), loads=loads)
+    q = s.p_ref[s.free] + 0.02 * rng.standard_normal(s.n)
+    qdd, d = 0.1 * rng.standard_normal(s.n), rng.standard_normal(s.n)
+    iteration_matrix_check(s, q, np.zeros(s.n), qdd, d, t=0.4)
