@@ -176,7 +176,12 @@ class Strain:
 
 
 class Energy:
-    """Kinetic, strain and load-potential energy and their sum (J)."""
+    """Kinetic, strain and load-potential energy and their sum (J).
+
+    The potential is that of the steady conservative loads (gravity, dead
+    point forces and line loads); a time-scaled or follower load has none
+    and does work instead, so the total changes while such a load acts.
+    """
 
     def columns(self) -> dict[str, str]:
         return dict(ENERGY_COLUMNS)
