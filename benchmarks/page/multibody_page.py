@@ -81,10 +81,18 @@ def charts(runs: list, ref: dict, img: Path) -> None:
     ax.set_title("spin-up, w = 4 rad/s")
     save_chart(fig, ax, img / "multibody_spin_up.png")
     fig, ax = plt.subplots(figsize=(6, 4))
-    for el in sorted({r["element"] for r in runs}):
+    meshes = set()
+    styles = ["o-", "s--", "^-.", "v:", "D-"]
+    for k, el in enumerate(e for e in ELEMENTS if any(r["element"] == e for r in runs)):
         rs = sorted((r for r in runs if r["element"] == el and r["h"] == 1e-3 and r is not ref),
                     key=lambda r: r["elements"])
-        ax.loglog([r["elements"] for r in rs], [max(nrmse(r, ref), 1e-6) for r in rs], "o-", label=_label(rs[0]))
+        meshes |= {r["elements"] for r in rs}
+        # elements of one parent coincide nearly: distinct markers and dashes keep both visible
+        ax.loglog([r["elements"] for r in rs], [max(nrmse(r, ref), 1e-6) for r in rs], styles[k % len(styles)],
+                  label=_label(rs[0]), markersize=7 - k, alpha=0.85)
+    ax.set_xticks(sorted(meshes))
+    ax.set_xticklabels([str(n) for n in sorted(meshes)])
+    ax.minorticks_off()
     ax.set_xlabel("elements")
     ax.set_ylabel("NRMSE against the reference (-)")
     ax.set_title("spin-up: mesh convergence (1 ms steps)")
@@ -113,7 +121,9 @@ def page(results: dict, img: Path) -> str:
     charts(runs, ref, img)
     step_mesh = next(r["elements"] for r in runs if r["h"] != 1e-3)
     steps = sorted((r for r in runs if r["element"] == "ancf24" and r["elements"] == step_mesh), key=lambda r: -r["h"])
-    step_rows = [{"h": 1e3 * r["h"], "nrmse": nrmse(r, ref), "wall": r["wall_time_s"]} for r in steps]
+    finest_step = steps[-1]
+    step_rows = [{"h": 1e3 * r["h"], "nrmse": nrmse(r, ref), "step": nrmse(r, finest_step), "wall": r["wall_time_s"]}
+                 for r in steps]
     return fill_file(HERE / "multibody_template.md", {
         "version": results["code_version"], "wall": f"{results['wall_time_s'] / 60:.0f} min",
         "t_end": f"{runs[0]['t_end']:g}", "reference": f"{_label(ref)} with {ref['elements']} elements and 1 ms steps",
@@ -123,8 +133,10 @@ def page(results: dict, img: Path) -> str:
                                  header=["element", "integration", "elements", "min transverse (m)", "at t (s)",
                                          "NRMSE vs reference", "wall (s)", "ms per step"]),
         "agreement": agreement(runs, ref), "step_mesh": str(step_mesh),
-        "step_table": rows_table(step_rows, ["h", "nrmse", "wall"], {"h": "g", "nrmse": ".2e", "wall": ".0f"},
-                                 header=["h (ms)", "NRMSE vs reference", "wall (s)"]),
+        "step_table": rows_table(step_rows, ["h", "nrmse", "step", "wall"],
+                                 {"h": "g", "nrmse": ".2e", "step": ".2e", "wall": ".0f"},
+                                 header=["h (ms)", "NRMSE vs reference", f"NRMSE vs h = {1e3 * finest_step['h']:g} ms, "
+                                         "same mesh", "wall (s)"]),
         "checks": checks_text(results["checks"])})
 
 
