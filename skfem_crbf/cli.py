@@ -245,22 +245,32 @@ def cmd_advise(args) -> int:
         chart = Path(args.chart)
         _writable_dir(str(chart.parent if str(chart.parent) else "."))
     adv = advise(args.scene, args.quantity, args.tol, verify=args.verify, cache_dir=args.cache, chart=chart,
-                 integration=args.integration)
+                 integration=args.integration, t_end=args.t_end)
     if args.json:
         print(json.dumps(adv.as_dict()))
         return 0
+
+    def mesh(c):  # several members: the count of each
+        return " + ".join(map(str, c["mesh"])) if len(c.get("mesh") or ()) > 1 else str(c["elements"])
     unit = "relative error" if args.scene.startswith("cantilever") else "NRMSE"
     print(f"{args.scene}, {args.quantity} within {args.tol:g} ({unit}):")
-    print(f"  use {element_spec(adv.element).display_name} with {adv.elements} elements, {adv.integration} "
-          f"integration ({adv.integrator}): predicted error {adv.predicted_error:.2e}, "
+    print(f"  use {element_spec(adv.element).display_name} with {mesh(adv.candidates[0])} elements, "
+          f"{adv.integration} integration ({adv.integrator}): predicted error {adv.predicted_error:.2e}, "
           f"predicted time {adv.predicted_time_s:.2f} s")
     if adv.runner_up:
         r = adv.runner_up
-        print(f"  runner-up: {element_spec(r['element']).display_name} with {r['elements']} elements, "
+        print(f"  runner-up: {element_spec(r['element']).display_name} with {mesh(r)} elements, "
               f"{r['integration']} integration: {r['predicted_error']:.2e}, {r['predicted_time_s']:.2f} s")
+    skipped = {}  # scene files: what could not run it (other skips are the pruning's, in --json)
+    for s in adv.skipped:
+        if s["reason"].startswith(("cannot run", "a probe run")):
+            skipped.setdefault((s["element"], s["reason"]), []).append(s["integration"])
+    for (el, why), options in skipped.items():
+        print(f"  skipped {element_spec(el).display_name} ({', '.join(options)}): {why}")
     print(f"  probes took {adv.probe_time_s:.1f} s" + (f"; chart {chart}" if chart else ""))
     if adv.verified_error is not None:
-        print(f"  verified against fine ANCF24: error {adv.verified_error:.2e} in {adv.verified_time_s:.2f} s")
+        print(f"  verified against fine {element_spec(adv.reference).display_name}: error "
+              f"{adv.verified_error:.2e} in {adv.verified_time_s:.2f} s")
     return 0
 
 

@@ -37,6 +37,13 @@ guessing, over every *configuration* (element type, integration option
 Tip quantity: the tip deflection (cantilever) or the tip-X history
 (pendulum); strain: eps_xx at mid-span (top fibre for the cantilever,
 centroid for the pendulum).  Static errors are relative, dynamic ones NRMSE.
+
+Scene files (the format of ``skfem-crbf run``, :mod:`.advisor_scene`) go
+the same way with the scene's own integrator and options, a sensor column
+(or a sensor's prefix) as the quantity, and two additions: an element
+that cannot run the scene (a revolute joint on ANCF nodes) is skipped with
+the reason, and if that is ANCF24, the first element that can run it is
+the reference instead (its own limit, so its floor is zero).
 """
 from __future__ import annotations
 
@@ -70,7 +77,10 @@ class Advice:
     ``candidates`` holds every configuration that reaches the tolerance on
     the probes' trend, cheapest first; ``probes`` every probe run;
     ``skipped`` the configurations not probed (``element``, ``integration``,
-    ``reason``: ``'cannot be cheaper'`` than a candidate, or ``'probe budget'``).
+    ``reason``: ``'cannot be cheaper'`` than a candidate, ``'probe budget'``,
+    ``'cannot run the scene: ...'`` or ``'a probe run failed: ...'``).
+    ``mesh`` is the element count of every member (scene files), and
+    ``reference`` the element the errors are measured against.
     """
 
     scene: str
@@ -89,20 +99,22 @@ class Advice:
     skipped: list = field(default_factory=list)
     verified_error: float | None = None
     verified_time_s: float | None = None
+    mesh: list | None = None
+    reference: str = "ancf24"
 
     def as_dict(self) -> dict:
         d = {k: getattr(self, k) for k in ("scene", "quantity", "tol", "element", "elements", "integration",
                                            "integrator", "predicted_error", "predicted_time_s", "probe_time_s",
-                                           "runner_up", "skipped")}
+                                           "runner_up", "skipped", "reference")}
+        if self.mesh is not None:
+            d["mesh"] = self.mesh
         if self.verified_error is not None:
             d.update(verified_error=self.verified_error, verified_time_s=self.verified_time_s)
         return d
 
 
-def _check(quantity, tol, max_elements, integration, element_types) -> tuple:
-    """The arguments of :func:`advise` checked; returns the element types."""
-    if not isinstance(quantity, str) or quantity not in ("tip", "strain"):
-        raise ValueError(f"quantity must be 'tip' or 'strain', got {quantity!r}")
+def _check(tol, max_elements, integration, element_types) -> tuple:
+    """The arguments of :func:`advise` checked (the quantity with its scene); returns the element types."""
     if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and 0 < tol < 1):
         raise ValueError(f"tolerance must lie in (0, 1), got {tol!r}")
     if isinstance(max_elements, bool) or not isinstance(max_elements, int) or max_elements < 1:
@@ -122,8 +134,12 @@ def _cost_model(pr) -> tuple[float, float]:
     return max(a0, 0.0), max(b, 1e-6)
 
 
-def _candidate(kind, el, integ, pr, ref, tol, max_elements, integrator):
-    """The cheapest mesh of one configuration predicted to reach ``tol``, or None."""
+def _candidate(kind, el, integ, pr, ref, tol, max_elements, integrator, ref_element="ancf24", mesh_up=None):
+    """The cheapest mesh of one configuration predicted to reach ``tol``, or None.
+
+    ``ref_element`` has no model floor; ``mesh_up(n)`` is the coarsest mesh
+    ``>= n`` the scene allows (scene files).
+    """
     if any(x[1] is None for x in pr):
         return None  # a probe failed: this configuration is not advised
     ns = [x[0] for x in pr]
@@ -132,7 +148,7 @@ def _candidate(kind, el, integ, pr, ref, tol, max_elements, integrator):
     # elements' rigid nodal sections) + own discretisation error ~ n^-q.  ANCF24 is the
     # reference's model with either option (the selective rules are consistent: one limit),
     # so its floor is zero; from coarse probes the two limits' distance is mostly extrapolation error.
-    floor = 0.0 if el == "ancf24" else _error(kind, own, ref)
+    floor = 0.0 if el == ref_element else _error(kind, own, ref)
     e3 = _error(kind, pr[-1][1], own)
     a0, b = _cost_model(pr)
     budget = SAFETY * tol - floor
@@ -140,6 +156,8 @@ def _candidate(kind, el, integ, pr, ref, tol, max_elements, integrator):
         return None
     # err(n) = floor + e3 (n3 / n)^q <= SAFETY tol  <=>  n >= n3 (e3 / budget)^(1/q)
     n_need = max(1, int(np.ceil(ns[-1] * (e3 / budget) ** (1.0 / q))))
+    if n_need <= max_elements and mesh_up is not None:
+        n_need = mesh_up(n_need)
     if n_need > max_elements:
         return None
     return {"element": el, "integration": integ, "elements": n_need, "integrator": integrator,
@@ -176,19 +194,21 @@ def _probe_selective(kind, configs, probes, candidates, probe, budget, candidate
     return skipped
 
 
-def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = False,
+def advise(scene: str | Path | dict, quantity: str = "tip", tol: float = 0.01, verify: bool = False,
            cache_dir=None, max_elements: int = 200, chart=None, integration: str = "both",
-           element_types=None) -> Advice:
+           element_types=None, t_end: float | None = None) -> Advice:
     """Recommend the cheapest element type, element count, integration option and integrator for ``tol``.
 
     Parameters
     ----------
     scene
         ``'cantilever-small'``, ``'cantilever-large'``, ``'pendulum-thin'``,
-        ``'pendulum-thick'`` or a JSON scene file (pendulum parameters E,
-        nu, rho, length, width, height, model).
+        ``'pendulum-thick'``, a JSON file with pendulum parameters (E, nu,
+        rho, length, width, height, model) or a scene file (a path or dict of
+        the format of ``skfem-crbf run``, docs/multibody.md).
     quantity
-        ``'tip'`` or ``'strain'``.
+        ``'tip'`` or ``'strain'``; for a scene file a sensor column
+        (``'tip_y'``) or a sensor's prefix (``'tip'``: all its columns).
     tol
         Target error (relative for statics, NRMSE for dynamics).
     verify
@@ -204,61 +224,90 @@ def advise(scene: str, quantity: str = "tip", tol: float = 0.01, verify: bool = 
     element_types
         Element names to consider (default: every registered element).
         ANCF24 with ``full`` rules is probed for the reference either way.
+    t_end
+        Scene files only: the end time of every run (default: the scene's).
     """
-    types = _check(quantity, tol, max_elements, integration, element_types)
-    kind, params = _scene(scene)
+    types = _check(tol, max_elements, integration, element_types)
+    kind, params = _scene(scene, quantity, t_end)
+    if kind != "scene" and (not isinstance(quantity, str) or quantity not in ("tip", "strain")):
+        raise ValueError(f"quantity must be 'tip' or 'strain', got {quantity!r}")
     if cache_dir is None:
         import tempfile
         cache_dir = tempfile.mkdtemp(prefix="skfem-crbf-advise-")
     cache = Path(cache_dir)
-    integrator = "newton" if kind == "static" else "genalpha"
+    integrator = {"static": "newton", "dynamic": "genalpha"}.get(kind) or params.integrator
     configs = [(el, integ) for el in types for integ in (INTEGRATIONS if integration == "both" else (integration,))]
     probed = configs + ([("ancf24", "full")] if ("ancf24", "full") not in configs else [])
+    skipped = []
+    if kind == "scene":  # elements that cannot run the scene; the short run also compiles their kernels
+        why = {c: params.check(*c, probe_meshes(kind, *c, params)[0]) for c in probed}
+        skipped = [{"element": el, "integration": integ, "reason": f"cannot run the scene: {why[(el, integ)]}"}
+                   for el, integ in configs if why[(el, integ)]]
+        configs, probed = ([c for c in cs if not why[c]] for cs in (configs, probed))
     # Dynamic probes run with 5 ms steps: their time error (about 0.2 % NRMSE on the
     # thin pendulum) largely cancels in the differences between probes that drive the
     # error model, and they cost half as much; the recommendation runs at 2 ms.
-    probe_options = None if kind == "static" else {"h": PROBE_STEP}
+    # Scene files keep their own step: it is the user's choice for the whole run.
+    probe_options = {"h": PROBE_STEP} if kind == "dynamic" else None
     if kind == "static":  # first-call costs (imports, compiled kernels) would bias the cost model
         for el, integ in probed:
             _evaluate(kind, params, el, 2, quantity, cache, integration=integ)
 
     def probe(el, integ):
         return [(n, *_evaluate(kind, params, el, n, quantity, cache, probe_options, integ))
-                for n in probe_meshes(kind, el, integ)]
+                for n in probe_meshes(kind, el, integ, params)]
 
     t_start = time.perf_counter()
     probes = {c: probe(*c) for c in probed if c[1] == "full"}
-    a = probes[("ancf24", "full")]
+    ref_el = _reference_element(probes, skipped)
+    a = probes[(ref_el, "full")]
     ref, _ = _extrapolate(kind, [x[0] for x in a], [x[1] for x in a])
-    candidates = [c for el, integ in configs if integ == "full"
-                  if (c := _candidate(kind, el, integ, probes[(el, integ)], ref, tol, max_elements, integrator))]
+
+    def candidate(el, integ, pr):
+        return _candidate(kind, el, integ, pr, ref, tol, max_elements, integrator, ref_el,
+                          params.valid if kind == "scene" else None)
+    candidates = [c for el, integ in configs if integ == "full" if (c := candidate(el, integ, probes[(el, integ)]))]
     # the probes' own times, not the clock: a cached probe costs what it cost when it ran
     budget = PROBE_BUDGET * sum(x[2] for pr in probes.values() for x in pr) \
-        if kind == "dynamic" and integration == "both" else np.inf
-    skipped = _probe_selective(kind, configs, probes, candidates, probe, budget,
-                               lambda el, integ, pr: _candidate(kind, el, integ, pr, ref, tol, max_elements,
-                                                                integrator))
+        if kind != "static" and integration == "both" else np.inf
+    skipped += _probe_selective(kind, configs, probes, candidates, probe, budget, candidate)
+    failures = params.failures if kind == "scene" else {}
+    skipped += [{"element": el, "integration": integ,
+                 "reason": "a probe run failed" + (f": {failures[(el, integ)]}" if (el, integ) in failures else "")}
+                for (el, integ), pr in probes.items() if (el, integ) in configs and any(x[1] is None for x in pr)]
     probe_time = time.perf_counter() - t_start
     if not candidates:
         hint = "; integration 'both' adds the locking-free option" if integration == "full" else ""
         raise RuntimeError(f"no element type reaches {tol:g} within {max_elements} elements on the probes' trend "
                            f"(integration: {integration}{hint})")
     candidates.sort(key=lambda c: c["predicted_time_s"])
+    for c in candidates if kind == "scene" else ():
+        c["mesh"] = params.mesh(c["elements"])
     best = candidates[0]
     probe_rows = [{"element": el, "integration": integ, "elements": n, "error": _error(kind, v, ref), "time_s": t}
                   for (el, integ), pr in probes.items() for n, v, t in pr]
-    adv = Advice(scene, quantity, tol, best["element"], best["elements"], best["integrator"],
-                 best["predicted_error"], best["predicted_time_s"], probe_time,
+    adv = Advice(params.name if kind == "scene" else str(scene), quantity, tol, best["element"], best["elements"],
+                 best["integrator"], best["predicted_error"], best["predicted_time_s"], probe_time,
                  candidates[1] if len(candidates) > 1 else {}, best["integration"], probe_rows, candidates,
-                 skipped)
+                 skipped, mesh=best.get("mesh"), reference=ref_el)
     if chart is not None:
         _chart(chart, adv)
     if verify:
         value, wall = _evaluate(kind, params, adv.element, adv.elements, quantity, cache,
                                 integration=adv.integration)
-        adv.verified_error = _error(kind, value, reference_value(kind, params, quantity, cache))
+        adv.verified_error = _error(kind, value, reference_value(kind, params, quantity, cache, ref_el,
+                                                                 adv.elements))
         adv.verified_time_s = wall
     return adv
+
+
+def _reference_element(probes: dict, skipped: list) -> str:
+    """ANCF24, or (a scene it cannot run) the first element whose ``full`` probes all ran."""
+    ran = [el for (el, integ), pr in probes.items() if integ == "full" and all(x[1] is not None for x in pr)]
+    if not ran:
+        why = "; ".join(f"{s['element']} {s['integration']}: {s['reason']}" for s in skipped[:2])
+        raise RuntimeError(f"no element type runs the scene with full integration ({why or 'every probe failed'})")
+    return "ancf24" if "ancf24" in ran else next(el for el in ELEMENTS if el in ran)
 
 
 # ------------------------------------------------------------------ chart

@@ -9,6 +9,10 @@ pendulum's tip-X or strain history, an array) and wall time;
 against.  Both options converge to the same limit (the selective rules are
 consistent, they only drop spurious energy), so the reference is ANCF24
 with the paper's ``full`` rules for either option.
+
+A scene file of the scene-file format is the third kind, ``'scene'``: its
+probes and values (histories of sensor columns) are in
+:mod:`.advisor_scene`, and its errors are NRMSE like the pendulum's.
 """
 from __future__ import annotations
 
@@ -28,19 +32,32 @@ Q_MIN = 2.0  # coarse probes are pre-asymptotic and understate the order (both p
 SELECTIVE_PROBES = (6, 12, 18)
 
 
-def probe_meshes(kind: str, element: str, integration: str) -> tuple:
-    """Element counts the advisor probes a configuration with."""
+def probe_meshes(kind: str, element: str, integration: str, params=None) -> tuple:
+    """Element counts the advisor probes a configuration with (scene files: the next meshes they allow)."""
     spec = element_spec(element)
     if kind == "static":
         return spec.static_probes
-    return spec.probes if integration == "full" else SELECTIVE_PROBES
+    ns = spec.probes if integration == "full" else SELECTIVE_PROBES
+    return tuple(sorted({params.valid(n) for n in ns})) if kind == "scene" and params is not None else ns
 
 
-def scene_spec(scene):
-    """(kind, parameters) of a named scene or a JSON scene file."""
+def scene_spec(scene, quantity: str = "tip", t_end: float | None = None):
+    """(kind, parameters) of a named scene, a pendulum-parameter JSON file or a scene file (``'scene'``).
+
+    ``quantity`` and ``t_end`` matter for scene files only: the sensor
+    column(s) to get right, checked here, and an end time for the probes.
+    """
+    from .advisor_scene import is_scene_file, prepare
+    if isinstance(scene, dict) and is_scene_file(scene):
+        return "scene", prepare(scene, quantity, t_end)
     if not isinstance(scene, (str, Path)):
         raise ValueError(f"scene must be one of {', '.join(SCENES)} or a JSON scene file, got {scene!r}")
     scene = str(scene)
+    if Path(scene).is_file() and is_scene_file(scene):
+        return "scene", prepare(scene, quantity, t_end)
+    if t_end is not None:
+        raise ValueError(f"t_end applies to scene files only (the scene-file format, docs/multibody.md), "
+                         f"not to {scene}")
     if scene in ("cantilever-small", "cantilever-large"):
         from ..scenes.paper import LARGE_LOAD, SMALL_LOAD
         return "static", {"load": SMALL_LOAD if scene.endswith("small") else LARGE_LOAD, "model": "gcm"}
@@ -77,6 +94,8 @@ def scene_spec(scene):
 
 def evaluate(kind, params, element, n, quantity, cache, options=None, integration: str = "full"):
     """(value, wall time) of one configuration: a float (static) or a history (dynamic), None if it failed."""
+    if kind == "scene":
+        return params.evaluate(element, n, integration, cache)
     if kind == "static":
         from ..output.sensors import StrainProbe
         from ..scenes.paper import solve_cantilever
@@ -109,17 +128,25 @@ def _selective_case(case: dict, cache) -> dict:
     from ..solvers.errors import IntegrationError
     from .cases import case_key, normalize
     c = normalize(case)
-    path = Path(cache) / f"{case_key(c)}-selective.json"
+
+    def run():
+        try:
+            _, res = run_pendulum(c["element"], c["elements"], c["preset"], c["t_end"], c["dt_out"],
+                                  c["integrator"], c["gravity_axis"], c["model"], c["rotation"],
+                                  rotation_warning=False, model_options={"integration": "selective"},
+                                  **c["options"])
+        except IntegrationError as exc:
+            res = exc.result
+        return {"completed": bool(res.completed), "wall_time_s": float(res.wall_time_s), "message": res.message,
+                "history": {k: np.asarray(res.history[k], float).tolist() for k in ("tip_x", "eps_xx")}}
+    return cached_json(Path(cache) / f"{case_key(c)}-selective.json", run)
+
+
+def cached_json(path: Path, compute) -> dict:
+    """The JSON object stored at ``path``, or ``compute()`` stored there first."""
     if path.exists():
         return json.loads(path.read_text())
-    try:
-        _, res = run_pendulum(c["element"], c["elements"], c["preset"], c["t_end"], c["dt_out"], c["integrator"],
-                              c["gravity_axis"], c["model"], c["rotation"], rotation_warning=False,
-                              model_options={"integration": "selective"}, **c["options"])
-    except IntegrationError as exc:
-        res = exc.result
-    out = {"completed": bool(res.completed), "wall_time_s": float(res.wall_time_s), "message": res.message,
-           "history": {k: np.asarray(res.history[k], float).tolist() for k in ("tip_x", "eps_xx")}}
+    out = compute()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(out))
@@ -134,7 +161,18 @@ def error(kind, value, ref) -> float:
     if kind == "static":
         return abs(value - ref) / abs(ref)
     from .cases import nrmse
-    return nrmse(value, ref)
+    value, ref = np.asarray(value, float), np.asarray(ref, float)
+    if ref.ndim == 1:
+        return nrmse(value, ref)
+    # several columns (a sensor's x, y, z): RMS length of the error vector over the largest column's
+    # range, so that a column that hardly moves (z in a planar scene) neither dominates nor divides by zero
+    if value.shape != ref.shape:
+        return float("inf")
+    span = float(np.ptp(ref, axis=0).max())
+    if span <= 1e-12 * max(1.0, float(np.abs(ref).max())):  # round-off only, e.g. z of a planar motion
+        raise ValueError(f"the quantity does not move in the reference run (range {span:.1e}); its normalized "
+                         "error is undefined: choose a column that moves")
+    return float(np.sqrt(np.mean(np.sum((value - ref) ** 2, axis=1))) / span)
 
 
 def extrapolate(kind, ns, values):
@@ -154,8 +192,15 @@ def extrapolate(kind, ns, values):
     return richardson_extrapolate(ns[1], ns[2], v2, v3, p), p
 
 
-def reference_value(kind, params, quantity, cache):
-    """Fine ANCF24 reference, ``full`` rules: 80 elements (static), 55 elements with 2 ms steps (dynamic)."""
+def reference_value(kind, params, quantity, cache, element: str = "ancf24", advised: int = 0):
+    """Fine ANCF24 reference, ``full`` rules: 80 elements (static), 55 elements with 2 ms steps (dynamic).
+
+    Scene files: ``element`` (ANCF24 unless it cannot take the scene) on three
+    times its finest probe mesh and at least twice the ``advised`` mesh, with
+    the scene's own integrator options.
+    """
+    if kind == "scene":
+        return params.reference(element, probe_meshes(kind, element, "full", params), advised, cache)
     if kind == "static":
         return evaluate(kind, params, "ancf24", 80, quantity, cache)[0]
     from .cases import run_case

@@ -129,8 +129,10 @@ def build_parser(parser_class, commands: dict) -> argparse.ArgumentParser:
 
     a = sub.add_parser("advise", help="recommend element, mesh, integration option and integrator for a tolerance")
     a.add_argument("--scene", required=True, help="cantilever-small, cantilever-large, pendulum-thin, "
-                   "pendulum-thick or a JSON scene file (one object: E, nu, rho, length, width, height, model)")
-    a.add_argument("--quantity", choices=["tip", "strain"], default="tip", help="the quantity to get right")
+                   "pendulum-thick, a scene file of `skfem-crbf run` (docs/multibody.md) or a JSON file of "
+                   "pendulum parameters (one object: E, nu, rho, length, width, height, model)")
+    a.add_argument("--quantity", default="tip", help="the quantity to get right: tip or strain for the named "
+                   "scenes; for a scene file a sensor column (tip_y) or a sensor's prefix (tip: all its columns)")
     a.add_argument("--tol", type=float, default=0.01, help="target error, in (0, 1)")
     a.add_argument("--integration", choices=[*INTEGRATIONS, "both"], default="both",
                    help="integration options to consider: full (the paper's rules), selective (locking-free) "
@@ -140,6 +142,8 @@ def build_parser(parser_class, commands: dict) -> argparse.ArgumentParser:
                    "(default: a temporary folder)")
     a.add_argument("--chart", default=None, metavar="FILE.png",
                    help="speed-against-accuracy chart of the probes (default: none)")
+    a.add_argument("--t-end", type=float, default=None, help="scene files: end time in s of every probe and "
+                   "of the advice (default: the scene's; the advice holds for that horizon)")
     a.add_argument("--json", action="store_true", help="print one JSON object")
     a.set_defaults(func=commands["advise"])
 
