@@ -49,7 +49,7 @@ def test_spin_up_scene_matches_the_hub_motion():
     data = {"beam": {"length": 1.0, "elements": 4, "element": "crbf18", "rotation": "rotation_vector",
                      "width": 0.05, "height": 0.05, "material": {"E": 1e9, "nu": 0.0, "rho": 1000.0}},
             "motions": [{"type": "rotation", "node": "root", "axis": [0, 0, 1],
-                         "angle": {"type": "spin_up", "T": 0.5, "omega": 2.0}, "names": ["r", "r_y", "r_z", "theta"]}],
+                         "angle": {"type": "spin_up", "T": 0.5, "omega": 2.0}, "names": ["r", "section"]}],
             "sensors": [{"type": "hub_frame", "node": "tip", "name": "tip"}, {"type": "position", "node": "tip"}],
             "simulation": {"t_end": 0.6, "dt_out": 0.05, "options": {"h": 1e-3}}}
     scene = load_scene(data)
@@ -157,3 +157,14 @@ def test_bad_multibody_scene(edit, message):
     edit(data)
     with pytest.raises(SceneError, match=message):
         load_scene(data)
+
+
+def test_a_clamp_name_missing_on_the_element_is_an_error():
+    # ANCF names on a CRBF node would drive only r (a pin, not a clamp): refused, and 'section' fits any element
+    from skfem_crbf import BeamModel, Material, straight_beam
+    m = BeamModel(straight_beam(1.0, 2, 0.1, 0.1), "crbf18", Material(1e6, 0.0, 1.0))
+    with pytest.raises(ValueError, match="has no DOF r_y, r_z"):
+        m.dofs(0, ["r", "r_y", "r_z"])
+    np.testing.assert_array_equal(m.dofs(0, ["r", "section"]), m.dofs(0, ["r", "theta"]))
+    a = BeamModel(straight_beam(1.0, 2, 0.1, 0.1), "ancf24", Material(1e6, 0.0, 1.0))
+    np.testing.assert_array_equal(a.dofs(0, ["r", "section"]), a.dofs(0, ["r", "r_y", "r_z"]))

@@ -54,7 +54,7 @@ class RigidRotation:
     names
         Which of the nodes' coordinates are driven (names as in
         :meth:`BeamModel.dofs`), default all of them.  A clamped face fixes
-        r, r_y, r_z (and CRBF rotations) but not r_x: driving r_x too also
+        ``["r", "section"]`` (r_y, r_z or the CRBF rotations) but not r_x: driving r_x too also
         holds the axial stretch at the root, which shortens the centrifugal
         stretch on coarse meshes (``tests/test_motion.py`` drives the face).
     """
