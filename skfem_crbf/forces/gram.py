@@ -43,7 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .quadrature import relative_to_first_node
+from .quadrature import LRUCache, relative_to_first_node
 
 #: reassociation lets numba vectorise the small dot products; no NaN/inf assumptions
 _FAST = {"reassoc", "contract"}
@@ -104,6 +104,15 @@ def strain_map(g: np.ndarray, pairs: np.ndarray) -> np.ndarray:
     return L
 
 
+#: forms of recently built models, keyed by their rules' classes
+_FORM_CACHE = LRUCache(32)
+
+
+def clear_cache() -> None:
+    """Forget every cached form (for tests and memory)."""
+    _FORM_CACHE.clear()
+
+
 def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
     """Integrate the quadratic form of the elastic energy over ``rules``.
 
@@ -118,6 +127,34 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
     translation
         Coefficients of the constant field of the parent basis
         (:func:`skfem_crbf.forces.quadrature.translation_coefficients`).
+
+    Everything but ``E0`` is computed on one element per class of the rules
+    (the classes of equal elements of :func:`~skfem_crbf.forces.quadrature.class_rule`),
+    and shared with later models of the same rules.
+    """
+    t = np.asarray(translation, dtype=float)
+    E0s = relative_to_first_node(np.asarray(E0, dtype=float), t)
+    nel = E0s.shape[0]
+    own = rules[0].cls
+    if any(r.cls is not own and not np.array_equal(r.cls, own) for r in rules):
+        raise ValueError("the rules of one form must share their element classes")
+    ecls = np.arange(nel) if own is None else own
+    keys = [r.key for r in rules]
+    ck = None if None in keys else (tuple((k, r.D.tobytes()) for k, r in zip(keys, rules)), t.tobytes())
+    data = _FORM_CACHE.get(ck)
+    if data is None:
+        first = np.unique(ecls, return_index=True)[1]  # classes are numbered in order of first appearance
+        data = _class_form([r.classes() for r in rules], E0s[first], ecls)
+        _FORM_CACHE.put(ck, data)
+    H, Hx, gcls, pairs, index = data
+    return GramForm(H=H, cls=gcls[ecls], E0=np.ascontiguousarray(E0s), pairs=pairs, index=index, translation=t, Hx=Hx)
+
+
+def _class_form(rules, E0s: np.ndarray, ecls: np.ndarray):
+    """``(H, Hx, cls, pairs, index)`` of rules with one row per class, ``cls`` per class row.
+
+    ``E0s`` are the shifted reference nodal matrices of the rows, ``ecls``
+    the row of every element (to name elements in the error).
     """
     nsh = rules[0].g.shape[2]
     pairs = np.array([(a, b) for a in range(nsh) for b in range(a, nsh)], dtype=np.int64)
@@ -135,14 +172,13 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
         Lw = (L * w[:, :, None, None]).reshape(ncl, nq * 6, m)
         H = H + np.matmul(Lw.transpose(0, 2, 1), DL.reshape(ncl, nq * 6, m))
         b = b + np.einsum("v,eqvm,eq->em", eps0, DL, w)
-    t = np.asarray(translation, dtype=float)
-    E0s = relative_to_first_node(np.asarray(E0, dtype=float), t)
     u0 = np.einsum("eka,ekb->eab", E0s, E0s)[:, pairs[:, 0], pairs[:, 1]]
     # dU/du vanishes at the reference: checks rules and E0 belong together (per element,
     # relative to its own coefficients, so that tiny elements beside large ones are judged fairly)
     res = np.abs(np.einsum("emn,en->em", H[cls], u0) - b[cls]).max(axis=1)
     bad = np.flatnonzero(~(res <= 1e-8 * np.abs(b[cls]).max(axis=1)))
     if bad.size:
+        bad = np.flatnonzero(np.isin(ecls, bad))
         raise ValueError(f"the reference configuration is not stress-free under these rules in elements "
                          f"{bad.tolist()[:10]}: an element far shorter than its section (e.g. 1e-5 of it) makes "
                          "its energy form ill-conditioned; merge it with a neighbour or use "
@@ -150,8 +186,8 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
     Hx = H[:, :, index].copy()
     diag = np.arange(nsh)
     Hx[:, :, diag, diag] *= 2.0
-    return GramForm(H=np.ascontiguousarray(H), cls=cls.astype(np.int64), E0=np.ascontiguousarray(E0s),
-                    pairs=pairs, index=index, translation=t, Hx=np.ascontiguousarray(Hx))
+    # shared between models (not marked read-only: numba would compile the kernels again for that type)
+    return np.ascontiguousarray(H), np.ascontiguousarray(Hx), cls.astype(np.int64), pairs, index
 
 
 def geometry_classes(rules, digits: int = 12):

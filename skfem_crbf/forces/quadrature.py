@@ -18,7 +18,7 @@ cantilever they change the tip value by up to about 7e-4 relative, see
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import OrderedDict
 from functools import lru_cache
 
 import numpy as np
@@ -55,8 +55,13 @@ def section_rule(width: float, height: float, ny: int = 3, nz: int = 3):
     for name, n in (("ny", ny), ("nz", nz)):
         if int(n) != n or n < 1:
             raise ValueError(f"section quadrature {name} must be a positive integer, got {n}")
-    gy, wy = _leggauss(int(ny))
-    gz, wz = _leggauss(int(nz))
+    return tuple(a.copy() for a in _section_rule(float(width), float(height), int(ny), int(nz)))
+
+
+@lru_cache(maxsize=64)
+def _section_rule(width: float, height: float, ny: int, nz: int):
+    gy, wy = _leggauss(ny)
+    gz, wz = _leggauss(nz)
     Y, Z = np.meshgrid(gy * width / 2, gz * height / 2, indexing="ij")
     W = np.outer(wy * width / 2, wz * height / 2)
     return Y.ravel(), Z.ravel(), W.ravel()
@@ -67,9 +72,13 @@ def centerline_rule(width: float, height: float):
     return np.zeros(1), np.zeros(1), np.array([width * height])
 
 
-@dataclass
 class IntegrationRule:
     """Precomputed data of one integration rule over all elements.
+
+    The data are held once per class of elements with bit-identical
+    reference geometry (``cls``, see :func:`element_classes`; None: one
+    row per element) and expanded to every element on first use, so a
+    uniform mesh of any size stores one element's rule.
 
     Attributes
     ----------
@@ -82,12 +91,43 @@ class IntegrationRule:
         Physical weights ``w_x l * w_yz * det J0``.
     D : ndarray (6, 6)
         Elasticity matrix used with this rule.
+    cls : ndarray (nel,) of int or None
+        Row of each element in the class arrays.
+    key
+        Hashable identity of the class data (None if not from :func:`class_rule`).
     """
 
-    N: np.ndarray
-    g: np.ndarray
-    w: np.ndarray
-    D: np.ndarray
+    def __init__(self, N: np.ndarray, g: np.ndarray, w: np.ndarray, D: np.ndarray, cls=None, key=None):
+        self._data = {"N": N, "g": g, "w": w}
+        self.D = np.asarray(D, dtype=float)
+        self.cls = cls
+        self.key = key
+        self._full: dict = {}
+
+    def _element_array(self, name: str) -> np.ndarray:
+        if self.cls is None:
+            return self._data[name]
+        if name not in self._full:  # a copy per model: the class data are shared between models
+            x = self._data[name]
+            # N in the layout build_rule gives it (shape functions outermost), so that sums over
+            # it (mass, loads) add in the same order as on a rule built element by element
+            self._full[name] = np.ascontiguousarray(x.transpose(2, 0, 1)[:, self.cls]).transpose(1, 2, 0) \
+                if name == "N" else x[self.cls]
+        return self._full[name]
+
+    N = property(lambda self: self._element_array("N"), doc="Shape functions (nel, nq, nsh).")
+    g = property(lambda self: self._element_array("g"), doc="Pushed gradients (nel, nq, nsh, 3).")
+    w = property(lambda self: self._element_array("w"), doc="Physical weights (nel, nq).")
+
+    def classes(self) -> "IntegrationRule":
+        """The rule on one representative element per class (rows of :attr:`cls`)."""
+        if self.cls is None:
+            return self
+        return IntegrationRule(self._data["N"], self._data["g"], self._data["w"], self.D)
+
+    def expand(self, x: np.ndarray) -> np.ndarray:
+        """Per-element array of per-class rows ``x`` (computed on :meth:`classes`)."""
+        return x if self.cls is None else x[self.cls]
 
 
 def section_factors(kinds, y, z):
@@ -129,7 +169,7 @@ def relative_to_first_node(E: np.ndarray, t: np.ndarray) -> np.ndarray:
     return E - E[:, :, :1] * t[None, None, :]
 
 
-def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRule:
+def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray, classes=None) -> IntegrationRule:
     """Tensor the scikit-fem axial rule of ``basis`` with a section rule.
 
     Parameters
@@ -142,6 +182,9 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRu
         Section points and weights (``section_rule`` or ``centerline_rule``).
     D
         Elasticity matrix to store with the rule.
+    classes : ndarray (nel,) of int, optional
+        If the rows of ``E0`` (and the elements of ``basis``) are classes of
+        elements: the class of each element, to name the elements in errors.
     """
     elem = basis.elem
     nsh = elem.nshape
@@ -168,6 +211,8 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRu
     detJ0 = np.linalg.det(J0)
     if np.any(~np.isfinite(detJ0)) or np.any(detJ0 <= 0):
         bad = np.unique(np.nonzero(~(detJ0 > 0))[0])
+        if classes is not None:
+            bad = np.flatnonzero(np.isin(classes, bad))
         raise ValueError(
             f"reference configuration is degenerate or inverted (det J0 <= 0) in elements {bad.tolist()[:10]}; "
             "check the cross-section axes and that the beam is not curved more tightly than its section")
@@ -180,6 +225,111 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray) -> IntegrationRu
     g = np.einsum("eqak,eqkj->eqaj", dN, T)
     wq = (basis.dx[:, :, None] * np.asarray(wyz)[None, None, :]).reshape(nel, nqa * ns)
     return IntegrationRule(N=N, g=g, w=wq * detJ0, D=np.asarray(D, dtype=float))
+
+
+def element_classes(E0: np.ndarray, t: np.ndarray, lengths: np.ndarray):
+    """Classes of elements whose rules are bit for bit the same.
+
+    A rule of an element depends on its reference nodal matrix shifted to
+    its first node (:func:`relative_to_first_node`) and on its length in
+    the arc-length mesh, nothing else: elements with the same bytes of both
+    share their rule.  Returns ``(cls, reps, key)``: class per element
+    (numbered in order of first appearance), the first element of each
+    class and the key rows (ncls, 3 nsh + 1) of the classes.
+    """
+    nel = E0.shape[0]
+    key = np.ascontiguousarray(np.concatenate([relative_to_first_node(E0, t).reshape(nel, -1),
+                                               np.asarray(lengths, dtype=float).reshape(nel, 1)], axis=1))
+    rows = key.view(np.dtype((np.void, key.shape[1] * key.itemsize))).ravel()  # compares bytes: -0.0 != 0.0
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty(order.size, dtype=np.int64)
+    rank[order] = np.arange(order.size)
+    return rank[inverse.ravel()], first[order], key[first[order]]
+
+
+class LRUCache:
+    """At most ``size`` entries; the least recently used goes first (the set-up caches of the models).
+
+    A key of None is never stored (the caller's way to say "do not cache").
+    """
+
+    def __init__(self, size: int):
+        self.size = size
+        self._entries: OrderedDict = OrderedDict()
+
+    def get(self, key):
+        """The entry of ``key`` (None if absent), marked as just used."""
+        if key is None or key not in self._entries:
+            return None
+        self._entries.move_to_end(key)
+        return self._entries[key]
+
+    def put(self, key, value):
+        """Store ``value`` under ``key``; returns ``value``."""
+        if key is not None:
+            self._entries[key] = value
+            while len(self._entries) > self.size:
+                self._entries.popitem(last=False)
+        return value
+
+    def clear(self) -> None:
+        self._entries.clear()
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+
+#: rules of recently built element classes, shared by models of equal geometry
+_RULE_CACHE = LRUCache(64)
+#: meshes with more classes than this are not cached (non-uniform meshes: little to share, much to keep)
+CACHE_MAX_CLASSES = 64
+
+
+def clear_caches() -> None:
+    """Forget every cached rule (for tests and memory)."""
+    _RULE_CACHE.clear()
+
+
+def class_rule(axial, mesh, elem_cls, E0: np.ndarray, classes, section, D: np.ndarray) -> IntegrationRule:
+    """The rule ``axial`` x ``section`` of a model, computed once per element class.
+
+    Parameters
+    ----------
+    axial
+        :class:`~skfem_crbf.forces.integration.AxialRule`.
+    mesh, elem_cls
+        The beam's ``MeshLine1`` and the parent element class.
+    E0
+        Reference nodal matrices (nel, 3, nsh).
+    classes
+        ``(cls, reps, key)`` of :func:`element_classes`.
+    section
+        ``(y, z, w)`` of :func:`section_rule` or :func:`centerline_rule`.
+    D
+        Elasticity matrix to store with the rule.
+
+    The class rule is the rule of :func:`build_rule` on a mesh of the
+    classes' first elements (the same arithmetic on the same numbers) and
+    is shared with every later model of the same classes.
+    """
+    cls, reps, key = classes
+    y, z, w = (np.ascontiguousarray(a, dtype=float) for a in section)
+    ck = None
+    if reps.size <= CACHE_MAX_CLASSES:
+        ck = (elem_cls.__module__, elem_cls.__qualname__, axial, key.shape, key.tobytes(), y.tobytes(),
+              z.tobytes(), w.tobytes())
+    data = _RULE_CACHE.get(ck)
+    if data is None:
+        p, t = mesh.p, mesh.t
+        nodes = t[:, reps].T.ravel()  # each class's first element, on its own two nodes
+        sub = type(mesh)(p[:, nodes], np.arange(nodes.size).reshape(-1, 2).T)
+        rule = build_rule(axial.basis(sub, elem_cls()), E0[reps], y, z, w, D, classes=cls)
+        data = tuple(rule._data[name] for name in ("N", "g", "w"))
+        for a in data:
+            a.flags.writeable = False  # shared between models
+        _RULE_CACHE.put(ck, data)
+    return IntegrationRule(*data, D, cls=cls, key=ck)
 
 
 #: largest number of Gauss points per direction a rule may have (beyond it only memory grows)

@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import CellBasis, ElementVector
-from skfem.assembly import Dofs
+from skfem import CellBasis
 
-from .assembly import Assembler
+from .assembly import assembler, vector_numbering
 from ..elements import PARENTS
 from ..kinematics.geometry import Beam
 from ..forces import gram
@@ -26,8 +25,8 @@ from ..forces.material import Material, MODELS, ecm_split
 from ..forces.section import check_rotary_inertia, section_mass_scale
 from .reduced import ReducedMap, node_blocks_of, split_node_local
 from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
-                                 build_rule, centerline_rule, check_rule_points, section_rule,
-                                 translation_coefficients)
+                                 centerline_rule, check_rule_points, class_rule, element_classes,
+                                 section_rule, translation_coefficients)
 from ..kinematics.joints import check_joints, joint_ties
 
 
@@ -130,8 +129,7 @@ class BeamModel:
         # scikit-fem: the DOF numbering and boundary selection of the vector element
         # (skfem's Dofs, without evaluating a basis), scalar bases (fresh element
         # instances) for the axial quadrature.
-        self._vector_elem = ElementVector(elem_cls(), 3)
-        self._dofs = Dofs(beam.mesh, self._vector_elem)
+        self._vector_elem, self._dofs = vector_numbering(beam.mesh, elem_cls)  # shared per topology
         self._basis = None
         self.elem = self._vector_elem.elem
         self.element_dofs = self._dofs.element_dofs
@@ -157,9 +155,9 @@ class BeamModel:
         self.kernel = kernel
         self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem)) \
             if kernel == "gram" else None
-        self._assembler = Assembler(self.element_dofs.T, self.n_e)
+        self._assembler = assembler(self.element_dofs.T, self.n_e)  # shared per topology
 
-        self._mass = None
+        self._mass = self._mass_el = None
         self._reduced = None
 
     def _build_rules(self, E0, axial_points, section_points, centerline_points):
@@ -173,14 +171,12 @@ class BeamModel:
         parts = [self.material.D()] if self.model == "gcm" else list(ecm_split(self.material, self.k2, self.k3))
         sections = {"volume": section_rule(beam.width, beam.height, *section_points),
                     "centerline": centerline_rule(beam.width, beam.height)}
-        bases = {}
-        rules = []
-        for axial, section, D in energy_rules(self.parent, self.model, parts, self.integration,
-                                              axial_points, centerline_points):
-            if axial not in bases:  # scikit-fem evaluates the parent's functions at the axial points
-                bases[axial] = axial.basis(beam.mesh, elem_cls())
-            rules.append(build_rule(bases[axial], E0, *sections[section], D))
-        return rules
+        mesh = beam.mesh
+        # one rule per class of equal elements (bit-identical geometry), shared across models
+        classes = element_classes(E0, translation_coefficients(self.elem), mesh.p[0, mesh.t[1]] - mesh.p[0, mesh.t[0]])
+        return [class_rule(axial, mesh, elem_cls, E0, classes, sections[section], D)
+                for axial, section, D in energy_rules(self.parent, self.model, parts, self.integration,
+                                                      axial_points, centerline_points)]
 
     def describe(self) -> dict:
         """Everything needed to build this model again (for summary.json and reports)."""
@@ -248,10 +244,14 @@ class BeamModel:
         return float(strain_energy(E, self.rules).sum())
 
     def element_mass(self) -> np.ndarray:
-        """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set."""
-        scale = section_mass_scale(self.elem, self.beam.width, self.beam.height, self.material.rho,
-                                   self.rotary_inertia)
-        return consistent_mass(self.volume_rule, self.material.rho, scale)
+        """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set (cached)."""
+        if self._mass_el is None:
+            scale = section_mass_scale(self.elem, self.beam.width, self.beam.height, self.material.rho,
+                                       self.rotary_inertia)
+            rule = self.volume_rule  # computed per class of equal elements
+            self._mass_el = rule.expand(consistent_mass(rule.classes(), self.material.rho, scale))
+            self._mass_el.flags.writeable = False
+        return self._mass_el
 
     def mass_matrix(self) -> sp.csr_matrix:
         """Constant ANCF mass matrix M = int rho S^T S dV (sparse, cached)."""
@@ -261,7 +261,8 @@ class BeamModel:
 
     def gravity_force(self, g) -> np.ndarray:
         """Generalized ANCF force of gravity ``g`` (3,) in m/s^2."""
-        return self._assemble_vector(body_force(self.volume_rule, self.material.rho * np.asarray(g, float)))
+        rule = self.volume_rule
+        return self._assemble_vector(rule.expand(body_force(rule.classes(), self.material.rho * np.asarray(g, float))))
 
     def to_ancf(self, p: np.ndarray) -> np.ndarray:
         """ANCF nodal coordinates e = f(p)."""
@@ -358,16 +359,24 @@ class BeamModel:
 
         Names are those of the node's map, e.g. ``'r^1'``, ``'r_x^2'``,
         ``'theta^3'``, ``'alpha'``; a name without component (``'r'``)
-        selects all its components.
+        selects all its components, and ``'section'`` the cross-section's
+        coordinates whatever the element (``r_y``, ``r_z`` or ``theta``).
+        Every name must exist on every selected node (a clamp that silently
+        missed a coordinate would be a pin).
         """
         out = []
         for k in self.nodes(where):
             mnames = self.layout.names(k)
-            sel = range(len(mnames)) if names is None else \
-                [i for i, n in enumerate(mnames) if n in names or n.split("^")[0] in names]
-            if names is not None and not sel:
-                raise ValueError(f"node {k} ({self.layout.maps[k].name}) has none of the DOFs {names}; "
-                                 f"it has {mnames}")
+            bare = {n.split("^")[0] for n in mnames}
+            wanted = None if names is None else \
+                [x for n in names for x in (("r_y", "r_z", "theta") if n == "section" else (n,))
+                 if n != "section" or x in bare]
+            missing = [] if wanted is None else [n for n in wanted if n not in mnames and n not in bare]
+            if missing:
+                raise ValueError(f"node {k} ({self.layout.maps[k].name}) has no DOF {', '.join(missing)}; it has "
+                                 f"{', '.join(sorted(bare))} ('section' names its cross-section for any element)")
+            sel = range(len(mnames)) if wanted is None else \
+                [i for i, n in enumerate(mnames) if n in wanted or n.split("^")[0] in wanted]
             out.extend(self.layout.node_dofs(k)[list(sel)])
         out = np.array(out, dtype=int)
         return out[np.sort(np.unique(out, return_index=True)[1])]  # tied nodes share indices: list them once

@@ -12,6 +12,8 @@ import numpy as np
 from numba import njit
 from scipy.linalg import lapack
 
+from ..forces.quadrature import LRUCache
+
 
 class SingularMatrixError(np.linalg.LinAlgError):
     """The matrix to factorise is singular (e.g. a mechanism left unconstrained)."""
@@ -42,6 +44,27 @@ class BandedLU:
         if info != 0:  # pragma: no cover - only for malformed arguments
             raise ValueError(f"dgbtrs failed with info={info}")
         return x
+
+
+#: factors of recently seen constant matrices (masses), keyed by their band entries
+_FACTORS = LRUCache(8)
+#: larger matrices are factorised afresh (a cache entry would hold as much memory as the model)
+FACTOR_CACHE_BYTES = 2 ** 21
+
+
+def factor_once(ab: np.ndarray, kl: int, ku: int) -> BandedLU:
+    """:class:`BandedLU` of a constant matrix, shared by every matrix with the same band entries.
+
+    For the mass matrices of systems built again and again (sweeps,
+    studies); the factors are never modified by :meth:`BandedLU.solve`.
+    """
+    key = (ab.shape, int(kl), int(ku), ab.tobytes()) if ab.nbytes <= FACTOR_CACHE_BYTES else None
+    return _FACTORS.get(key) or _FACTORS.put(key, BandedLU(ab, kl, ku))
+
+
+def clear_cache() -> None:
+    """Forget every cached factorisation (for tests and memory)."""
+    _FACTORS.clear()
 
 
 def band_to_dense(ab: np.ndarray, kl: int, ku: int) -> np.ndarray:

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .assembly import Assembler
+from .assembly import assembler
 
 
 class ReducedMap:
@@ -50,8 +50,8 @@ class ReducedMap:
         self._free_nodes = np.where(layout.padded_dofs >= 0, np.append(index, -1)[layout.padded_dofs], -1)
         self._slots = np.where(self._free_nodes >= 0, self._free_nodes, self.n)
         kept = self._free_nodes[self._free_nodes >= 0]
-        self._shared = np.unique(kept).size != kept.size  # tied nodes (joints) share coordinates
-        self.assembler = Assembler(np.concatenate([self._free_nodes[t[0]], self._free_nodes[t[1]]], axis=1),
+        self._shared = bool(kept.size) and np.bincount(kept).max() > 1  # tied nodes (joints) share coordinates
+        self.assembler = assembler(np.concatenate([self._free_nodes[t[0]], self._free_nodes[t[1]]], axis=1),
                                    self.n)
         # Node-level blocks go to each node's first element, slot 0 or 1 of its node pair.
         owner = np.empty(layout.nnodes, dtype=np.int64)

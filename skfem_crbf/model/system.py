@@ -26,7 +26,7 @@ from ..forces.loads import total_load
 from ..kinematics.checks import check_dofs
 from .bodies import body_mass_blocks
 from .reduced import ReducedMap, node_blocks_of
-from .linalg import BandedLU, CSRProduct
+from .linalg import BandedLU, CSRProduct, factor_once
 
 
 #: the columns of :meth:`BeamSystem.energies` and their unit
@@ -74,7 +74,9 @@ class BeamSystem:
         self._driven = driven
         self._motion_t, self._motion_state = None, None
         self.fixed = fixed
-        self.free = np.setdiff1d(np.arange(n_p), fixed)
+        keep = np.ones(n_p, dtype=bool)
+        keep[fixed] = False
+        self.free = np.flatnonzero(keep)  # = setdiff1d(arange(n_p), fixed), without its sort
         self.n = self.free.size
         if self.n == 0:
             raise ValueError("every coordinate is fixed: nothing moves")
@@ -98,9 +100,10 @@ class BeamSystem:
             self.M = model._assemble_matrix(self.M_el)
         self._mass_lu = None
         if self.identity:
-            self._mass_lu = BandedLU(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
-            # ANCF: the residual lives on the free coordinates only (fixed ones do not accelerate)
-            self._M_free = CSRProduct(self.M[self.free][:, self.free])
+            self._mass_lu = factor_once(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
+            # ANCF: the residual lives on the free coordinates only (fixed ones do not accelerate);
+            # the free scatter sums the same element entries in the same order as M[free][:, free]
+            self._M_free = CSRProduct(self.assembler.csr(self.M_el))
         self.length = float(np.ptp(model.beam.mesh.p[0]))
         self.reset_counters()
         self._has_rotations = any(m.rotation is not None for m, *_ in layout.groups)
