@@ -118,3 +118,30 @@ def test_short_pendulum_matches_the_stored_reference():
             # round-off (e.g. a reordered BLAS sum) moves the iterate only within the
             # Newton tolerance (1e-9 L per step) on this stable scene
             assert np.abs(a - b).max() <= 1e-6 * max(np.ptp(a), 1e-12), (old["case"]["element"], k)
+
+
+def test_newton_error_shrinks_with_the_step(monkeypatch):
+    # the generalized-alpha Newton test tightens as (h / TOL_STEP)^2 below 2 ms, so that a finer step does
+    # not carry a larger iteration error (the acceptable acceleration error was tol L / (beta h^2)):
+    # NRMSE of a spin-up history at the default tol against tol = 1e-14, at 2 ms and 0.5 ms
+    import skfem_crbf.solvers.genalpha as genalpha
+    from skfem_crbf import BeamSection, BeamSystem, beam_model_from_section, simulate
+    from skfem_crbf.forces.time_functions import SpinUp
+    from skfem_crbf.model.motion import RigidRotation
+    from skfem_crbf.output.sensors import RotatingFrameDisplacement
+    section = BeamSection(EA=2.8e7, GA=1e7, EIy=1.4e4, EIz=1.4e4, GJ=1.4e4, rhoA=1.2, rhoIy=6e-4, rhoIz=6e-4)
+
+    def tip(h, tol):
+        m = beam_model_from_section(section, 10.0, 4, "ancf24", "ecm")
+        a = SpinUp(3.0, 4.0)
+        s = BeamSystem(m, motions=[RigidRotation(m, 0, (0, 0, 1), a, names=["r", "section"])])
+        return simulate(s, 2.0, 0.01, sensors=[RotatingFrameDisplacement(4, a, (0, 0, 1), name="tip")], h=h,
+                        tol=tol, rotation_warning=False).history["tip_y"]
+
+    def newton_error(h):
+        a, b = tip(h, 1e-9), tip(h, 1e-14)
+        return np.sqrt(np.mean((a - b) ** 2) / np.mean(b ** 2))
+    coarse, fine = newton_error(2e-3), newton_error(5e-4)
+    assert fine < 0.2 * coarse  # measured 1.7e-7 and 1.1e-8
+    monkeypatch.setattr(genalpha, "TOL_STEP", 1e-12)  # the former test: tol L at every step
+    assert newton_error(5e-4) > 0.4 * coarse  # measured 1.05e-7
