@@ -12,7 +12,11 @@ its singularity at 2 pi), the linear elements the selective integration
 transverse and axial displacement in the hub frame every 0.01 s and its
 wall time.  ``--quick`` runs 3 s on smaller meshes (a smoke test of the
 pipeline, not the documented result).  Also the tip-mass pendulum's stiff
-limit and the double pendulum's energy, from their examples.
+limit and the double pendulum's energy, from their examples.  Flying
+spaghetti (examples/flying_spaghetti.py, hat profile, rho_inf = 1, 0-15 s):
+every element at 8 and 16 elements with 10 ms steps, CRBF18 also with 5 ms;
+end positions, energy drift after the load and the momenta against the
+load's impulses.
 """
 from __future__ import annotations
 
@@ -56,6 +60,26 @@ def run_spin_up(case: dict) -> dict:
             "axial": r.history["tip_x"].tolist(), "wall_time_s": r.wall_time_s, "steps": r.stats["steps"]}
 
 
+def spaghetti_cases(quick: bool) -> list[dict]:
+    meshes, t_end = ((4,), 6.0) if quick else ((8, 16), 15.0)
+    cases = [dict(element=el, elements=n, h=0.01, t_end=t_end) for el in ELEMENTS for n in meshes]
+    return cases + [dict(element="crbf18", elements=meshes[-1], h=0.005, t_end=t_end)]
+
+
+def run_spaghetti(case: dict) -> dict:
+    """One flying-spaghetti run (hat profile, rho_inf = 1): end positions, energy and momenta after the load."""
+    fs = example("flying_spaghetti")
+    integration = "selective" if case["element"] in LINEAR else "full"
+    out = fs.main(["--element", case["element"], "--elements", str(case["elements"]), "--h", str(case["h"]),
+                   "--t-end", str(case["t_end"]), "--integration", integration,
+                   "--out", str(Path("/tmp") / f"multibody_spaghetti_{case['element']}_{case['elements']}")])
+    L_after = np.asarray(out["angular_momentum_after_load"])
+    return {**case, "integration": integration, "a_end": out["a_end"].tolist(), "b_end": out["b_end"].tolist(),
+            "energy_drift": out["energy_drift"], "wall_time_s": out["wall_time_s"],
+            "momentum_error": float(abs(out["momentum_after_load"][-1, 0] / out["linear_impulse"][0] - 1)),
+            "angular_momentum_error": float(abs(L_after[-1] / out["angular_impulse"] - 1))}
+
+
 def run_checks() -> dict:
     """The tip-mass pendulum's stiff limit and the double pendulum's energy (examples' own measures)."""
     tm = example("tip_mass_pendulum").main(["--elements", "4", "--stiff", "--t-end", "1.0", "--h", "1e-3",
@@ -81,9 +105,11 @@ def main(argv=None) -> None:
     t0 = time.perf_counter()
     cases = spin_up_cases(args.quick)
     with ProcessPoolExecutor(args.workers) as pool:
+        spaghetti = pool.map(run_spaghetti, spaghetti_cases(args.quick))
         runs = list(pool.map(run_spin_up, cases))
-    result = {"code_version": code_version(), "quick": args.quick, "spin_up": runs, "checks": run_checks(),
-              "wall_time_s": time.perf_counter() - t0}
+        spaghetti = list(spaghetti)
+    result = {"code_version": code_version(), "quick": args.quick, "spin_up": runs, "spaghetti": spaghetti,
+              "checks": run_checks(), "wall_time_s": time.perf_counter() - t0}
     Path(args.json).write_text(json.dumps(result))
     print(f"wrote {args.json} ({len(runs)} spin-up runs, {result['wall_time_s']:.0f} s)")
 

@@ -99,6 +99,28 @@ def charts(runs: list, ref: dict, img: Path) -> None:
     save_chart(fig, ax, img / "multibody_spin_up_convergence.png")
 
 
+def spaghetti_text(runs: list) -> str:
+    """The flying spaghetti's end positions and conservation errors, and the spread between elements."""
+    if not runs:
+        return "(this sweep ran no flying spaghetti)"
+    order = list(ELEMENTS)
+    rows = [{"element": _label(r), "integration": r["integration"], "elements": r["elements"], "h": 1e3 * r["h"],
+             "a": f"({r['a_end'][0]:.4f}, {r['a_end'][1]:.4f})", "b": f"({r['b_end'][0]:.4f}, {r['b_end'][1]:.4f})",
+             "energy": r["energy_drift"], "p": r["momentum_error"], "l": r["angular_momentum_error"],
+             "wall": r["wall_time_s"]}
+            for r in sorted(runs, key=lambda r: (order.index(r["element"]), r["elements"], -r["h"]))]
+    finest = max(r["elements"] for r in runs)
+    ends = np.array([r["a_end"][:2] + r["b_end"][:2] for r in runs if r["elements"] == finest and r["h"] == 0.01])
+    spread = float(np.max(np.ptp(ends, axis=0)))
+    table = rows_table(rows, ["element", "integration", "elements", "h", "a", "b", "energy", "p", "l", "wall"],
+                       {"h": "g", "energy": ".1e", "p": ".1e", "l": ".1e", "wall": ".0f"},
+                       header=["element", "integration", "elements", "h (ms)", f"A at {runs[0]['t_end']:g} s",
+                               f"B at {runs[0]['t_end']:g} s", "energy drift after 5 s", "momentum / impulse - 1",
+                               "angular momentum / impulse - 1", "wall (s)"])
+    return (f"{table}\n\nAt {finest} elements the end coordinates of the five elements lie within {spread:.3f} of "
+            "each other (largest spread of any coordinate of A or B).")
+
+
 def checks_text(checks: dict) -> str:
     tm = checks["tip_mass"]
     lines = [f"Tip-mass pendulum, stiff limit (ANCF24, 4 elements, 1 ms, 1 s): the tip's largest distance from the "
@@ -137,7 +159,7 @@ def page(results: dict, img: Path) -> str:
                                  {"h": "g", "nrmse": ".2e", "step": ".2e", "wall": ".0f"},
                                  header=["h (ms)", "NRMSE vs reference", f"NRMSE vs h = {1e3 * finest_step['h']:g} ms, "
                                          "same mesh", "wall (s)"]),
-        "checks": checks_text(results["checks"])})
+        "checks": checks_text(results["checks"]), "spaghetti": spaghetti_text(results.get("spaghetti", []))})
 
 
 def main(argv=None) -> int:
