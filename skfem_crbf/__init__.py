@@ -5,21 +5,26 @@ the five elements of Kulkarni & Shabana, "Spatial ANCF/CRBF beam elements".
 
 The layers, each importing only those before it:
 kinematics -> elements -> forces -> model -> solvers -> output -> scenes -> solid -> studies -> cli.
-This module exports the user API (geometry, elements, material, model,
-loads, statics, dynamics, output); the paper's scenes are in
-:mod:`skfem_crbf.scenes`.
+This module exports the user API (geometry and joints, elements, material
+and sections, model, loads, bodies, motions, statics, dynamics, output);
+the paper's scenes and scene files are in :mod:`skfem_crbf.scenes`.
 """
-from .kinematics.geometry import Beam, straight_beam, arc_beam
+from .kinematics.geometry import Beam, straight_beam, arc_beam, join_beams
+from .kinematics.joints import Joint
 from .kinematics.maps import NodalMap, identity_map, crbf18_map, crbf14_map, crbf12_map
 from .kinematics.rotations import ROTATIONS, RotationParametrisation
 from .elements import ElementLineANCF24, ElementLineLINBEAM18
 from .elements.registry import ELEMENTS, ElementSpec, element_map, element_spec, register_element
 from .forces.material import Material, ecm_split
 from .forces.loads import Load, AffineLoad, LoadSum, point_load, nodal_moment, gravity, scaled
+from .forces.follower import follower_force, line_load
+from .forces import time_functions
 from .model.beam import BeamModel
 from .forces.section import BeamSection, ContinuumSection, continuum_section
 from .model.section_model import beam_model_from_section
 from .model.system import BeamSystem
+from .model.bodies import sphere_inertia, tip_body
+from .model.motion import RigidRotation
 from .solvers import (StaticResult, StaticSolveError, solve_static, DynamicResult, IntegrationError,
                       simulate)
 from .output import sensors
@@ -35,4 +40,6 @@ __all__ = [
     "BeamSystem", "StaticResult", "StaticSolveError", "solve_static", "DynamicResult",
     "IntegrationError", "simulate", "sensors", "FrameWriter", "write_beam_vtu",
     "BeamSection", "ContinuumSection", "continuum_section", "beam_model_from_section",
+    "join_beams", "Joint", "follower_force", "line_load", "time_functions", "sphere_inertia", "tip_body",
+    "RigidRotation",
 ]
