@@ -164,7 +164,7 @@ def test_output_snippet(tmp_path, monkeypatch):
 def test_tip_mass_pendulum_stiff_limit_is_the_compound_pendulum(tmp_path):
     out = _example("tip_mass_pendulum").main(["--elements", "4", "--stiff", "--t-end", "0.6", "--h", "1e-3",
                                               "--out", str(tmp_path / "o")])
-    assert out["distance"] < 5e-3 * 1.0  # 0.5 % of L (issue 13); measured 1.2e-5 m
+    assert out["distance"] < 1e-4 * 1.0  # issue 13 asks 0.5 % of L; measured 1.2e-5 m
     assert out["energy_drift"] < 1e-3
     header = (tmp_path / "o" / "history.csv").read_text().splitlines()[0]
     assert header.startswith("t [s],tip_x [m]") and "sphere_x [m]" in header

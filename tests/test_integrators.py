@@ -145,3 +145,14 @@ def test_newton_error_shrinks_with_the_step(monkeypatch):
     assert fine < 0.2 * coarse  # measured 1.7e-7 and 1.1e-8
     monkeypatch.setattr(genalpha, "TOL_STEP", 1e-12)  # the former test: tol L at every step
     assert newton_error(5e-4) > 0.4 * coarse  # measured 1.05e-7
+
+
+def test_newton_test_keeps_its_round_off_floor():
+    # a 10 us step at tol = 1e-15 (the smallest allowed): the h^2 tightening must stop at 1e-15 L, where
+    # round-off still lets iterations pass, instead of rejecting and halving steps (it rejected 15 of 65)
+    from skfem_crbf import BeamModel, BeamSystem, Material, point_load, simulate, solve_static, straight_beam
+    m = BeamModel(straight_beam(1.0, 3, 0.05, 0.05), "ancf24", Material(2e9, 0.3, 1000.0), "gcm")
+    fixed = m.clamp(0)
+    st = solve_static(m, point_load(m, 3, [0.0, -2000.0, 500.0]), fixed, load_steps=2)
+    r = simulate(BeamSystem(m, fixed), 5e-4, 1e-4, p_start=st.p, h=1e-5, tol=1e-15, rotation_warning=False)
+    assert r.stats["rejected_steps"] == 0 and r.stats["steps"] == 50

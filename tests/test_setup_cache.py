@@ -175,3 +175,17 @@ def test_matrix_pattern_on_a_grid_equals_the_sorted_keys_and_a_dense_sum():
         np.add.at(dense, (rows[kept], cols[kept]), Ke[kept])
         np.testing.assert_allclose(a.csr(Ke).toarray(), dense, rtol=0, atol=1e-13)
         np.testing.assert_allclose(band_to_dense(a.band(Ke), a.kl, a.ku), dense, rtol=0, atol=1e-13)
+
+
+def test_shared_sparsity_pattern_cannot_be_changed_in_place():
+    # models of one topology share the CSR index arrays of their matrices: an in-place pattern change on one
+    # model's matrix must raise, not alter every later model's mass matrix
+    from skfem_crbf import BeamModel, Material, straight_beam
+    a = BeamModel(straight_beam(1.0, 4, 0.1, 0.1), "ancf24", Material(1e6, 0.3, 1000.0))
+    M = a.mass_matrix()
+    M.data[:5] = 0.0
+    with pytest.raises(ValueError):
+        M.eliminate_zeros()
+    b = BeamModel(straight_beam(2.0, 4, 0.2, 0.1), "ancf24", Material(2e6, 0.3, 500.0))
+    Mb = b.mass_matrix().toarray()
+    np.testing.assert_allclose(Mb, Mb.T, rtol=0, atol=0)  # the pattern is intact: still symmetric

@@ -9,7 +9,9 @@ point, so its virtual work is ``F . dr`` with
     F(e) = f1 (a2 x a3) + f2 a2 + f3 a3,
 
 ``f_i`` the force's components in the reference section.  F depends on
-the section vectors, so the load has the (unsymmetric) stiffness
+the section vectors, so the load has the (unsymmetric) stiffness (on ANCF nodes the section
+vectors also stretch, and the force's magnitude with them, to the order of
+the section strain)
 
     dF/da2 = -f1 [a3]x + f2 I,        dF/da3 = f1 [a2]x + f3 I,
 
@@ -39,7 +41,7 @@ class FollowerForce:
         self.n_e = model.n_e
         a2, a3 = model.e0[self.i2], model.e0[self.i3]
         A0 = np.column_stack([np.cross(a2, a3), a2, a3])
-        self.local = A0.T @ force  # the components it keeps
+        self.local = np.linalg.solve(A0, force)  # the components it keeps (A0 orthonormal for straight and arc beams)
         self.dead = False
         self.steady = True
 

@@ -172,7 +172,8 @@ class NodalMoment:
 
     A dead moment keeps its global vector M; a follower moment keeps its
     section components ``l_i`` (those of M in the reference section),
-    ``M = l1 a2 x a3 + l2 a2 + l3 a3``.  The stiffness dQ/de is exact
+    ``M = l1 a2 x a3 + l2 a2 + l3 a3`` (on ANCF nodes it stretches with the
+    section, to the order of its strain).  The stiffness dQ/de is exact
     (unsymmetric):
 
         dQ_j/da_k = -[a_j]x dM'/da_k + delta_jk [M']x,
@@ -189,7 +190,7 @@ class NodalMoment:
         a2, a3 = (model.e0[i] for i in self.idx)
         A0 = np.column_stack([np.cross(a2, a3), a2, a3])
         self.moment = moment
-        self.local = A0.T @ moment  # section components in the reference
+        self.local = np.linalg.solve(A0, moment)  # section components in the reference
         self.dead = False
         self.steady = True
 

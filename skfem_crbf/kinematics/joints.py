@@ -15,8 +15,10 @@ kind           shared coordinates                             nodes
 *Why elimination.*  Where the joint's condition is "these coordinates are
 equal", substituting one for the other is exact: the joint holds to the
 last bit, adds no unknowns and no multipliers, keeps the iteration matrix
-symmetric positive definite and banded (joined members follow each other
-in the node numbering), and the integrators see an ordinary ODE instead of
+symmetric positive definite, and banded as long as the jointed nodes are
+near each other in the numbering (consecutive members of ``join_beams``; a
+joint closing a loop to an early node widens the band to the whole
+matrix), and the integrators see an ordinary ODE instead of
 an index-3 DAE.  The CRBF rotation parameters make this reach further than
 positions: with ``A = A0 R_X(phi) R_Y(theta) R_Z(psi)`` two sections with
 the same A0 and the same ``phi, theta`` differ by a rotation about their

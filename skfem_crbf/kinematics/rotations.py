@@ -11,6 +11,7 @@ check ``dA/dtheta_n a_j = -skew(a_j) G[:, n]``.
 """
 from __future__ import annotations
 
+import math
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -54,6 +55,11 @@ _K[2, 1, 0], _K[2, 0, 1] = 1.0, -1.0
 def skew(v: np.ndarray) -> np.ndarray:
     """Skew-symmetric matrices ``v~`` with ``v~ u = v x u``, shape (..., 3, 3)."""
     return np.einsum("...i,ijk->...jk", v, _K)
+
+
+def rotation_about(K: np.ndarray, angle: float) -> np.ndarray:
+    """``exp(angle K) = I + sin K + (1 - cos) K^2`` (Rodrigues) for ``K = skew(unit axis)``, (3, 3)."""
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
 
 
 def _axis_rotation(axis: int, angle: np.ndarray) -> np.ndarray:

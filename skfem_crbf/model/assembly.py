@@ -125,8 +125,11 @@ class Assembler:
         # LAPACK gbtrf storage: A[i, j] at ab[kl + ku + i - j, j], 2 kl + ku + 1 rows
         self._band_rows = 2 * self.kl + self.ku + 1
         self._band_idx_cache = None
-        for a in (self._vec_idx, self._mat_idx):
-            a.flags.writeable = False  # shared by the models of one topology (:func:`assembler`)
+        # shared by the models of one topology (:func:`assembler`); the CSR index arrays go into every
+        # matrix this assembles, so an in-place scipy operation (eliminate_zeros, sort_indices) raises
+        # instead of changing the pattern of every other model
+        for a in (self._vec_idx, self._mat_idx, self._indices, self._indptr):
+            a.flags.writeable = False
 
     @property
     def _band_idx(self) -> np.ndarray:

@@ -8,14 +8,13 @@ reference (:class:`~skfem_crbf.model.system.BeamSystem`).
 """
 from __future__ import annotations
 
-import math
 from typing import Protocol
 
 import numpy as np
 
 from ..forces.time_functions import TimeFunction
 from ..kinematics.geometry import finite_vector
-from ..kinematics.rotations import skew
+from ..kinematics.rotations import rotation_about, skew
 
 
 class Motion(Protocol):
@@ -91,7 +90,7 @@ class RigidRotation:
     def _ancf(self, t):
         th, w, a = float(self.angle(t)), float(self.angle.d1(t)), float(self.angle.d2(t))
         K, K2 = self.K, self._K2
-        Y = self._X @ (np.eye(3) + math.sin(th) * K + (1.0 - math.cos(th)) * K2).T
+        Y = self._X @ rotation_about(K, th).T
         shape = (len(self.nodes), -1)
         return ((Y + self._shift).reshape(shape), (w * (Y @ K.T)).reshape(shape),
                 (Y @ (a * K + w * w * K2).T).reshape(shape))

@@ -246,13 +246,7 @@ class BeamSystem:
         out = self._elastic(e, tangent)
         fel, Kel = out if tangent else (out, None)
         f = self.model._assemble_vector(fel)
-        pdd = self._driven_accelerations(t)
-        pdd = np.zeros(self.model.n_p) if pdd is None else pdd
-        pdd[self.free] = qdd
-        pddn = self.layout.padded(pdd)
-        edd = np.einsum("kam,km->ka", Bn, pddn).ravel()
-        if gamma is not None:
-            edd += gamma
+        pddn, edd = self._ancf_accelerations(qdd, t, Bn, gamma)
         R = self.M @ edd + f - self.external_force(e, t)
         red = self.reduced
         r = red.reduce(Bn, R)
@@ -301,22 +295,26 @@ class BeamSystem:
     def ancf_residual(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> np.ndarray:
         """``M e'' + f_int(e) - F_ext(e, t)`` on all ANCF coordinates, with the accelerations of the motion.
 
-        Zero on every coordinate a node owns alone; at coordinates that a
-        joint or a support eliminates it is the force the constraint
-        exerts on that node (the joint reaction sensor reads it there).
+        On the position rows (every row of an ANCF node) it is zero where the
+        node owns the coordinate alone and, where a joint or a support
+        eliminates it, the force the constraint exerts on that node (the
+        joint reaction sensor reads it there).  On the section rows of CRBF
+        nodes only ``B^T`` of it vanishes.
         """
-        qdd = self.acceleration(q, v, t)
+        e, Bn, Hn, pdn, gamma = self._kinematics(q, v, t)
+        _, edd = self._ancf_accelerations(self.acceleration(q, v, t), t, Bn, gamma)
+        return self.M @ edd + self.model._assemble_vector(self._elastic(e, False)) - self.external_force(e, t)
+
+    def _ancf_accelerations(self, qdd, t, Bn=None, gamma=None):
+        """``(p'' padded per node, e'')``: all reduced accelerations (driven ones set) mapped, ``e'' = B p'' + gamma``."""
         pdd = self._driven_accelerations(t)
         pdd = np.zeros(self.model.n_p) if pdd is None else pdd
         pdd[self.free] = qdd
-        e, Bn, Hn, pdn, gamma = self._kinematics(q, v, t)
-        if self.identity:
-            edd = pdd
-        else:
-            edd = np.einsum("kam,km->ka", Bn, self.layout.padded(pdd)).ravel()
-            if gamma is not None:
-                edd = edd + gamma
-        return self.M @ edd + self.model._assemble_vector(self._elastic(e, False)) - self.external_force(e, t)
+        if Bn is None:  # ANCF nodes: p is e
+            return None, pdd
+        pddn = self.layout.padded(pdd)
+        edd = np.einsum("kam,km->ka", Bn, pddn).ravel()
+        return pddn, (edd if gamma is None else edd + gamma)
 
     def energies(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict:
         """Kinetic, strain and load potential energy (gravity, dead forces) and their sum (J)."""

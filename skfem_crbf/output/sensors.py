@@ -17,7 +17,7 @@ from ..model.system import ENERGY_COLUMNS
 
 from ..forces.kernels import deformation_gradient, green_lagrange
 from ..forces.quadrature import build_rule
-from ..kinematics.rotations import skew as skew_matrix
+from ..kinematics.rotations import rotation_about, skew as skew_matrix
 
 
 class Sensor(Protocol):
@@ -96,8 +96,7 @@ class RotatingFrameDisplacement:
     def measure(self, system, q, v, t) -> dict[str, float]:
         model = system.model
         k = model.nodes(self.node)[0]
-        th = float(self.angle(t))
-        R = np.eye(3) + np.sin(th) * self.K + (1.0 - np.cos(th)) * (self.K @ self.K)
+        R = rotation_about(self.K, float(self.angle(t)))
         x = model.node_position(system.ancf(q, t), k) - self.center
         u = R.T @ x - (model.node_position(model.e0, k) - self.center)
         return dict(zip(self.columns(), u))

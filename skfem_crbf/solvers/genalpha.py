@@ -67,12 +67,10 @@ class GeneralizedAlpha:
         [1e-15, 1e-2]: below, round-off never lets it pass, above, iterates
         far from a solution would.  The factor keeps the acceleration error
         the test lets through (``tol L / (beta h^2)``) from growing as the
-        step shrinks below ``TOL_STEP`` = 2 ms.  With ``tol * L`` alone the
-        spin-up (examples/spin_up.py, 8 ANCF24, 8 s) carried a Newton error
-        of 1.2e-5 at 1 ms and 4.4e-5 at 0.5 ms (NRMSE of the tip history
-        against tol = 1e-13), so halving the step stopped reducing its error
-        (step error 4.8e-5 at 2 ms, 3.7e-5 at 1 ms); with the factor the
-        Newton error is 4.7e-6 and 4.0e-6, and the step error 1.3e-5, 6.0e-6.
+        step shrinks below ``TOL_STEP`` = 2 ms (with ``tol * L`` alone a
+        finer step carried a larger Newton error, so refining the step
+        stopped reducing the error; ``tests/test_integrators.py`` measures
+        it), and never below ``1e-15 L``.
         Steps of 2 ms and more are unchanged.
     max_iter
         Newton iterations per attempt (1 to 1000).
@@ -100,6 +98,7 @@ class GeneralizedAlpha:
         self._h_min_given = h_min
         self.h_min = self.h_nominal / 2 ** 12 if h_min is None else float(h_min)
         self.tol = tol * max(system.length, 1.0)
+        self._tol_floor = 1e-15 * max(system.length, 1.0)
         self.max_iter = int(max_iter)
         self.rebuild_rate = rebuild_rate
         self.t = 0.0
@@ -157,7 +156,8 @@ class GeneralizedAlpha:
         if self._lu_h != h:
             self._rebuild = True
         fresh, prev, it_used = False, None, 0
-        tol = self.tol * min(1.0, (h / TOL_STEP) ** 2)
+        # never below the 1e-15 L that round-off lets pass (a small h with a small tol would reject every step)
+        tol = max(self.tol * min(1.0, (h / TOL_STEP) ** 2), self._tol_floor)
         for it in range(1, self.max_iter + 1):
             it_used = it
             a = a_base + c * qdd
