@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..elements.registry import element_spec
+from .versioning import cached_json
 from .static_tables import observed_order, richardson_extrapolate
 
 SCENES = ("cantilever-small", "cantilever-large", "pendulum-thin", "pendulum-thick")
@@ -140,18 +141,6 @@ def _selective_case(case: dict, cache) -> dict:
         return {"completed": bool(res.completed), "wall_time_s": float(res.wall_time_s), "message": res.message,
                 "history": {k: np.asarray(res.history[k], float).tolist() for k in ("tip_x", "eps_xx")}}
     return cached_json(Path(cache) / f"{case_key(c)}-selective.json", run)
-
-
-def cached_json(path: Path, compute) -> dict:
-    """The JSON object stored at ``path``, or ``compute()`` stored there first."""
-    if path.exists():
-        return json.loads(path.read_text())
-    out = compute()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(out))
-    tmp.replace(path)  # atomic: a half-written file never looks finished
-    return out
 
 
 def error(kind, value, ref) -> float:

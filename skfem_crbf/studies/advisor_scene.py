@@ -142,7 +142,7 @@ class SceneProbes:
 
     def evaluate(self, element: str, n: int, integration: str, cache) -> tuple:
         """(history of the columns, samples x columns, or None if the run failed; wall time) of one probe."""
-        from .advisor_models import cached_json
+        from .versioning import cached_json
         from .versioning import code_version
         d = self.scene(element, n, integration)
         digest = hashlib.sha1(json.dumps({"scene": d, "code": code_version()}, sort_keys=True).encode()).hexdigest()

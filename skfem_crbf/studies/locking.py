@@ -36,7 +36,7 @@ from ..scenes.paper import ANALYTIC_SMALL_TIP, COMMERCIAL_TIP, LARGE_LOAD, SMALL
 from ..solvers.errors import IntegrationError, StaticSolveError
 from .cases import nrmse
 from .dynamics import REFERENCE
-from .versioning import code_version
+from .versioning import cached_json, code_version
 
 MODEL = "ecm"
 ROLLUP_H = (1.0, 0.1, 0.01)
@@ -64,15 +64,7 @@ def _cached(cache, name: str, params: dict, compute):
     if cache is None:
         return compute()
     blob = json.dumps({**params, "code": code_version()}, sort_keys=True, default=str)
-    path = Path(cache) / f"locking-{name}-{hashlib.sha1(blob.encode()).hexdigest()[:10]}.json"
-    if path.exists():
-        return json.loads(path.read_text())
-    data = compute()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data))
-    tmp.replace(path)  # atomic: a half-written file never looks finished
-    return data
+    return cached_json(Path(cache) / f"locking-{name}-{hashlib.sha1(blob.encode()).hexdigest()[:10]}.json", compute)
 
 
 _WARM = set()

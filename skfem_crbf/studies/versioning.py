@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import subprocess
 from functools import lru_cache
 from pathlib import Path
@@ -56,3 +57,16 @@ def _source_hash(root: Path) -> str:
         h.update(f.relative_to(root).as_posix().encode())
         h.update(f.read_bytes())
     return h.hexdigest()[:10]
+
+
+def cached_json(path: Path, compute) -> dict:
+    """The JSON object stored at ``path``, or ``compute()`` stored there first (atomically)."""
+    path = Path(path)
+    if path.exists():
+        return json.loads(path.read_text())
+    out = compute()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(out))
+    tmp.replace(path)  # a half-written file never looks finished
+    return out
