@@ -37,7 +37,7 @@ def _reference_rules(m):
     sections = {"volume": section_rule(beam.width, beam.height, *q["section"]),
                 "centerline": centerline_rule(beam.width, beam.height)}
     E0 = m.element_coordinates(m.e0)
-    return [build_rule(axial.basis(beam.mesh, PARENTS[m.parent]()), E0, *sections[s], D)
+    return [build_rule(axial.basis(beam.mesh, PARENTS[m.parent]()), E0, *sections[s], D, axes=axial.axes)
             for axial, s, D in energy_rules(m.parent, m.model, parts, m.integration, q["axial"], q["centerline"])]
 
 

@@ -7,9 +7,9 @@ integrated along the axis with the rule that does not lock:
 group          Voigt rows          ANCF24 parent                LINBEAM18 parent
 =============  ==================  ===========================  ===================
 axial          xx                  Gauss (the axial default)    Gauss (default)
-shear          2xy, 2xz            Gauss                        1 point (mid-element)
-transverse     yy, zz, 2yz (+ xx   2-point Lobatto (the nodes)  2-point Lobatto
-               coupling)
+shear          2xy, 2xz            Simpson (nodes and middle)   1 point (mid-element)
+transverse     yy, zz, 2yz (+ xx   2-point Lobatto (the nodes)  2-point Lobatto,
+               coupling)           on the section axes          on the section axes
 =============  ==================  ===========================  ===================
 
 *Transverse terms at the nodes.*  The section vectors r_y, r_z are
@@ -20,6 +20,20 @@ transverse strain of order dtheta^2/8 whose energy grows like
 Matikainen & Mikkola 2008; Nachbagauer 2014).  At the nodes the
 interpolation is exact (CRBF sections are rigid there), so these terms are
 sampled there only, as assumed-strain "tying points".
+
+*Section axes at the nodes.*  The volume rules take the strain along the
+reference frame R0, the tangent dX/dx first.  On a curved reference the
+chord of a linear element is not normal to the nodal sections (it is off by
+half the element's angle, dalpha / 2), so R0's yy and 2yz at a node mix in
+the shear of the chord with the section, weighted by tan(dalpha / 2): the
+shear the mid-point rule keeps out.  LINBEAM18 gives way by deforming its
+nodal sections; the rigid sections of CRBF12 cannot, and it locks (its
+energy grows like (l^2 / (R h))^2 against bending on an arc of radius R).
+The nodal rule therefore takes its strains along :func:`section_axes`: xx
+along the tangent, yy, zz, 2yz along an orthonormal pair of the reference
+section, so that these involve r_y, r_z only and vanish on rigid sections.
+Where the section is normal to the tangent (straight beams; the centreline
+of ANCF24 on an arc) the axes are R0.
 
 *Transverse shear of the linear parents at mid-element.*  With r_x constant
 and r_y linear along a LINBEAM18 element, bending forces shear at every
@@ -41,8 +55,9 @@ so there the nodal volume term ``E (eps_yy^2 + eps_zz^2)`` and ``Dv`` add up
 to ``D_normal - E e_xx e_xx^T`` at the centreline, which is positive
 semi-definite (its Schur complement on xx is E - E = 0).
 
-Each part is an ordinary (rule, D) pair, so the Gram form integrates the
-option once and it costs nothing per evaluation.
+Both nodal parts share the section axes, so this holds on them too.  Each
+part is an ordinary (rule, D) pair, so the Gram form integrates the option
+once and it costs nothing per evaluation.
 """
 from __future__ import annotations
 
@@ -58,12 +73,57 @@ INTEGRATIONS = ("full", "selective")
 AXIAL, SHEAR, TRANSVERSE = (0,), (3, 4), (1, 2, 5)
 
 
+def section_axes(J0: np.ndarray) -> np.ndarray:
+    """Strain axes of the transverse group: the tangent and an orthonormal pair of the section plane.
+
+    Parameters
+    ----------
+    J0 : ndarray (..., 3, 3)
+        Reference Jacobians ``[dX/dx, dX/dy, dX/dz]`` at the points.
+
+    Returns
+    -------
+    ndarray (..., 3, 3)
+        Columns ``t`` (along ``dX/dx``), ``a2`` (along ``dX/dy``) and ``a3``
+        (``dX/dz`` made orthogonal to ``a2``), unit vectors.  ``a2``, ``a3``
+        span the reference section, so the strains yy, zz, 2yz along them
+        involve r_y and r_z only; ``t`` is orthogonal to them only where the
+        section is normal to the centreline, so the shear rows 2xy, 2xz are
+        not strains on these axes (see :func:`energy_rules`).
+    """
+    J0 = np.asarray(J0, dtype=float)
+    t = J0[..., :, 0] / np.linalg.norm(J0[..., :, 0], axis=-1, keepdims=True)
+    a2 = J0[..., :, 1] / np.linalg.norm(J0[..., :, 1], axis=-1, keepdims=True)
+    a3 = J0[..., :, 2] - np.sum(J0[..., :, 2] * a2, axis=-1, keepdims=True) * a2
+    a3 = a3 / np.linalg.norm(a3, axis=-1, keepdims=True)
+    return np.stack([t, a2, a3], axis=-1)
+
+
+FRAMES = {"tangent": None, "section": section_axes}
+
+
 @dataclass(frozen=True)
 class AxialRule:
-    """A rule along the element axis on the reference interval [0, 1]."""
+    """A rule along the element axis on the reference interval [0, 1].
+
+    ``frame`` names the axes its strain components are taken along:
+    ``'tangent'``, the orthonormal reference frame R0 (tangent first) of
+    :func:`~skfem_crbf.forces.quadrature.build_rule`, or ``'section'``
+    (:func:`section_axes`).
+    """
 
     kind: str  # "gauss", "lobatto" (the two nodes) or "midpoint"
     points: int
+    frame: str = "tangent"
+
+    def __post_init__(self):
+        if self.frame not in FRAMES:
+            raise ValueError(f"unknown strain frame {self.frame!r}; choose from {', '.join(FRAMES)}")
+
+    @property
+    def axes(self):
+        """``axes(J0)`` for :func:`~skfem_crbf.forces.quadrature.build_rule`, None for R0."""
+        return FRAMES[self.frame]
 
     def basis(self, mesh, elem) -> CellBasis:
         """The scalar scikit-fem basis of ``elem`` evaluated at this rule's points."""
@@ -136,7 +196,7 @@ def energy_rules(parent: str, model: str, D_parts, integration: str, axial_point
         return [(AxialRule("gauss", points[s]), s, D) for s, D in zip(sections, D_parts)]
     shear = AxialRule("midpoint", 1) if parent == "linbeam18" else AxialRule("lobatto", 3)
     out = []
-    nodes = AxialRule("lobatto", 2)
+    nodes = AxialRule("lobatto", 2, "section")
     for s, D in zip(sections, D_parts):
         if s == "centerline":  # the ECM's Poisson coupling: it involves transverse strains throughout
             if np.any(D):
@@ -147,6 +207,9 @@ def energy_rules(parent: str, model: str, D_parts, integration: str, axial_point
         for rule, part in ((gauss, D_axial), (shear or gauss, D_shear), (nodes, D_trans)):
             if np.any(part):
                 out.append((rule, s, part))
+    # the tangent is not normal to the section axes on a curved linear element: no shear there
+    if any(r[0].frame == "section" and np.any(r[2][list(SHEAR)]) for r in out):  # pragma: no cover
+        raise RuntimeError("a rule on the section axes must not carry transverse shear")
     # one Gauss volume rule with the axial and the shear part first (mass, gravity), merged when they share it
     main = AxialRule("gauss", axial_points)
     on_main = [r[0] == main and r[1] == "volume" for r in out]

@@ -169,7 +169,7 @@ def relative_to_first_node(E: np.ndarray, t: np.ndarray) -> np.ndarray:
     return E - E[:, :, :1] * t[None, None, :]
 
 
-def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray, classes=None) -> IntegrationRule:
+def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray, classes=None, axes=None) -> IntegrationRule:
     """Tensor the scikit-fem axial rule of ``basis`` with a section rule.
 
     Parameters
@@ -218,10 +218,14 @@ def build_rule(basis, E0: np.ndarray, y, z, wyz, D: np.ndarray, classes=None) ->
             "check the cross-section axes and that the beam is not curved more tightly than its section")
     # Strain is measured in the local orthonormal frame R0 of the reference
     # (Gram-Schmidt of J0, tangent first), so that D0 of the ECM stays
-    # aligned with the beam axis whatever the beam's direction.
-    Q, Rr = np.linalg.qr(J0)
-    Q = Q * np.sign(np.diagonal(Rr, axis1=-2, axis2=-1))[..., None, :]
-    T = np.linalg.solve(J0, Q)  # J0^-1 R0
+    # aligned with the beam axis whatever the beam's direction; a rule may
+    # name its own axes instead (the section axes of the selective nodal rule).
+    if axes is None:
+        Q, Rr = np.linalg.qr(J0)
+        Q = Q * np.sign(np.diagonal(Rr, axis1=-2, axis2=-1))[..., None, :]
+    else:
+        Q = axes(J0)
+    T = np.linalg.solve(J0, Q)  # J0^-1 R0 (or J0^-1 axes)
     g = np.einsum("eqak,eqkj->eqaj", dN, T)
     wq = (basis.dx[:, :, None] * np.asarray(wyz)[None, None, :]).reshape(nel, nqa * ns)
     return IntegrationRule(N=N, g=g, w=wq * detJ0, D=np.asarray(D, dtype=float))
@@ -324,7 +328,7 @@ def class_rule(axial, mesh, elem_cls, E0: np.ndarray, classes, section, D: np.nd
         p, t = mesh.p, mesh.t
         nodes = t[:, reps].T.ravel()  # each class's first element, on its own two nodes
         sub = type(mesh)(p[:, nodes], np.arange(nodes.size).reshape(-1, 2).T)
-        rule = build_rule(axial.basis(sub, elem_cls()), E0[reps], y, z, w, D, classes=cls)
+        rule = build_rule(axial.basis(sub, elem_cls()), E0[reps], y, z, w, D, classes=cls, axes=axial.axes)
         data = tuple(rule._data[name] for name in ("N", "g", "w"))
         for a in data:
             a.flags.writeable = False  # shared between models
