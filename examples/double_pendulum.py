@@ -29,8 +29,11 @@ L, W, MATERIAL = 2.0, 0.1, Material(2e6, 0.0, 5400.0)
 
 
 def double_pendulum(element: str = "ancf24", elements: int = 8, h: float = 2e-3, t_end: float = 2.0,
-                    rho_inf: float = 1.0, progress: bool = False):
-    """Build and run the scene; returns ``(system, result)``."""
+                    rho_inf: float = 1.0, progress: bool = False, compiled: bool | None = None):
+    """Build and run the scene; returns ``(system, result)``.
+
+    ``compiled``: the integrator's compiled step (None: where the scene allows it).
+    """
     beam = join_beams(straight_beam(L, elements, W, W), straight_beam(L, elements, W, W, origin=(L, 0.0, 0.0)))
     (_, joint_a), (joint_b, tip) = beam.members
     crbf = ELEMENTS[element].has_rotation
@@ -41,7 +44,7 @@ def double_pendulum(element: str = "ancf24", elements: int = 8, h: float = 2e-3,
                                                                  joint_b)], **options)
     system = BeamSystem(m, m.spherical_joint(0), loads=gravity(m, (0.0, -9.81, 0.0)))
     result = simulate(system, t_end, 0.01, sensors=[NodePosition(joint_a, "a"), NodePosition(tip, "b"), Energy()],
-                      h=h, rho_inf=rho_inf, progress=progress, rotation_warning=False)
+                      h=h, rho_inf=rho_inf, progress=progress, rotation_warning=False, compiled=compiled)
     return system, result
 
 

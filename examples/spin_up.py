@@ -34,8 +34,12 @@ L, T_SPIN = 10.0, 15.0
 
 
 def spin_up(element: str = "ancf24", elements: int = 8, h: float = 1e-3, omega: float = 4.0,
-            t_end: float = 30.0, dt_out: float = 0.01, progress: bool = False, integration: str = "full"):
-    """Run the spin-up; returns the :class:`~skfem_crbf.solvers.dynamic.DynamicResult`."""
+            t_end: float = 30.0, dt_out: float = 0.01, progress: bool = False, integration: str = "full",
+            compiled: bool | None = None):
+    """Run the spin-up; returns the :class:`~skfem_crbf.solvers.dynamic.DynamicResult`.
+
+    ``compiled``: the integrator's compiled step (None: where the scene allows it).
+    """
     rotation = {"rotation": "euler_xyz"} if ELEMENTS[element].has_rotation else {}
     m = beam_model_from_section(SECTION, L, elements, element, "ecm", integration=integration, **rotation)
     angle = SpinUp(T_SPIN, omega)
@@ -44,7 +48,7 @@ def spin_up(element: str = "ancf24", elements: int = 8, h: float = 1e-3, omega: 
     system = BeamSystem(m, motions=[hub])
     tip = RotatingFrameDisplacement(elements, angle, (0.0, 0.0, 1.0), name="tip")
     return simulate(system, t_end, dt_out, sensors=[tip], h=h, rho_inf=0.9, progress=progress,
-                    rotation_warning=False)
+                    rotation_warning=False, compiled=compiled)
 
 
 def main(argv=None) -> dict:

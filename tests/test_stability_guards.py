@@ -129,14 +129,14 @@ def test_nan_stops_at_once_and_keeps_results(monkeypatch):
         return out
 
     monkeypatch.setattr(s, "_elastic", poisoned)
-    with pytest.raises(IntegrationError, match="non-finite") as info:
-        simulate(s, 1.0, 0.01, "genalpha", sensors=paper_sensors(s))
+    with pytest.raises(IntegrationError, match="non-finite") as info:  # the NumPy path (the compiled one:
+        simulate(s, 1.0, 0.01, "genalpha", sensors=paper_sensors(s), compiled=False)  # test_compiled_step)
     kept = info.value.result
     assert calls["n"] < 210  # stopped at once, no cut-back cascade
     # the kept samples are those of an unpoisoned run up to the last good time, bit for bit
     assert kept.times.size > 1 and not kept.completed
     clean = pendulum_system("ancf24", 3, "thick")
-    ref = simulate(clean, float(kept.times[-1]), 0.01, "genalpha", sensors=paper_sensors(clean))
+    ref = simulate(clean, float(kept.times[-1]), 0.01, "genalpha", sensors=paper_sensors(clean), compiled=False)
     np.testing.assert_array_equal(kept.times, ref.times)
     for column in ("tip_x", "tip_y", "eps_xx", "energy_total"):
         np.testing.assert_array_equal(kept.history[column], ref.history[column])

@@ -148,32 +148,38 @@ _NO_ROTATION = (np.zeros((1, 3, 3)), np.zeros((1, 3, 3, 3)), np.zeros((1, 3, 3, 
 def _fill(P, codes, args, th, al, A, dA, ddA, e, B, H, second):
     """e, B (and d2e/dp2) of every node from the sources: copy a block, a column of A, alpha times one."""
     for p in range(P.shape[0]):
-        for k in range(codes.size):
-            r, a = 3 * k, args[k]
-            if codes[k] == 0:    # copy: e_k = p_block
-                for i in range(3):
-                    e[p, r + i] = P[p, a + i]
-                    B[p, r + i, a + i] = 1.0
-            elif codes[k] == 1:  # col: e_k = A[:, a](theta)
-                for i in range(3):
-                    e[p, r + i] = A[p, i, a]
-                    for n in range(3):
-                        B[p, r + i, th + n] = dA[p, i, a, n]
-                        if second:
-                            for l in range(3):
-                                H[p, r + i, th + n, th + l] = ddA[p, i, a, n, l]
-            else:                # alpha_col: e_k = alpha A[:, a](theta)
-                alpha = P[p, al]
-                for i in range(3):
-                    e[p, r + i] = alpha * A[p, i, a]
-                    B[p, r + i, al] = A[p, i, a]
-                    for n in range(3):
-                        B[p, r + i, th + n] = alpha * dA[p, i, a, n]
-                        if second:
-                            H[p, r + i, th + n, al] = dA[p, i, a, n]
-                            H[p, r + i, al, th + n] = dA[p, i, a, n]
-                            for l in range(3):
-                                H[p, r + i, th + n, th + l] = alpha * ddA[p, i, a, n, l]
+        fill_node(P, p, codes, args, th, al, A, dA, ddA, e, B, H, second)
+
+
+@njit(cache=True)
+def fill_node(P, p, codes, args, th, al, A, dA, ddA, e, B, H, second):
+    """Row p of e, B (and d2e/dp2) from one node's source codes (also used by the compiled time step)."""
+    for k in range(codes.size):
+        r, a = 3 * k, args[k]
+        if codes[k] == 0:    # copy: e_k = p_block
+            for i in range(3):
+                e[p, r + i] = P[p, a + i]
+                B[p, r + i, a + i] = 1.0
+        elif codes[k] == 1:  # col: e_k = A[:, a](theta)
+            for i in range(3):
+                e[p, r + i] = A[p, i, a]
+                for n in range(3):
+                    B[p, r + i, th + n] = dA[p, i, a, n]
+                    if second:
+                        for l in range(3):
+                            H[p, r + i, th + n, th + l] = ddA[p, i, a, n, l]
+        else:                # alpha_col: e_k = alpha A[:, a](theta)
+            alpha = P[p, al]
+            for i in range(3):
+                e[p, r + i] = alpha * A[p, i, a]
+                B[p, r + i, al] = A[p, i, a]
+                for n in range(3):
+                    B[p, r + i, th + n] = alpha * dA[p, i, a, n]
+                    if second:
+                        H[p, r + i, th + n, al] = dA[p, i, a, n]
+                        H[p, r + i, al, th + n] = dA[p, i, a, n]
+                        for l in range(3):
+                            H[p, r + i, th + n, th + l] = alpha * ddA[p, i, a, n, l]
 
 
 def identity_map(parent: str) -> NodalMap:

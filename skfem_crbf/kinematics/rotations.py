@@ -30,6 +30,10 @@ class RotationParametrisation(Protocol):
     size: int
     #: value of :meth:`singularity_measure` below which solvers stop
     singularity_threshold: float
+    #: optional: the branch of :func:`~skfem_crbf.kinematics.rotations_numba.derivatives_of_kind`
+    #: that computes :meth:`derivatives` in compiled code (the compiled time step needs it;
+    #: without it a model of this parametrisation integrates on the NumPy path)
+    compiled_kind: int
 
     def matrix(self, theta: np.ndarray) -> np.ndarray:
         """Rotation matrices A, (m, 3, 3)."""
@@ -79,6 +83,7 @@ class EulerXYZ:
 
     name = "euler_xyz"
     size = 3
+    compiled_kind = 0
     axes = (0, 1, 2)
     #: |cos theta| below which a solver stops (G is then nearly singular)
     singularity_threshold = 0.05
@@ -212,6 +217,7 @@ class RotationVector:
 
     name = "rotation_vector"
     size = 3
+    compiled_kind = 1
     singularity_threshold = 0.05
 
     def quaternion(self, psi: np.ndarray):

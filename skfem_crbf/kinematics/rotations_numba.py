@@ -138,3 +138,21 @@ def rotation_vector_derivatives(psi, C, s_ser, u_ser, w_ser):
                                 acc += 2.0 * C[a, b, i, j] * dq[a, n] * dq[b, r]
                         ddA[p, i, j, n, r] = acc
     return A, dA, ddA
+
+
+#: constants of the rotation vector kernel (its quaternion product table and series), for callers in compiled code
+def rotation_vector_constants():
+    from .rotations import _C, _S_SER, _U_SER, _W_SER
+    return _C, _S_SER, _U_SER, _W_SER
+
+
+@njit(cache=True)
+def derivatives_of_kind(kind, theta, C, s_ser, u_ser, w_ser):
+    """A, dA, d2A of the parametrisation with ``compiled_kind`` ``kind`` (0 Euler XYZ, 1 rotation vector).
+
+    A new parametrisation adds its kernel here and sets ``compiled_kind``
+    (``C`` and the series are the rotation vector's constants, unused by the others).
+    """
+    if kind == 0:
+        return euler_xyz_derivatives(theta)
+    return rotation_vector_derivatives(theta, C, s_ser, u_ser, w_ser)

@@ -59,6 +59,7 @@ class ReducedMap:
         owner[t[1]], slot[t[1]] = np.arange(t.shape[1]), 1
         owner[t[0]], slot[t[0]] = np.arange(t.shape[1]), 0
         self._owner = [(np.nonzero(slot == s)[0], owner[slot == s]) for s in (0, 1)]
+        self.owner_element, self.owner_slot = owner, slot
 
     def kinematics(self, p: np.ndarray, second: bool = True):
         """``e = f(p)``, node-level padded ``B`` and ``d2e/dp2`` (None, None for ANCF meshes)."""

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..kinematics.checks import check_count, check_positive, check_real
 from ..model.linalg import BandedLU, SingularMatrixError
+from ..model.step_data import compiled_support
 from .errors import StepFailure
 from .monitors import check_state
 
@@ -78,12 +79,20 @@ class GeneralizedAlpha:
         Smallest step before giving up (default ``h / 2**12``), in (0, h].
     rebuild_rate
         Contraction rate above which the iteration matrix is rebuilt, in (0, 1].
+    compiled
+        Run each step attempt in compiled code
+        (:mod:`~skfem_crbf.solvers.genalpha_compiled`): ``None`` (default)
+        where the system allows it (:func:`~skfem_crbf.model.step_data.compiled_support`;
+        :attr:`compiled_reason` says why not), ``True`` to require it (a
+        ``ValueError`` names what prevents it), ``False`` for the NumPy
+        path.  Both give the same trajectories to round-off.
     """
 
     name = "genalpha"
 
     def __init__(self, system, q0, v0, h: float = 2e-3, rho_inf: float = 0.8, tol: float = 1e-9,
-                 max_iter: int = 12, h_min: float | None = None, rebuild_rate: float = 0.3):
+                 max_iter: int = 12, h_min: float | None = None, rebuild_rate: float = 0.3,
+                 compiled: bool | None = None):
         h = check_positive(h, "step size h")
         tol = check_real(tol, "Newton tolerance tol", 1e-15, 1e-2)
         max_iter = check_count(max_iter, "max_iter", 1, 1000)
@@ -109,6 +118,20 @@ class GeneralizedAlpha:
         self.steps = self.rejected_steps = self.newton_iterations = self.factorizations = 0
         self._lu, self._lu_h, self._rebuild = None, None, True
         self._good = 0
+        if compiled not in (None, True, False):
+            raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
+        self.compiled_reason = compiled_support(system) if compiled is not False else "compiled=False"
+        if compiled is True and self.compiled_reason is not None:
+            raise ValueError(f"compiled=True: {self.compiled_reason}")
+        self._compiled = None
+        if self.compiled_reason is None:
+            from .genalpha_compiled import CompiledStep
+            self._compiled = CompiledStep(system, (self.am, self.af, self.beta, self.gamma))
+
+    @property
+    def compiled(self) -> bool:
+        """Whether steps run in compiled code (else :attr:`compiled_reason` says why not)."""
+        return self._compiled is not None
 
     def align(self, dt_out: float) -> None:
         """Make the nominal step divide the output interval so samples fall on steps."""
@@ -142,7 +165,13 @@ class GeneralizedAlpha:
                     raise StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
                                       f"even with step {h:.3g} s (smallest allowed {self.h_min:.3g} s)")
 
+    def _tolerance(self, h: float) -> float:
+        # never below the 1e-15 L that round-off lets pass (a small h with a small tol would reject every step)
+        return max(self.tol * min(1.0, (h / TOL_STEP) ** 2), self._tol_floor)
+
     def _step(self, h: float) -> bool:
+        if self._compiled is not None:
+            return self._compiled_step(h)
         s, am, af, beta, gamma = self.system, self.am, self.af, self.beta, self.gamma
         c = (1.0 - af) / (1.0 - am)
         t1 = self.t + h
@@ -156,8 +185,7 @@ class GeneralizedAlpha:
         if self._lu_h != h:
             self._rebuild = True
         fresh, prev, it_used = False, None, 0
-        # never below the 1e-15 L that round-off lets pass (a small h with a small tol would reject every step)
-        tol = max(self.tol * min(1.0, (h / TOL_STEP) ** 2), self._tol_floor)
+        tol = self._tolerance(h)
         for it in range(1, self.max_iter + 1):
             it_used = it
             a = a_base + c * qdd
@@ -203,3 +231,19 @@ class GeneralizedAlpha:
             prev = dq
         self.newton_iterations += it_used
         return False
+
+    def _compiled_step(self, h: float) -> bool:
+        from .genalpha_compiled import CONVERGED, NONFINITE
+        c = self._compiled
+        code, its, state = c.attempt(self.q, self.v, self.a, self.qdd, self.t + h, h, self._tolerance(h),
+                                     self.max_iter, self.rebuild_rate, self._rebuild)
+        self._rebuild = c.rebuild
+        self.newton_iterations += its
+        self.factorizations += c.factorizations
+        if code == NONFINITE:
+            raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + h:.6g} s "
+                              "from a finite state (NaN or inf in the model data or loads)")
+        if code != CONVERGED:
+            return False
+        self.q, self.v, self.a, self.qdd = state
+        return True

@@ -1,0 +1,105 @@
+"""The compiled generalized-alpha step against the NumPy path (issue 15, item 1), printed, not tested.
+
+    python -m benchmarks.compiled_step [--json FILE] [--quick] [--repeats 3]
+
+For every element on the thin pendulum (55 elements, h = 5 ms, 2 s: the
+issue's acceptance case, and 5 elements for the fixed per-step cost), the
+spin-up (8 ANCF24 and 8 CRBF18, 1 ms, 10 s) and the double pendulum (8
+ANCF24 per member, 2 ms, 2 s): wall time of ``simulate`` with
+``compiled=False`` and ``compiled=True`` (the default), best of
+``--repeats`` runs taken alternately, the step, Newton-iteration and
+factorisation counts of both (they must agree), the largest difference of
+the recorded histories between the two paths, and the speed-up.
+"""
+from __future__ import annotations
+
+import importlib.util
+import time
+from pathlib import Path
+
+import numpy as np
+
+from benchmarks.kernels import common_arguments, emit, number_table, write_json
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _example(name: str):
+    spec = importlib.util.spec_from_file_location(f"{name}_example", EXAMPLES / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def pendulum_case(element: str, n: int, h: float, t_end: float = 2.0):
+    from skfem_crbf.scenes.paper import run_pendulum
+
+    def run(compiled: bool):
+        return run_pendulum(element, n, "thin", t_end=t_end, h=h, compiled=compiled, rotation_warning=False)[1]
+    return f"thin pendulum, {n} {element}, {1e3 * h:g} ms, {t_end:g} s", run
+
+
+def spin_up_case(element: str, t_end: float):
+    su = _example("spin_up")
+    integration = "selective" if element in ("linbeam18", "crbf12") else "full"
+
+    def run(compiled: bool):
+        return su.spin_up(element, 8, 1e-3, 4.0, t_end, integration=integration, compiled=compiled)
+    return f"spin-up, 8 {element}, 1 ms, {t_end:g} s", run
+
+
+def double_pendulum_case():
+    dp = _example("double_pendulum")
+
+    def run(compiled: bool):
+        return dp.double_pendulum("ancf24", 8, 2e-3, 2.0, compiled=compiled)[1]
+    return "double pendulum, 2 x 8 ancf24, 2 ms, 2 s", run
+
+
+def measure(run, repeats: int) -> dict:
+    run(False), run(True)  # compile / load the kernels, warm the caches
+    best = {False: None, True: None}
+    results = {}
+    for _ in range(repeats):
+        for compiled in (False, True):
+            t0 = time.perf_counter()
+            r = run(compiled)
+            wall = time.perf_counter() - t0
+            if best[compiled] is None or wall < best[compiled]:
+                best[compiled] = wall
+            results[compiled] = r
+    a, b = results[False], results[True]
+    diff = max(float(np.abs(a.history[k] - b.history[k]).max()) for k in a.history)
+    counts = {k: (a.stats[k], b.stats[k]) for k in ("steps", "newton_iterations", "factorizations")}
+    return {"numpy_s": best[False], "compiled_s": best[True], "speedup": best[False] / best[True],
+            "history_difference": diff, "counts": counts, "same_counts": all(x == y for x, y in counts.values())}
+
+
+def main(argv=None) -> dict:
+    ap = common_arguments(__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3, help="timed runs per path (best kept; --quick: 1)")
+    args = ap.parse_args(argv)
+    repeats = 1 if args.quick else args.repeats
+    cases = [pendulum_case(e, 55, 5e-3) for e in ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")]
+    cases += [pendulum_case("ancf24", 5, 5e-3), spin_up_case("ancf24", 10.0), spin_up_case("crbf18", 10.0),
+              double_pendulum_case()]
+    rows, out = [], {}
+    for name, run in cases:
+        res = measure(run, repeats)
+        out[name] = res
+        steps, its, facs = res["counts"]["steps"], res["counts"]["newton_iterations"], res["counts"]["factorizations"]
+        rows.append([name, res["numpy_s"], res["compiled_s"], f"{res['speedup']:.2f}x",
+                     f"{steps[1]} / {its[1]} / {facs[1]}", "yes" if res["same_counts"] else "NO",
+                     f"{res['history_difference']:.1e}"])
+        print(f"{name}: {res['numpy_s']:.3f} s -> {res['compiled_s']:.3f} s", flush=True)
+    emit("compiled", "wall time of simulate (build excluded, sensors included), best of "
+         f"{repeats}; counts steps / Newton iterations / factorisations of the compiled run; "
+         "'same' whether both paths made the same counts; largest difference of any recorded column:\n")
+    emit("compiled", number_table(["scene", "NumPy [s]", "compiled [s]", "speed-up", "counts", "same",
+                                   "max difference"], rows))
+    write_json(args.json, {"cases": out, "repeats": repeats})
+    return out
+
+
+if __name__ == "__main__":
+    main()

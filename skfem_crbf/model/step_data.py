@@ -1,0 +1,108 @@
+"""A :class:`~skfem_crbf.model.system.BeamSystem` as plain arrays, for the compiled time step.
+
+:func:`step_data` flattens what the NumPy residual reads from the model,
+its layout and the reduced map (element nodes and DOFs, the Gram form,
+element masses with the bodies, every node's map codes and reference
+frame, the free and driven coordinates, the band) into one
+:class:`StepData` named tuple that numba functions take as one argument.
+:func:`compiled_support` says whether a system can take the compiled
+path, and why not.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..kinematics.rotations_numba import rotation_vector_constants
+
+
+class StepData(NamedTuple):
+    """Everything :func:`skfem_crbf.model.step_kernels.system_residual` needs (read only)."""
+
+    identity: bool          # every node an ANCF node without ties: p is e
+    n: int                  # free coordinates
+    kl: int                 # band of the iteration matrix
+    ku: int
+    t: np.ndarray           # (2, nel) element nodes
+    edofs: np.ndarray       # (nel, 2 ne) ANCF index of each element coordinate
+    eslots: np.ndarray      # (nel, 2 s) free index of each element's node coordinates, -1 if dropped
+    gather: np.ndarray      # (nel, 3, nsh) ANCF index of each nodal-matrix entry
+    slots: np.ndarray       # (nnodes, s) free index of each node coordinate, -1 if fixed or padding
+    padded: np.ndarray      # (nnodes, s) reduced index of each node coordinate, -1 for padding
+    M_el: np.ndarray        # (nel, 2 ne, 2 ne) element masses with the bodies
+    E0: np.ndarray          # Gram form (skfem_crbf.forces.gram.GramForm)
+    H: np.ndarray
+    cls: np.ndarray
+    pairs: np.ndarray
+    index: np.ndarray
+    translation: np.ndarray
+    Hx: np.ndarray
+    codes: np.ndarray       # (nnodes, nk) nodal-map source codes (skfem_crbf.kinematics.maps.fill_node)
+    args: np.ndarray        # (nnodes, nk)
+    th: np.ndarray          # (nnodes,) start of theta in the node's coordinates, -1 without rotation
+    al: np.ndarray          # (nnodes,) position of alpha, -1 without
+    kind: np.ndarray        # (nnodes,) compiled_kind of the rotation, -1 without
+    A0: np.ndarray          # (nnodes, 3, 3) reference section frames
+    has_A0: np.ndarray      # (nnodes,) bool: A = A0 R(theta) (else A = R(theta))
+    owner_element: np.ndarray  # (nnodes,) element that takes the node's geometric block
+    owner_slot: np.ndarray     # (nnodes,) 0 or 1: which of its nodes
+    C: np.ndarray           # rotation vector constants (skfem_crbf.kinematics.rotations_numba)
+    s_ser: np.ndarray
+    u_ser: np.ndarray
+    w_ser: np.ndarray
+
+
+def compiled_support(system) -> str | None:
+    """None if ``system`` can run the compiled step, else the reason it cannot (a sentence)."""
+    from .system import BeamSystem
+    if type(system) is not BeamSystem:  # a subclass may change the equations
+        return f"the system is a {type(system).__name__}, not a BeamSystem"
+    model = system.model
+    if model.form is None:
+        return "the model uses the point-by-point kernel (kernel='points'); the compiled step needs the Gram form"
+    if not system.loads.dead:
+        return ("a load depends on the configuration (a nodal moment or a follower force); the compiled step "
+                "takes dead loads only")
+    for m in system.layout.maps:
+        if m.rotation is not None and getattr(m.rotation, "compiled_kind", None) not in (0, 1):
+            return f"the rotation parametrisation {m.rotation.name!r} has no compiled kernel (compiled_kind)"
+    return None
+
+
+def step_data(system) -> StepData:
+    """The arrays of ``system`` (raises ``ValueError`` with the reason if :func:`compiled_support` objects)."""
+    reason = compiled_support(system)
+    if reason is not None:
+        raise ValueError(reason)
+    model, layout, red = system.model, system.layout, system.reduced
+    form = model.form
+    nn, s = layout.nnodes, layout.s_max
+    nk = len(layout.maps[0].kinds)
+    codes = np.zeros((nn, nk), dtype=np.int64)
+    args = np.zeros((nn, nk), dtype=np.int64)
+    th = np.full(nn, -1, dtype=np.int64)
+    al = np.full(nn, -1, dtype=np.int64)
+    kind = np.full(nn, -1, dtype=np.int64)
+    A0 = np.broadcast_to(np.eye(3), (nn, 3, 3)).copy()
+    has_A0 = np.zeros(nn, dtype=bool)
+    for (m, nodes, pidx, eidx), frames in zip(layout.groups, layout.frames):
+        codes[nodes], args[nodes], th[nodes], al[nodes] = m._codes, m._args, m._th, m._al
+        if m.rotation is not None:
+            kind[nodes] = m.rotation.compiled_kind
+        if frames is not None:
+            A0[nodes], has_A0[nodes] = frames, True
+    C, s_ser, u_ser, w_ser = rotation_vector_constants()
+    i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+    return StepData(
+        identity=bool(layout.is_identity), n=int(system.n), kl=int(red.assembler.kl), ku=int(red.assembler.ku),
+        t=i64(model.beam.mesh.t), edofs=i64(model.element_dofs.T),
+        eslots=i64(np.concatenate([red._free_nodes[model.beam.mesh.t[0]], red._free_nodes[model.beam.mesh.t[1]]], 1)),
+        gather=i64(model._gather), slots=i64(red._free_nodes),
+        padded=i64(layout.padded_dofs), M_el=np.ascontiguousarray(system.M_el, dtype=float),
+        E0=form.E0, H=form.H, cls=i64(form.cls), pairs=i64(form.pairs), index=i64(form.index),
+        translation=np.ascontiguousarray(form.translation, dtype=float), Hx=form.Hx,
+        codes=codes, args=args, th=th, al=al, kind=kind, A0=A0, has_A0=has_A0,
+        owner_element=i64(red.owner_element), owner_slot=i64(red.owner_slot),
+        C=np.ascontiguousarray(C), s_ser=np.ascontiguousarray(s_ser), u_ser=np.ascontiguousarray(u_ser),
+        w_ser=np.ascontiguousarray(w_ser))

@@ -1,0 +1,222 @@
+"""Compiled residual and iteration matrix of a beam system (the counterpart of ``BeamSystem.residual``).
+
+The same equations as :meth:`skfem_crbf.model.system.BeamSystem.residual`,
+written as numba loops over nodes and elements so that a whole Newton
+iteration runs without Python (:mod:`skfem_crbf.solvers.genalpha_compiled`):
+
+    e = f(p),  e'' = B p'' + gamma,  gamma = (d2e/dp2)[p', p']          (Eq. 11-15)
+    R = M e'' + f_int(e) - F,        r = B^T R
+    S = B^T (M + beta_p K) B + beta_p sum_i R_i d2e_i/dp2
+        + B^T M (d2e/dp2)[beta_p p'' + 2 gamma_p p']
+
+element by element from the parent's element arrays, the forces from the
+Gram form (:mod:`skfem_crbf.forces.gram`, whose kernels it calls) and the
+nodal maps from :func:`skfem_crbf.kinematics.maps.fill_node`.  ANCF meshes
+(``identity``) skip the maps: p is e.  Arrays come from
+:func:`skfem_crbf.model.step_data.step_data`; the NumPy path stays the
+readable reference and the tests compare the two.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..forces.gram import _FAST, _forces, _forces_and_tangent
+from ..kinematics.layout import hessian_quadratic
+from ..kinematics.maps import fill_node
+from ..kinematics.rotations_numba import derivatives_of_kind
+
+
+@njit(cache=True)
+def _frames(d, P):
+    """A, dA, d2A of every node (zeros where a node has no rotation), with the reference frames applied."""
+    nn = P.shape[0]
+    A = np.zeros((nn, 3, 3))
+    dA = np.zeros((nn, 3, 3, 3))
+    ddA = np.zeros((nn, 3, 3, 3, 3))
+    for kd in range(2):
+        idx = np.flatnonzero(d.kind == kd)
+        if idx.size == 0:
+            continue
+        theta = np.empty((idx.size, 3))
+        for c in range(idx.size):
+            for i in range(3):
+                theta[c, i] = P[idx[c], d.th[idx[c]] + i]
+        Ak, dAk, ddAk = derivatives_of_kind(kd, theta, d.C, d.s_ser, d.u_ser, d.w_ser)
+        for c in range(idx.size):
+            k = idx[c]
+            if not d.has_A0[k]:
+                A[k], dA[k], ddA[k] = Ak[c], dAk[c], ddAk[c]
+                continue
+            for i in range(3):
+                for j in range(3):
+                    for l in range(3):
+                        w = d.A0[k, i, l]
+                        A[k, i, j] += w * Ak[c, l, j]
+                        for n in range(3):
+                            dA[k, i, j, n] += w * dAk[c, l, j, n]
+                            for m in range(3):
+                                ddA[k, i, j, n, m] += w * ddAk[c, l, j, n, m]
+    return A, dA, ddA
+
+
+@njit(cache=True)
+def node_kinematics(d, p, pd, pdd):
+    """Node-level ``P, P', P''`` (nnodes, s), ``e`` (nnodes, ne), ``B``, ``d2e/dp2`` and ``e''`` of all coordinates."""
+    nn, s = d.padded.shape
+    ne = 3 * d.codes.shape[1]
+    P = np.zeros((nn, s))
+    Pd = np.zeros((nn, s))
+    Pdd = np.zeros((nn, s))
+    for k in range(nn):
+        for j in range(s):
+            i = d.padded[k, j]
+            if i >= 0:
+                P[k, j], Pd[k, j], Pdd[k, j] = p[i], pd[i], pdd[i]
+    A, dA, ddA = _frames(d, P)
+    e = np.zeros((nn, ne))
+    B = np.zeros((nn, ne, s))
+    H = np.zeros((nn, ne, s, s))
+    for k in range(nn):
+        fill_node(P, k, d.codes[k], d.args[k], d.th[k], d.al[k], A, dA, ddA, e, B, H, True)
+    edd = hessian_quadratic(H, Pd)  # gamma
+    for k in range(nn):
+        for a in range(ne):
+            acc = 0.0
+            for m in range(s):
+                acc += B[k, a, m] * Pdd[k, m]
+            edd[k, a] += acc
+    return P, Pd, Pdd, e, B, H, edd
+
+
+@njit(cache=True)
+def _element_forces(d, e, tangent):
+    nel = d.gather.shape[0]
+    nsh = d.gather.shape[2]
+    E = np.empty((nel, 3, nsh))
+    for el in range(nel):
+        for k in range(3):
+            for a in range(nsh):
+                E[el, k, a] = e[d.gather[el, k, a]]
+    f = np.empty((nel, 3 * nsh))
+    if tangent:
+        K = np.empty((nel, 3 * nsh, 3 * nsh))
+        _forces_and_tangent(E, d.E0, d.H, d.cls, d.pairs, d.index, d.translation, f, d.Hx, K)
+    else:
+        K = np.empty((1, 1, 1))
+        _forces(E, d.E0, d.H, d.cls, d.pairs, d.translation, f)
+    return f, K
+
+
+@njit(cache=True, fastmath=_FAST)
+def system_residual(d, p, pd, pdd, F, tangent, bp, gp, r, abT):
+    """Residual ``r`` (n,) and, with ``tangent``, the iteration matrix into ``abT`` (see :mod:`skfem_crbf.model.band_lu`).
+
+    ``p, pd, pdd`` are all reduced coordinates, velocities and accelerations
+    (free and driven), ``F`` the external ANCF force.  Returns nothing;
+    ``r`` and ``abT`` are overwritten.
+    """
+    # numba does not hoist named-tuple fields out of loops: bind them once
+    M_el, edofs, eslots, slots, t = d.M_el, d.edofs, d.eslots, d.slots, d.t
+    nn, s = d.padded.shape
+    nel, ne2 = edofs.shape
+    ne = ne2 // 2
+    if d.identity:  # p is e
+        e, edd = p, pdd
+        B = np.zeros((1, 1, 1))
+        H = np.zeros((1, 1, 1, 1))
+        Pd = Pdd = np.zeros((1, 1))
+    else:
+        P, Pd, Pdd, en, B, H, eddn = node_kinematics(d, p, pd, pdd)
+        e, edd = en.ravel(), eddn.ravel()
+    f, K = _element_forces(d, e, tangent)
+    R = -F  # a new array
+    x = np.empty(ne2)
+    for el in range(nel):
+        for j in range(ne2):
+            x[j] = edd[edofs[el, j]]
+        for i in range(ne2):
+            acc = f[el, i]
+            for j in range(ne2):
+                acc += M_el[el, i, j] * x[j]
+            R[edofs[el, i]] += acc
+    r[:] = 0.0
+    for k in range(nn):
+        for m in range(s):
+            g = slots[k, m]
+            if g < 0:
+                continue
+            if d.identity:
+                r[g] += R[k * ne + m]
+            else:
+                acc = 0.0
+                for a in range(ne):
+                    acc += B[k, a, m] * R[k * ne + a]
+                r[g] += acc
+    if not tangent:
+        return
+    abT[:, :] = 0.0
+    kv = d.kl + d.ku
+    A = np.empty((ne2, ne2))
+    if d.identity:
+        for el in range(nel):
+            for i in range(ne2):
+                for j in range(ne2):
+                    A[i, j] = M_el[el, i, j] + bp * K[el, i, j]
+            _scatter(eslots[el], A, abT, kv)
+        return
+    # mass times d(B q'' + gamma)/dq, dq' (node level), and the geometric blocks sum_i beta_p R_i d2e_i/dp2
+    HX = np.zeros((nn, ne, s))
+    G = np.zeros((nn, s, s))
+    for k in range(nn):
+        for a in range(ne):
+            Rb = bp * R[k * ne + a]
+            for m in range(s):
+                acc = 0.0
+                for n in range(s):
+                    h = H[k, a, m, n]
+                    acc += h * (bp * Pdd[k, n] + 2.0 * gp * Pd[k, n])
+                    G[k, m, n] += Rb * h
+                HX[k, a, m] = acc
+    T = np.empty((ne2, 2 * s))
+    S = np.empty((2 * s, 2 * s))
+    for el in range(nel):
+        for i in range(ne2):
+            for j in range(ne2):
+                A[i, j] = M_el[el, i, j] + bp * K[el, i, j]
+        for i in range(ne2):
+            for b in range(2):
+                k = t[b, el]
+                for c in range(s):
+                    acc = 0.0
+                    for a in range(ne):
+                        acc += A[i, b * ne + a] * B[k, a, c] + M_el[el, i, b * ne + a] * HX[k, a, c]
+                    T[i, b * s + c] = acc
+        for b in range(2):
+            k = t[b, el]
+            for rr in range(s):
+                for c in range(2 * s):
+                    acc = 0.0
+                    for a in range(ne):
+                        acc += B[k, a, rr] * T[b * ne + a, c]
+                    S[b * s + rr, c] = acc
+            if d.owner_element[k] == el and d.owner_slot[k] == b:
+                for rr in range(s):
+                    for c in range(s):
+                        S[b * s + rr, b * s + c] += G[k, rr, c]
+        _scatter(eslots[el], S, abT, kv)
+
+
+@njit(cache=True)
+def _scatter(dofs, S, abT, kv):
+    """Add an element matrix into the band at the element's free indices ``dofs`` (-1: dropped)."""
+    n2 = S.shape[0]
+    for j in range(n2):
+        gj = dofs[j]
+        if gj < 0:
+            continue
+        row = abT[gj]
+        for i in range(n2):
+            gi = dofs[i]
+            if gi >= 0:
+                row[kv + gi - gj] += S[i, j]

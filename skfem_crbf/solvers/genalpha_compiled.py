@@ -1,0 +1,149 @@
+"""The generalized-alpha step compiled: predictor, Newton iterations, residual, banded solve, test.
+
+:class:`~skfem_crbf.solvers.genalpha.GeneralizedAlpha` takes this path by
+default where the system allows it
+(:func:`~skfem_crbf.model.step_data.compiled_support`: the Gram-form
+kernel, dead loads, rotation parametrisations with a compiled kernel).
+One call of :func:`newton_step` is one step attempt, with the same
+iteration, matrix reuse and convergence rules as the NumPy ``_step``
+(which stays the readable reference; ``compiled=False`` selects it, and
+``tests/test_compiled_step.py`` compares the trajectories).  Python runs
+once per step attempt only: the motions' values at the new time and the
+dead loads' force, which do not change during the iterations.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve
+from ..model.step_data import step_data
+from ..model.step_kernels import system_residual
+
+#: return codes of :func:`newton_step`
+CONVERGED, FAILED, NONFINITE = 0, 1, 2
+
+
+@njit(cache=True)
+def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, h, coef, tol, max_iter, rebuild_rate,
+                abT, piv, Lc, flags, lu_h, out):
+    """One generalized-alpha step attempt of size h (see ``GeneralizedAlpha._step``).
+
+    ``coef`` = (alpha_m, alpha_f, beta, gamma); ``p, pd, pdd`` hold the
+    driven coordinates' values at the new time (their free entries are
+    overwritten); ``abT, piv`` the kept LU factors, ``Lc`` the kept Cholesky
+    factor, ``flags[0]`` the rebuild flag, ``flags[1]`` 1 where the factor is
+    Cholesky's (ANCF meshes: a symmetric matrix, a quarter of the work) and
+    ``lu_h[0]`` the step size of the factors, all updated.  On
+    success ``out`` rows 0-3 get q, q', a, q''.  Returns ``(code,
+    iterations, residuals, tangents, factorisations)``.
+    """
+    am, af, beta, gamma = coef[0], coef[1], coef[2], coef[3]
+    n = q0.size
+    c = (1.0 - af) / (1.0 - am)
+    bp, gp = h * h * beta * c, h * gamma * c
+    a_base = (af * qdd0 - am * a0) / (1.0 - am)
+    q_base = q0 + h * v0 + h * h * (0.5 - beta) * a0
+    v_base = v0 + h * (1.0 - gamma) * a0
+    qdd = qdd0.copy()
+    if lu_h[0] != h:
+        flags[0] = 1
+    fresh = False
+    prev = -1.0  # no previous correction
+    nres = ntan = nfac = 0
+    r = np.empty(n)
+    d_ = np.empty(n)
+    it_used = 0
+    for it in range(1, max_iter + 1):
+        it_used = it
+        a = a_base + c * qdd
+        q = q_base + h * h * beta * a
+        v = v_base + h * gamma * a
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            break
+        for i in range(n):
+            p[free[i]], pd[free[i]], pdd[free[i]] = q[i], v[i], qdd[i]
+        if flags[0]:
+            system_residual(d, p, pd, pdd, F, True, bp, gp, r, abT)
+            ntan += 1
+            if not np.all(np.isfinite(abT)):
+                break  # as a singular matrix: halve the step
+            nfac += 1
+            lu_h[0] = h
+            flags[0] = 0
+            flags[1] = 1 if d.identity and band_cholesky(abT, d.kl, d.ku, Lc) else 0
+            if flags[1] == 0 and band_lu(abT, d.kl, d.ku, piv) != 0:
+                flags[0] = 1
+                break
+            fresh, prev = True, -1.0
+        else:
+            system_residual(d, p, pd, pdd, F, False, bp, gp, r, abT)
+            nres += 1
+        if not np.all(np.isfinite(r)):
+            return NONFINITE, it, nres, ntan, nfac
+        for i in range(n):
+            d_[i] = -r[i]
+        if flags[1]:
+            cholesky_solve(Lc, d_)
+        else:
+            band_solve(abT, d.kl, d.ku, piv, d_)
+        qdd = qdd + d_
+        dq = bp * np.max(np.abs(d_))
+        if not np.isfinite(dq):
+            break
+        rate = -1.0 if prev <= 0.0 else dq / prev
+        if dq <= tol or (0.0 <= rate < 1.0 and rate / (1.0 - rate) * dq <= tol):
+            a = a_base + c * qdd
+            out[0] = q_base + h * h * beta * a
+            out[1] = v_base + h * gamma * a
+            out[2] = a
+            out[3] = qdd
+            if it > 4:
+                flags[0] = 1
+            return CONVERGED, it, nres, ntan, nfac
+        if rate > rebuild_rate:
+            if fresh and rate >= 1.0:
+                break  # diverging even with a current matrix
+            if not fresh:
+                flags[0] = 1
+        prev = dq
+    return FAILED, it_used, nres, ntan, nfac
+
+
+class CompiledStep:
+    """The arrays and kept factors of one integrator's compiled path."""
+
+    def __init__(self, system, coefficients):
+        self.system = system
+        self.data = step_data(system)
+        n, kl, ku = self.data.n, self.data.kl, self.data.ku
+        self.abT = np.zeros((n, 2 * kl + ku + 1))
+        self.piv = np.zeros(n, dtype=np.int64)
+        self.Lc = np.zeros((n, kl + 1))
+        self.flags = np.array([1, 0], dtype=np.int64)
+        self.lu_h = np.full(1, np.nan)
+        self.coef = np.array(coefficients, dtype=float)
+        self.free = np.ascontiguousarray(system.free, dtype=np.int64)
+        self._e0 = system.model.e0
+
+    def attempt(self, q, v, a, qdd, t1, h, tol, max_iter, rebuild_rate, rebuild):
+        """``(code, iterations, (q, v, a, qdd) or None)`` of one step attempt to time t1."""
+        s = self.system
+        p, pd = s.full(q, v, t1)  # driven values at t1 (free entries are replaced)
+        pdd = s._driven_accelerations(t1)
+        pdd = np.zeros(p.size) if pdd is None else pdd
+        F = np.ascontiguousarray(s.external_force(self._e0, t1), dtype=float)
+        if rebuild:
+            self.flags[0] = 1
+        out = np.empty((4, q.size))
+        code, its, nres, ntan, nfac = newton_step(self.data, self.free, q, v, a, qdd, p, pd, pdd, F, h,
+                                                  self.coef, tol, max_iter, rebuild_rate, self.abT, self.piv,
+                                                  self.Lc, self.flags, self.lu_h, out)
+        s.force_evaluations += nres
+        s.tangent_evaluations += ntan
+        self.factorizations = nfac
+        return code, its, (tuple(out) if code == CONVERGED else None)
+
+    @property
+    def rebuild(self) -> bool:
+        return bool(self.flags[0])

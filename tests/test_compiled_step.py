@@ -1,0 +1,172 @@
+"""The compiled generalized-alpha step against the NumPy reference path.
+
+Independent values: LAPACK's banded LU (scipy) for the compiled band
+solvers, ``BeamSystem.residual`` (itself checked by finite differences in
+test_dynamics / test_loads) for the compiled residual and iteration
+matrix, and the NumPy integrator's trajectory for the compiled step.
+"""
+import numpy as np
+import pytest
+from scipy.linalg import lapack
+
+from skfem_crbf import BeamModel, BeamSystem, Material, gravity, simulate
+from skfem_crbf.forces.loads import nodal_moment
+from skfem_crbf.forces.time_functions import SpinUp
+from skfem_crbf.kinematics.geometry import arc_beam, join_beams, straight_beam
+from skfem_crbf.kinematics.joints import Joint
+from skfem_crbf.model.band_lu import band_cholesky, band_lu, band_solve, band_storage, cholesky_solve
+from skfem_crbf.model.bodies import tip_body
+from skfem_crbf.model.linalg import band_to_dense
+from skfem_crbf.model.motion import RigidRotation
+from skfem_crbf.model.step_data import compiled_support, step_data
+from skfem_crbf.model.step_kernels import system_residual
+from skfem_crbf.output.sensors import NodePosition
+from skfem_crbf.scenes.paper import pendulum_system
+from skfem_crbf.solvers.genalpha import GeneralizedAlpha
+
+CASES = [("ancf24", None), ("linbeam18", None), ("crbf18", "euler_xyz"), ("crbf18", "rotation_vector"),
+         ("crbf14", "euler_xyz"), ("crbf14", "rotation_vector"), ("crbf12", "euler_xyz"),
+         ("crbf12", "rotation_vector")]
+
+
+def _band(rng, n, kl, ku, symmetric=False):
+    A = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - kl), min(n, i + ku + 1)):
+            A[i, j] = rng.standard_normal()
+    if symmetric:
+        A = np.tril(A) + np.tril(A, -1).T + (2 * kl + 2) * np.eye(n)
+    ab = np.zeros((2 * kl + ku + 1, n))
+    for d in range(-kl, ku + 1):  # d = j - i
+        j = np.arange(max(0, d), min(n, n + d))
+        ab[kl + ku - d, j] = A[j - d, j]
+    return A, ab
+
+
+@pytest.mark.parametrize("n, kl, ku", [(60, 5, 3), (40, 11, 11), (7, 0, 0), (12, 11, 11)])
+def test_band_lu_is_lapack(n, kl, ku):
+    """Same pivots as LAPACK dgbtrf, factors to round-off, and A x = b to 1e-12."""
+    rng = np.random.default_rng(n + kl)
+    A, ab = _band(rng, n, kl, ku)
+    lu, piv, info = lapack.dgbtrf(ab.copy(), kl, ku)
+    abT, p = band_storage(ab), np.empty(n, dtype=np.int64)
+    assert band_lu(abT, kl, ku, p) == info == 0
+    np.testing.assert_array_equal(p, piv)
+    assert np.abs(abT.T - lu).max() <= 1e-12 * np.abs(lu).max()
+    b = rng.standard_normal(n)
+    x = b.copy()
+    band_solve(abT, kl, ku, p, x)
+    assert np.abs(A @ x - b).max() <= 1e-12 * np.abs(b).max() * np.linalg.cond(A)
+
+
+def test_band_lu_reports_a_singular_matrix():
+    A, ab = _band(np.random.default_rng(0), 10, 2, 2)
+    ab[:, 4] = 0.0  # column 4 of A vanishes
+    assert band_lu(band_storage(ab), 2, 2, np.empty(10, dtype=np.int64)) == lapack.dgbtrf(ab, 2, 2)[2]
+
+
+def test_band_cholesky_solves_and_refuses_indefinite():
+    rng = np.random.default_rng(3)
+    A, ab = _band(rng, 50, 6, 6, symmetric=True)
+    L = np.zeros((50, 7))
+    assert band_cholesky(band_storage(ab), 6, 6, L)
+    b = rng.standard_normal(50)
+    x = b.copy()
+    cholesky_solve(L, x)
+    assert np.abs(A @ x - b).max() <= 1e-12
+    _, ab = _band(rng, 50, 6, 6, symmetric=True)
+    ab[12, 20] = -1.0  # a negative diagonal entry: not positive definite
+    assert not band_cholesky(band_storage(ab), 6, 6, L)
+
+
+def _compare_residual(system, seed=0, t=0.37):
+    """Compiled residual and iteration matrix against ``BeamSystem.residual`` at a random state (relative)."""
+    rng = np.random.default_rng(seed)
+    d = step_data(system)
+    q = system.p_ref[system.free] + 1e-3 * rng.standard_normal(system.n)
+    v, qdd = rng.standard_normal(system.n), rng.standard_normal(system.n)
+    bp, gp = 3e-5, 4e-3
+    r_ref, ab = system.residual(q, v, qdd, t, tangent=True, beta_p=bp, gamma_p=gp)
+    p, pd = system.full(q, v, t)
+    pdd = system._driven_accelerations(t)
+    pdd = np.zeros(p.size) if pdd is None else pdd
+    pdd[system.free] = qdd
+    r, abT = np.empty(system.n), np.zeros((system.n, 2 * d.kl + d.ku + 1))
+    system_residual(d, p, pd, pdd, system.external_force(system.model.e0, t), True, bp, gp, r, abT)
+    S_ref = band_to_dense(ab, system.assembler.kl, system.assembler.ku)
+    S = band_to_dense(abT.T, d.kl, d.ku)
+    return (np.abs(r - r_ref).max() / np.abs(r_ref).max(), np.abs(S - S_ref).max() / np.abs(S_ref).max())
+
+
+@pytest.mark.parametrize("element, rotation", CASES)
+def test_residual_and_matrix_equal_numpy(element, rotation):
+    """The pendulum of every element and parametrisation: r and S to 1e-13 of their size."""
+    dr, dS = _compare_residual(pendulum_system(element, 4, "thin", rotation=rotation))
+    assert dr < 1e-13 and dS < 1e-13
+
+
+@pytest.mark.parametrize("element", ["ancf24", "crbf18", "crbf12"])
+def test_residual_equal_numpy_on_multibody_parts(element):
+    """A curved (rotated frames) jointed beam on a hub with a tip body: r and S to 1e-13."""
+    rot = {} if element == "ancf24" else {"rotation": "euler_xyz"}  # (revolute joints need Euler angles)
+    arc = arc_beam(2.0, np.pi / 3, 3, 0.05, 0.04)
+    beam = join_beams(straight_beam(1.0, 3, 0.05, 0.04), straight_beam(1.0, 3, 0.05, 0.04, origin=(1.0, 0.0, 0.0)))
+    (_, a), (b, tip) = beam.members
+    joint = Joint("revolute" if element != "ancf24" else "spherical", a, b)
+    m = BeamModel(beam, element, Material(2e8, 0.3, 7800.0), "ecm", joints=[joint], **rot)
+    hub = RigidRotation(m, 0, (0.0, 0.3, 1.0), SpinUp(1.0, 2.0))
+    body = tip_body(m, tip, 0.4, radius=0.03)
+    s = BeamSystem(m, loads=gravity(m, (0.0, -9.81, 0.0)) + body.gravity(m.n_e, (0.0, -9.81, 0.0)),
+                   motions=[hub], bodies=[body])
+    dr, dS = _compare_residual(s, t=0.6)
+    assert dr < 1e-13 and dS < 1e-13
+    rot = {} if element == "ancf24" else {"rotation": "rotation_vector"}
+    m2 = BeamModel(arc, element, Material(2e8, 0.3, 7800.0), "gcm", **rot)  # frames A0 != I
+    dr, dS = _compare_residual(BeamSystem(m2, m2.clamp(0), loads=gravity(m2, (0.0, 0.0, -9.81))))
+    assert dr < 1e-13 and dS < 1e-13
+
+
+@pytest.mark.parametrize("element, rotation", [CASES[0], CASES[1], CASES[2], CASES[5], CASES[6]])
+def test_trajectory_equals_numpy_path(element, rotation):
+    """0.3 s of the thin pendulum: the same step and iteration counts, states to 1e-10 m."""
+    runs = {}
+    for compiled in (False, True):
+        s = pendulum_system(element, 4, "thin", rotation=rotation)
+        runs[compiled] = simulate(s, 0.3, 0.01, "genalpha", h=5e-3, compiled=compiled, rotation_warning=False,
+                                  sensors=[NodePosition(4, "tip")])
+    a, b = runs[False], runs[True]
+    for key in ("steps", "newton_iterations", "factorizations", "rejected_steps"):
+        assert a.stats[key] == b.stats[key], key
+    assert np.abs(a.history["tip_x"] - b.history["tip_x"]).max() < 1e-10
+    assert np.abs(a.q - b.q).max() < 1e-10 * max(1.0, np.abs(a.q).max())
+
+
+def test_compiled_option_and_reason():
+    s = pendulum_system("ancf24", 3, "thin")
+    assert GeneralizedAlpha(s, *s.initial_state()).compiled
+    assert not GeneralizedAlpha(s, *s.initial_state(), compiled=False).compiled
+    m = s.model
+    moment = BeamSystem(m, m.spherical_joint(0), loads=nodal_moment(m, 3, (0.0, 0.0, 1.0)))
+    assert "depends on the configuration" in compiled_support(moment)
+    integ = GeneralizedAlpha(moment, *moment.initial_state())
+    assert not integ.compiled and "nodal moment" in integ.compiled_reason
+    with pytest.raises(ValueError, match="compiled=True: a load depends on the configuration"):
+        GeneralizedAlpha(moment, *moment.initial_state(), compiled=True)
+    with pytest.raises(ValueError, match="compiled must be"):
+        GeneralizedAlpha(s, *s.initial_state(), compiled="yes")
+
+
+def test_nonfinite_load_stops_the_compiled_step_at_once():
+    """NaN in a load: a StepFailure at once (no cut-back cascade), the state of the last good step kept."""
+    from skfem_crbf.solvers.errors import StepFailure
+
+    s = pendulum_system("ancf24", 3, "thick")
+    integ = GeneralizedAlpha(s, *s.initial_state(), h=5e-3)
+    integ.advance(0.05)
+    steps, q = integ.steps, integ.q.copy()
+    s._F_steady = s._F_steady.copy()
+    s._F_steady[s.free[5]] = np.nan  # a free coordinate: the residual, not the matrix
+    with pytest.raises(StepFailure, match="non-finite generalized forces"):
+        integ.advance(0.1)
+    assert integ.steps == steps and integ.rejected_steps == 0
+    np.testing.assert_array_equal(integ.q, q)
