@@ -31,8 +31,9 @@ class RotationParametrisation(Protocol):
     #: value of :meth:`singularity_measure` below which solvers stop
     singularity_threshold: float
     #: optional: the branch of :func:`~skfem_crbf.kinematics.rotations_numba.derivatives_of_kind`
-    #: that computes :meth:`derivatives` in compiled code (the compiled time step needs it;
-    #: without it a model of this parametrisation integrates on the NumPy path)
+    #: and :func:`~skfem_crbf.kinematics.rotations_numba.singularity_of_kind` that computes
+    #: :meth:`derivatives` and :meth:`singularity_measure` in compiled code (the compiled time
+    #: step needs it; without it a model of this parametrisation integrates on the NumPy path)
     compiled_kind: int
 
     def matrix(self, theta: np.ndarray) -> np.ndarray:

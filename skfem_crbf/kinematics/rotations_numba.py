@@ -156,3 +156,11 @@ def derivatives_of_kind(kind, theta, C, s_ser, u_ser, w_ser):
     if kind == 0:
         return euler_xyz_derivatives(theta)
     return rotation_vector_derivatives(theta, C, s_ser, u_ser, w_ser)
+
+
+@njit(cache=True)
+def singularity_of_kind(kind, theta):
+    """``singularity_measure`` of one node's parameters (3,) for ``compiled_kind`` ``kind`` (as the classes')."""
+    if kind == 0:
+        return abs(np.cos(theta[1]))
+    return 1.0 - np.sqrt(theta[0] ** 2 + theta[1] ** 2 + theta[2] ** 2) / (2.0 * np.pi)

@@ -43,6 +43,7 @@ class StepData(NamedTuple):
     th: np.ndarray          # (nnodes,) start of theta in the node's coordinates, -1 without rotation
     al: np.ndarray          # (nnodes,) position of alpha, -1 without
     kind: np.ndarray        # (nnodes,) compiled_kind of the rotation, -1 without
+    threshold: np.ndarray   # (nnodes,) singularity threshold of moving rotation parameters, -inf if none
     A0: np.ndarray          # (nnodes, 3, 3) reference section frames
     has_A0: np.ndarray      # (nnodes,) bool: A = A0 R(theta) (else A = R(theta))
     owner_element: np.ndarray  # (nnodes,) element that takes the node's geometric block
@@ -84,12 +85,16 @@ def step_data(system) -> StepData:
     th = np.full(nn, -1, dtype=np.int64)
     al = np.full(nn, -1, dtype=np.int64)
     kind = np.full(nn, -1, dtype=np.int64)
+    threshold = np.full(nn, -np.inf)
     A0 = np.broadcast_to(np.eye(3), (nn, 3, 3)).copy()
     has_A0 = np.zeros(nn, dtype=bool)
     for (m, nodes, pidx, eidx), frames in zip(layout.groups, layout.frames):
         codes[nodes], args[nodes], th[nodes], al[nodes] = m._codes, m._args, m._th, m._al
         if m.rotation is not None:
             kind[nodes] = m.rotation.compiled_kind
+            # nodes whose rotation parameters are all fixed (a clamp) are not watched (as rotation_singularity)
+            moving = (red._free_nodes[nodes][:, m.slices["theta"]] >= 0).any(axis=1)
+            threshold[nodes] = np.where(moving, m.rotation.singularity_threshold, -np.inf)
         if frames is not None:
             A0[nodes], has_A0[nodes] = frames, True
     C, s_ser, u_ser, w_ser = rotation_vector_constants()
@@ -102,7 +107,7 @@ def step_data(system) -> StepData:
         padded=i64(layout.padded_dofs), M_el=np.ascontiguousarray(system.M_el, dtype=float),
         E0=form.E0, H=form.H, cls=i64(form.cls), pairs=i64(form.pairs), index=i64(form.index),
         translation=np.ascontiguousarray(form.translation, dtype=float), Hx=form.Hx,
-        codes=codes, args=args, th=th, al=al, kind=kind, A0=A0, has_A0=has_A0,
+        codes=codes, args=args, th=th, al=al, kind=kind, threshold=threshold, A0=A0, has_A0=has_A0,
         owner_element=i64(red.owner_element), owner_slot=i64(red.owner_slot),
         C=np.ascontiguousarray(C), s_ser=np.ascontiguousarray(s_ser), u_ser=np.ascontiguousarray(u_ser),
         w_ser=np.ascontiguousarray(w_ser))

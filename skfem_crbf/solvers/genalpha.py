@@ -147,6 +147,8 @@ class GeneralizedAlpha:
 
     def advance(self, t_target: float) -> None:
         """Step to ``t_target`` (raises :class:`StepFailure`, keeping the last good state)."""
+        if self._compiled is not None and self._compiled.multistep:
+            return self._advance_compiled(t_target)
         while t_target - self.t > 1e-9 * self.h_nominal:
             h = min(self.h, t_target - self.t)
             if self._step(h):
@@ -231,6 +233,35 @@ class GeneralizedAlpha:
             prev = dq
         self.newton_iterations += it_used
         return False
+
+    def _advance_compiled(self, t_target: float) -> None:
+        """:meth:`advance` in one compiled call (steady loads, no motions: nothing changes between steps)."""
+        from .genalpha_compiled import NONFINITE, SINGULAR, TOO_SMALL, advance_steps
+        c, s = self._compiled, self.system
+        state = np.array([self.q, self.v, self.a, self.qdd])
+        p, pd = s.full(self.q, self.v, 0.0)
+        pdd = np.zeros(p.size)
+        clock = np.array([self.t, self.h, self.h_nominal, self.h_min])
+        counts = np.array([self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
+                           s.force_evaluations, s.tangent_evaluations], dtype=np.int64)
+        c.flags[0] = int(self._rebuild)
+        code = advance_steps(c.data, c.free, state, p, pd, pdd, c.force(0.0), clock, float(t_target),
+                             np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
+                             self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h)
+        self.q, self.v, self.a, self.qdd = (x.copy() for x in state)
+        self.t, self.h = float(clock[0]), float(clock[1])
+        (self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
+         s.force_evaluations, s.tangent_evaluations) = (int(x) for x in counts)
+        self._rebuild = c.rebuild
+        if code == NONFINITE:
+            raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + self.h:.6g} s "
+                              "from a finite state (NaN or inf in the model data or loads)")
+        if code == SINGULAR:
+            check_state(s, self.q, self.t)  # raises with the node and the remedy
+            raise AssertionError("compiled and NumPy singularity checks disagree")  # pragma: no cover
+        if code == TOO_SMALL:
+            raise StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
+                              f"even with step {2.0 * self.h:.3g} s (smallest allowed {self.h_min:.3g} s)")
 
     def _compiled_step(self, h: float) -> bool:
         from .genalpha_compiled import CONVERGED, NONFINITE

@@ -18,10 +18,11 @@ from numba import njit
 
 from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve
 from ..model.step_data import step_data
+from ..kinematics.rotations_numba import singularity_of_kind
 from ..model.step_kernels import system_residual
 
-#: return codes of :func:`newton_step`
-CONVERGED, FAILED, NONFINITE = 0, 1, 2
+#: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL)
+CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL = 0, 1, 2, 3, 4
 
 
 @njit(cache=True)
@@ -110,6 +111,71 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, h, coef, tol, max_iter
     return FAILED, it_used, nres, ntan, nfac
 
 
+@njit(cache=True)
+def _needs_check(d, q, p, free):
+    """True if the accepted state is not finite or a node passed its rotation singularity threshold."""
+    if not np.all(np.isfinite(q)):
+        return True
+    for i in range(free.size):
+        p[free[i]] = q[i]
+    theta = np.empty(3)
+    for k in range(d.kind.size):
+        if d.kind[k] < 0 or d.threshold[k] == -np.inf:
+            continue
+        for i in range(3):
+            j = d.padded[k, d.th[k] + i]
+            theta[i] = p[j]
+        if singularity_of_kind(d.kind[k], theta) < d.threshold[k]:
+            return True
+    return False
+
+
+@njit(cache=True)
+def advance_steps(d, free, state, p, pd, pdd, F, clock, t_target, tols, counts, coef, max_iter, rebuild_rate,
+                  abT, piv, Lc, flags, lu_h):
+    """Steps to ``t_target`` with a constant force and no motions, as ``GeneralizedAlpha.advance`` does.
+
+    ``state`` rows q, q', a, q'' (updated in place), ``clock`` = (t, h,
+    h_nominal, h_min), ``tols`` = (tol, floor, TOL_STEP), ``counts`` =
+    (steps, rejected, iterations, factorisations, good steps since the last
+    cut, residuals, tangents), all updated.  Returns CONVERGED at the
+    target, NONFINITE, SINGULAR (the accepted state needs
+    ``check_state``'s verdict) or TOO_SMALL (half the failed step is below
+    h_min).
+    """
+    out = np.empty_like(state)
+    while t_target - clock[0] > 1e-9 * clock[2]:
+        h = min(clock[1], t_target - clock[0])
+        tol = max(tols[0] * min(1.0, (h / tols[2]) ** 2), tols[1])
+        code, its, nres, ntan, nfac = newton_step(d, free, state[0], state[1], state[2], state[3], p, pd, pdd, F,
+                                                  h, coef, tol, max_iter, rebuild_rate, abT, piv, Lc, flags,
+                                                  lu_h, out)
+        counts[2] += its
+        counts[3] += nfac
+        counts[5] += nres
+        counts[6] += ntan
+        if code == NONFINITE:
+            return NONFINITE
+        if code == CONVERGED:
+            state[:] = out
+            clock[0] = t_target if abs(t_target - clock[0] - h) <= 1e-9 * clock[2] else clock[0] + h
+            counts[0] += 1
+            counts[4] += 1
+            if _needs_check(d, state[0], p, free):
+                return SINGULAR
+            if clock[1] < clock[2] and counts[4] >= 4:
+                clock[1] = min(2.0 * clock[1], clock[2])
+                counts[4] = 0
+        else:
+            counts[1] += 1
+            counts[4] = 0
+            flags[0] = 1
+            clock[1] = 0.5 * h
+            if clock[1] < clock[3]:
+                return TOO_SMALL
+    return CONVERGED
+
+
 class CompiledStep:
     """The arrays and kept factors of one integrator's compiled path."""
 
@@ -125,6 +191,8 @@ class CompiledStep:
         self.coef = np.array(coefficients, dtype=float)
         self.free = np.ascontiguousarray(system.free, dtype=np.int64)
         self._e0 = system.model.e0
+        #: steady loads and no motions: whole intervals run in one call (:func:`advance_steps`)
+        self.multistep = not system.motions and bool(system.loads.steady)
 
     def attempt(self, q, v, a, qdd, t1, h, tol, max_iter, rebuild_rate, rebuild):
         """``(code, iterations, (q, v, a, qdd) or None)`` of one step attempt to time t1."""
@@ -132,7 +200,7 @@ class CompiledStep:
         p, pd = s.full(q, v, t1)  # driven values at t1 (free entries are replaced)
         pdd = s._driven_accelerations(t1)
         pdd = np.zeros(p.size) if pdd is None else pdd
-        F = np.ascontiguousarray(s.external_force(self._e0, t1), dtype=float)
+        F = self.force(t1)
         if rebuild:
             self.flags[0] = 1
         out = np.empty((4, q.size))
@@ -143,6 +211,10 @@ class CompiledStep:
         s.tangent_evaluations += ntan
         self.factorizations = nfac
         return code, its, (tuple(out) if code == CONVERGED else None)
+
+    def force(self, t: float) -> np.ndarray:
+        """The dead loads' ANCF force at time t (it does not depend on the configuration)."""
+        return np.ascontiguousarray(self.system.external_force(self._e0, t), dtype=float)
 
     @property
     def rebuild(self) -> bool:
