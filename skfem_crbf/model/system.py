@@ -270,7 +270,11 @@ class BeamSystem:
         return self.layout.rotation_singularity(self.full(q), self.free) if self._has_rotations else None
 
     def element_rotation_angles(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
-        """Angle (degrees) between the cross-section frames of each element's two nodes."""
+        """Angle (degrees) between the cross-section frames of each element's two nodes.
+
+        The reference form; the run's monitor evaluates the same formula
+        compiled (:func:`skfem_crbf.solvers.monitors.section_turns`).
+        """
         e = self.ancf(q, t)
         names = self.model.elem.dofnames
         E = e.reshape(self.layout.nnodes, -1, 3)
@@ -286,11 +290,11 @@ class BeamSystem:
     # ------------------------------------------------------------ outputs
     def velocities(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """ANCF coordinates and velocities ``e, e' = B p'`` of the whole mesh."""
-        p, pd = self.full(q, v, t)
+        e = self.ancf(q, t)  # evaluates the nodal maps (and their B) of this state, or finds them
+        pd = self.full(q, v, t)[1]
         if self.identity:
-            return p, pd
-        e, Bn, _ = self.layout.evaluate_nodes(p, second=False)
-        return e, np.einsum("kam,km->ka", Bn, self.layout.padded(pd)).ravel()
+            return e, pd
+        return e, np.einsum("kam,km->ka", self._last_ancf[3], self.layout.padded(pd)).ravel()
 
     def ancf_residual(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> np.ndarray:
         """``M e'' + f_int(e) - F_ext(e, t)`` on all ANCF coordinates, with the accelerations of the motion.
@@ -319,12 +323,25 @@ class BeamSystem:
     def energies(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict:
         """Kinetic, strain and load potential energy (gravity, dead forces) and their sum (J)."""
         e, ed = self.velocities(q, v, t)
-        T = 0.5 * float(ed @ (self.M @ ed))
+        # element by element (M is their assembly): about half the time of the sparse product, whose
+        # dispatch dominates at these sizes
+        X = ed[self.model.element_dofs.T]
+        T = 0.5 * float(np.vdot(X, np.matmul(self.M_el, X[:, :, None])))
         U = self.model.strain_energy(e)
         V = self.loads.potential(e, t)
         return {"energy_kinetic": T, "energy_strain": U, "energy_potential": V, "energy_total": T + U + V}
 
     def ancf(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:
-        """ANCF coordinates of the whole mesh from the free coordinates (at time t, for driven nodes)."""
-        p = self.full(q, None, t)
-        return p if self.identity else self.layout.to_ancf(p)
+        """ANCF coordinates of the whole mesh from the free coordinates (at time t, for driven nodes).
+
+        The last state's coordinates and nodal B are kept (a copy is
+        returned): the monitor and the sensors of one output sample ask for
+        them in turn, and :meth:`velocities` maps the velocities with that B.
+        """
+        q = np.asarray(q, dtype=float)
+        last = self.__dict__.get("_last_ancf")
+        if not (last is not None and last[0] == t and last[1].shape == q.shape and (last[1] == q).all()):
+            p = self.full(q, None, t)
+            e, Bn = (p, None) if self.identity else self.layout.evaluate_nodes(p, second=False)[:2]
+            last = self._last_ancf = (t, q.copy(), e, Bn)
+        return last[2].copy()

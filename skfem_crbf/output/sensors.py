@@ -15,9 +15,9 @@ from skfem import CellBasis
 
 from ..model.system import ENERGY_COLUMNS
 
-from ..forces.kernels import deformation_gradient, green_lagrange
 from ..forces.quadrature import build_rule
 from ..kinematics.rotations import rotation_about, skew as skew_matrix
+from .sample_kernels import probe_strain
 
 
 class Sensor(Protocol):
@@ -33,6 +33,23 @@ class Sensor(Protocol):
 AXES = ("x", "y", "z")
 
 
+def _per_model(sensor, model, build):
+    """``build(model)``, once per model: looked up at the first sample, not at every one.
+
+    A sensor may measure several systems in turn (studies reuse them), so
+    the value is kept together with the model it belongs to.
+    """
+    cached = sensor.__dict__.get("_cached")
+    if cached is None or cached[0] is not model:
+        cached = sensor._cached = (model, build(model))
+    return cached[1]
+
+
+def _node_index(sensor, model) -> int:
+    """Mesh index of the sensor's node (``model.nodes`` checks it, and costs more than a sample)."""
+    return _per_model(sensor, model, lambda m: int(m.nodes(sensor.node)[0]))
+
+
 class NodePosition:
     """Position r of a node (m), columns ``<name>_x``, ``<name>_y``, ``<name>_z``."""
 
@@ -45,8 +62,7 @@ class NodePosition:
         return {f"{self.name}_{a}": self.unit for a in AXES}
 
     def _position(self, system, q, t):
-        model = system.model
-        return model.node_position(system.ancf(q, t), model.nodes(self.node)[0])
+        return system.model.node_position(system.ancf(q, t), _node_index(self, system.model))
 
     def measure(self, system, q, v, t) -> dict[str, float]:
         return dict(zip(self.columns(), self._position(system, q, t)))
@@ -57,7 +73,7 @@ class NodeDisplacement(NodePosition):
 
     def measure(self, system, q, v, t) -> dict[str, float]:
         model = system.model
-        u = self._position(system, q, t) - model.node_position(model.e0, model.nodes(self.node)[0])
+        u = self._position(system, q, t) - model.node_position(model.e0, _node_index(self, model))
         return dict(zip(self.columns(), u))
 
 
@@ -95,7 +111,7 @@ class RotatingFrameDisplacement:
 
     def measure(self, system, q, v, t) -> dict[str, float]:
         model = system.model
-        k = model.nodes(self.node)[0]
+        k = _node_index(self, model)
         R = rotation_about(self.K, float(self.angle(t)))
         x = model.node_position(system.ancf(q, t), k) - self.center
         u = R.T @ x - (model.node_position(model.e0, k) - self.center)
@@ -116,9 +132,9 @@ class NodeRotation:
     def columns(self) -> dict[str, str]:
         return {f"{self.name}_{a}": "rad" for a in AXES}
 
-    def _frame(self, model, e):
+    def _frame(self, model, e, k):
         names = model.elem.dofnames
-        E = np.asarray(e).reshape(model.layout.nnodes, -1, 3)[model.nodes(self.node)[0]]
+        E = np.asarray(e).reshape(model.layout.nnodes, -1, 3)[k]
         a2, a3 = E[names.index("r_y")], E[names.index("r_z")]
         a2 = a2 / np.linalg.norm(a2)
         a3 = a3 - (a3 @ a2) * a2
@@ -128,8 +144,13 @@ class NodeRotation:
     def measure(self, system, q, v, t) -> dict[str, float]:
         from scipy.spatial.transform import Rotation
         model = system.model
-        R = self._frame(model, system.ancf(q, t)) @ self._frame(model, model.e0).T
+        k, A0 = _per_model(self, model, self._reference)
+        R = self._frame(model, system.ancf(q, t), k) @ A0.T
         return dict(zip(self.columns(), Rotation.from_matrix(R).as_rotvec()))
+
+    def _reference(self, model):
+        k = int(model.nodes(self.node)[0])
+        return k, self._frame(model, model.e0, k)
 
 
 class JointReaction:
@@ -148,7 +169,7 @@ class JointReaction:
         return {f"{self.name}_{a}": "N" for a in AXES}
 
     def measure(self, system, q, v, t) -> dict[str, float]:
-        k = system.model.nodes(self.node)[0] * system.model.layout.ne
+        k = _node_index(self, system.model) * system.model.layout.ne
         return dict(zip(self.columns(), system.ancf_residual(q, v, t)[k:k + 3]))
 
 
@@ -161,16 +182,13 @@ class Strain:
 
     def __init__(self, s: float, y: float = 0.0, z: float = 0.0, prefix: str = "eps"):
         self.s, self.y, self.z, self.prefix = float(s), float(y), float(z), str(prefix)
-        self._model = self._probe = None
 
     def columns(self) -> dict[str, str]:
         return {f"{self.prefix}_{c}": "-" for c in ("xx", "xy", "xz")}
 
     def measure(self, system, q, v, t) -> dict[str, float]:
-        if self._model is not system.model:  # built on first use, for the model it measures
-            self._model = system.model
-            self._probe = StrainProbe(system.model, self.s, self.y, self.z)
-        eps = self._probe.strain(system.ancf(q, t))
+        probe = _per_model(self, system.model, lambda m: StrainProbe(m, self.s, self.y, self.z))
+        eps = probe.strain(system.ancf(q, t))
         return dict(zip(self.columns(), (eps[0], 0.5 * eps[3], 0.5 * eps[4])))
 
 
@@ -226,11 +244,9 @@ class StrainProbe:
             g.append(build_rule(basis, E0[[el]], [y], [z], [1.0], model.material.D()).g)
         self.elements = elems
         self.s, self.y, self.z = float(s), float(y), float(z)
-        self._g = np.concatenate(g, axis=0)  # (k, 1, nsh, 3)
-        self._element_dofs = model.element_dofs[:, elems]
+        self._g = np.ascontiguousarray(np.concatenate(g, axis=0))  # (k, 1, nsh, 3)
+        self._element_dofs = np.ascontiguousarray(model.element_dofs[:, elems], dtype=np.int64)
 
     def strain(self, e: np.ndarray) -> np.ndarray:
         """Voigt Green-Lagrange strain ``[xx, yy, zz, 2xy, 2xz, 2yz]`` of ANCF state ``e``."""
-        n, k = self._element_dofs.shape
-        E = e[self._element_dofs].reshape(n // 3, 3, k).transpose(2, 1, 0)
-        return green_lagrange(deformation_gradient(E, self._g))[:, 0].mean(axis=0)
+        return probe_strain(e, self._element_dofs, self._g)

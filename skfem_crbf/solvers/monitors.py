@@ -4,6 +4,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from numba import njit
 
 from .errors import RotationSingularityError, StepFailure
 
@@ -50,15 +51,17 @@ class ElementRotationMonitor:
         self.warn = bool(warn)
         self.worst = (-1.0, -1, 0.0)  # angle, element, time
         self.warned = False
+        self._topology = _topology(system)
 
     def __call__(self, q: np.ndarray, t: float) -> None:
-        ang = self.system.element_rotation_angles(q, t)
+        ang = _turns(self.system.ancf(q, t), *self._topology)
         el = int(np.argmax(ang))
-        if ang[el] > self.worst[0]:
-            self.worst = (float(ang[el]), el, float(t))
-        if self.warn and not self.warned and ang[el] > self.limit_deg:
+        worst = float(ang[el])
+        if worst > self.worst[0]:
+            self.worst = (worst, el, float(t))
+        if self.warn and not self.warned and worst > self.limit_deg:
             self.warned = True
-            warnings.warn(f"element {el} turns its cross-section by {ang[el]:.1f} degrees between its nodes "
+            warnings.warn(f"element {el} turns its cross-section by {worst:.1f} degrees between its nodes "
                           f"at t = {t:.4g} s, more than {self.limit_deg:g}: the interpolated section vectors "
                           "lose accuracy, refine the mesh (the run's worst element is in its stats)",
                           RuntimeWarning, stacklevel=3)
@@ -68,3 +71,51 @@ class ElementRotationMonitor:
         angle, el, t = self.worst
         return {"max_element_rotation_deg": angle, "max_element_rotation_element": el,
                 "max_element_rotation_t": t}
+
+
+def section_turns(system, e: np.ndarray) -> np.ndarray:
+    """Angle (degrees) between the cross-section frames of each element's two nodes, at ANCF state ``e``.
+
+    The compiled form of :meth:`~skfem_crbf.model.system.BeamSystem.element_rotation_angles`
+    (same frames, same formula): the monitor runs at every output sample,
+    where the NumPy form's two dozen small array operations cost more than
+    a step of a fine mesh.
+    """
+    return _turns(e, *_topology(system))
+
+
+def _topology(system) -> tuple:
+    """Node count, the slots of r_y and r_z in a node's vectors, each element's two nodes."""
+    model = system.model
+    names = model.elem.dofnames
+    t0, t1 = np.ascontiguousarray(model.beam.mesh.t[:2], dtype=np.int64)
+    return model.layout.nnodes, names.index("r_y"), names.index("r_z"), t0, t1
+
+
+def _turns(e, nnodes, iy, iz, t0, t1):
+    out = np.empty(t0.size)
+    _section_turns(np.ascontiguousarray(e, dtype=float).reshape(nnodes, -1, 3), iy, iz, t0, t1, out)
+    return out
+
+
+@njit(cache=True)
+def _section_turns(E, iy, iz, t0, t1, out):
+    A = np.empty((E.shape[0], 3, 3))  # every node's frame once (a node has two elements)
+    for k in range(A.shape[0]):
+        x0, x1, x2 = E[k, iy, 0], E[k, iy, 1], E[k, iy, 2]
+        n = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+        x0, x1, x2 = x0 / n, x1 / n, x2 / n
+        y0, y1, y2 = E[k, iz, 0], E[k, iz, 1], E[k, iz, 2]
+        d = y0 * x0 + y1 * x1 + y2 * x2
+        y0, y1, y2 = y0 - d * x0, y1 - d * x1, y2 - d * x2
+        n = np.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        y0, y1, y2 = y0 / n, y1 / n, y2 / n
+        A[k, 0, 0], A[k, 1, 0], A[k, 2, 0] = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
+        A[k, 0, 1], A[k, 1, 1], A[k, 2, 1] = x0, x1, x2
+        A[k, 0, 2], A[k, 1, 2], A[k, 2, 2] = y0, y1, y2
+    for el in range(t0.size):
+        c = 0.0  # trace(A0^T A1) = 1 + 2 cos(angle)
+        for i in range(3):
+            for j in range(3):
+                c += A[t0[el], i, j] * A[t1[el], i, j]
+        out[el] = np.degrees(np.arccos(min(max((c - 1.0) / 2.0, -1.0), 1.0)))
