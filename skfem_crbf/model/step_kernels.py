@@ -178,33 +178,54 @@ def system_residual(d, p, pd, pdd, F, tangent, bp, gp, r, abT):
                     acc += h * (bp * Pdd[k, n] + 2.0 * gp * Pd[k, n])
                     G[k, m, n] += Rb * h
                 HX[k, a, m] = acc
+    # B and HX are mostly zeros (copied blocks, three rotation columns): products over their entries only
+    nzB, cntB = _nonzeros(B)
+    nzH, cntH = _nonzeros(HX)
     T = np.empty((ne2, 2 * s))
     S = np.empty((2 * s, 2 * s))
     for el in range(nel):
-        for i in range(ne2):
-            for j in range(ne2):
-                A[i, j] = M_el[el, i, j] + bp * K[el, i, j]
-        for i in range(ne2):
-            for b in range(2):
-                k = t[b, el]
-                for c in range(s):
-                    acc = 0.0
-                    for a in range(ne):
-                        acc += A[i, b * ne + a] * B[k, a, c] + M_el[el, i, b * ne + a] * HX[k, a, c]
-                    T[i, b * s + c] = acc
+        T[:, :] = 0.0
+        for b in range(2):
+            k, o = t[b, el], b * ne
+            for z in range(cntB[k]):
+                a, c = nzB[k, z, 0], nzB[k, z, 1]
+                w = B[k, a, c]
+                for i in range(ne2):
+                    T[i, b * s + c] += (M_el[el, i, o + a] + bp * K[el, i, o + a]) * w
+            for z in range(cntH[k]):
+                a, c = nzH[k, z, 0], nzH[k, z, 1]
+                w = HX[k, a, c]
+                for i in range(ne2):
+                    T[i, b * s + c] += M_el[el, i, o + a] * w
+        S[:, :] = 0.0
         for b in range(2):
             k = t[b, el]
-            for rr in range(s):
+            for z in range(cntB[k]):
+                a, rr = nzB[k, z, 0], nzB[k, z, 1]
+                w = B[k, a, rr]
+                Srow, Trow = S[b * s + rr], T[b * ne + a]
                 for c in range(2 * s):
-                    acc = 0.0
-                    for a in range(ne):
-                        acc += B[k, a, rr] * T[b * ne + a, c]
-                    S[b * s + rr, c] = acc
+                    Srow[c] += w * Trow[c]
             if d.owner_element[k] == el and d.owner_slot[k] == b:
                 for rr in range(s):
                     for c in range(s):
                         S[b * s + rr, b * s + c] += G[k, rr, c]
         _scatter(eslots[el], S, abT, kv)
+
+
+@njit(cache=True)
+def _nonzeros(X):
+    """Positions (nnodes, ne s, 2) and counts of the nonzero entries of node blocks X (nnodes, ne, s)."""
+    nn, ne, s = X.shape
+    nz = np.empty((nn, ne * s, 2), dtype=np.int64)
+    cnt = np.zeros(nn, dtype=np.int64)
+    for k in range(nn):
+        for a in range(ne):
+            for c in range(s):
+                if X[k, a, c] != 0.0:
+                    nz[k, cnt[k], 0], nz[k, cnt[k], 1] = a, c
+                    cnt[k] += 1
+    return nz, cnt
 
 
 @njit(cache=True)
