@@ -4,8 +4,9 @@
 
 For every element on the thin pendulum (55 elements, h = 5 ms, 2 s: the
 issue's acceptance case, and 5 elements for the fixed per-step cost), the
-spin-up (8 ANCF24 and 8 CRBF18, 1 ms, 10 s) and the double pendulum (8
-ANCF24 per member, 2 ms, 2 s): wall time of ``simulate`` with
+spin-up (8 ANCF24 and 8 CRBF18, 1 ms, 10 s), the flying spaghetti (16
+ANCF24 and 16 CRBF18, 10 ms, 15 s: a dead moment and force, time-scaled)
+and the double pendulum (8 ANCF24 per member, 2 ms, 2 s): wall time of ``simulate`` with
 ``compiled=False`` and ``compiled=True`` (the default), best of
 ``--repeats`` runs taken alternately, the step, Newton-iteration and
 factorisation counts of both (they must agree), the largest difference of
@@ -48,6 +49,14 @@ def spin_up_case(element: str, t_end: float):
     return f"spin-up, 8 {element}, 1 ms, {t_end:g} s", run
 
 
+def spaghetti_case(element: str):
+    fs = _example("flying_spaghetti")
+
+    def run(compiled: bool):
+        return fs.flying_spaghetti(element, 16, 0.01, t_end=15.0, compiled=compiled)[1]
+    return f"flying spaghetti, 16 {element}, 10 ms, 15 s", run
+
+
 def double_pendulum_case():
     dp = _example("double_pendulum")
 
@@ -82,7 +91,7 @@ def main(argv=None) -> dict:
     repeats = 1 if args.quick else args.repeats
     cases = [pendulum_case(e, 55, 5e-3) for e in ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")]
     cases += [pendulum_case("ancf24", 5, 5e-3), spin_up_case("ancf24", 10.0), spin_up_case("crbf18", 10.0),
-              double_pendulum_case()]
+              spaghetti_case("ancf24"), spaghetti_case("crbf18"), double_pendulum_case()]
     rows, out = [], {}
     for name, run in cases:
         res = measure(run, repeats)

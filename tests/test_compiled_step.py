@@ -10,7 +10,8 @@ import pytest
 from scipy.linalg import lapack
 
 from skfem_crbf import BeamModel, BeamSystem, Material, gravity, simulate
-from skfem_crbf.forces.loads import nodal_moment
+from skfem_crbf.forces.follower import follower_force
+from skfem_crbf.forces.loads import nodal_moment, point_load, scaled
 from skfem_crbf.forces.time_functions import SpinUp
 from skfem_crbf.kinematics.geometry import arc_beam, join_beams, straight_beam
 from skfem_crbf.kinematics.joints import Joint
@@ -18,7 +19,7 @@ from skfem_crbf.model.band_lu import band_cholesky, band_lu, band_solve, band_st
 from skfem_crbf.model.bodies import tip_body
 from skfem_crbf.model.linalg import band_to_dense
 from skfem_crbf.model.motion import RigidRotation
-from skfem_crbf.model.step_data import compiled_support, step_data
+from skfem_crbf.model.step_data import compiled_support, split_loads, step_data
 from skfem_crbf.model.step_kernels import system_residual
 from skfem_crbf.output.sensors import NodePosition
 from skfem_crbf.scenes.paper import pendulum_system
@@ -92,7 +93,10 @@ def _compare_residual(system, seed=0, t=0.37):
     pdd = np.zeros(p.size) if pdd is None else pdd
     pdd[system.free] = qdd
     r, abT = np.empty(system.n), np.zeros((system.n, 2 * d.kl + d.ku + 1))
-    system_residual(d, p, pd, pdd, system.external_force(system.model.e0, t), True, bp, gp, r, abT)
+    dead, node, _ = split_loads(system.loads)
+    F = sum((np.prod([f(t) for f in fs]) * x.force(system.model.e0, t) for x, fs in dead), np.zeros(system.model.n_e))
+    scale = np.array([np.prod([f(t) for f in fs]) for _, fs in node])
+    system_residual(d, p, pd, pdd, F, scale, True, bp, gp, r, abT)
     S_ref = band_to_dense(ab, system.assembler.kl, system.assembler.ku)
     S = band_to_dense(abT.T, d.kl, d.ku)
     return (np.abs(r - r_ref).max() / np.abs(r_ref).max(), np.abs(S - S_ref).max() / np.abs(S_ref).max())
@@ -141,17 +145,59 @@ def test_trajectory_equals_numpy_path(element, rotation):
     assert np.abs(a.q - b.q).max() < 1e-10 * max(1.0, np.abs(a.q).max())
 
 
+def _node_load_system(element, rotation=None):
+    """A clamped beam with a dead moment, a follower moment and a time-scaled follower force."""
+    m = BeamModel(straight_beam(1.0, 4, 0.05, 0.04), element, Material(2e8, 0.3, 7800.0), "ecm",
+                  **({"rotation": rotation} if rotation else {}))
+    loads = (nodal_moment(m, 4, (30.0, -20.0, 50.0)) + nodal_moment(m, 2, (5.0, 10.0, -8.0), follower=True)
+             + scaled(follower_force(m, 4, (100.0, -40.0, 70.0)), lambda t: 1.0 + t * t)
+             + scaled(point_load(m, 3, (0.0, -50.0, 0.0)), lambda t: np.sin(3.0 * t)))
+    return BeamSystem(m, m.clamp(0), loads=loads)
+
+
+@pytest.mark.parametrize("element, rotation", [CASES[0], CASES[1], CASES[2], CASES[5], CASES[7]])
+def test_residual_equal_numpy_with_moments_and_follower_forces(element, rotation):
+    """Nodal moments (dead, follower) and a time-scaled follower force: r and S to 1e-13."""
+    dr, dS = _compare_residual(_node_load_system(element, rotation), seed=4, t=0.8)
+    assert dr < 1e-13 and dS < 1e-13
+
+
+def test_trajectory_with_moments_equals_numpy_path():
+    """0.2 s under moments and follower forces: same counts, states to 1e-10 m."""
+    runs = {}
+    for compiled in (False, True):
+        s = _node_load_system("crbf18", "rotation_vector")
+        runs[compiled] = simulate(s, 0.2, 0.01, "genalpha", h=2e-3, compiled=compiled, rotation_warning=False,
+                                  sensors=[NodePosition(4, "tip")])
+    a, b = runs[False], runs[True]
+    assert a.stats["newton_iterations"] == b.stats["newton_iterations"] and a.stats["steps"] == b.stats["steps"]
+    assert np.abs(a.q - b.q).max() < 1e-10
+
+
 def test_compiled_option_and_reason():
     s = pendulum_system("ancf24", 3, "thin")
     assert GeneralizedAlpha(s, *s.initial_state()).compiled
     assert not GeneralizedAlpha(s, *s.initial_state(), compiled=False).compiled
     m = s.model
+
+    class Spring:  # a configuration-dependent load without a compiled form
+        dead, steady = False, True
+
+        def force(self, e, t=0.0):
+            return -1e3 * (e - m.e0)
+
+        def stiffness(self, e, t=0.0):
+            import scipy.sparse as sp
+            return -1e3 * sp.identity(e.size, format="csr")
+
+    other = BeamSystem(m, m.spherical_joint(0), loads=Spring())
+    assert "has no compiled form" in compiled_support(other)
+    integ = GeneralizedAlpha(other, *other.initial_state())
+    assert not integ.compiled and "compiled_record" in integ.compiled_reason
+    with pytest.raises(ValueError, match="compiled=True: the load .* depends on the configuration"):
+        GeneralizedAlpha(other, *other.initial_state(), compiled=True)
     moment = BeamSystem(m, m.spherical_joint(0), loads=nodal_moment(m, 3, (0.0, 0.0, 1.0)))
-    assert "depends on the configuration" in compiled_support(moment)
-    integ = GeneralizedAlpha(moment, *moment.initial_state())
-    assert not integ.compiled and "nodal moment" in integ.compiled_reason
-    with pytest.raises(ValueError, match="compiled=True: a load depends on the configuration"):
-        GeneralizedAlpha(moment, *moment.initial_state(), compiled=True)
+    assert GeneralizedAlpha(moment, *moment.initial_state()).compiled
     with pytest.raises(ValueError, match="compiled must be"):
         GeneralizedAlpha(s, *s.initial_state(), compiled="yes")
 
@@ -164,8 +210,9 @@ def test_nonfinite_load_stops_the_compiled_step_at_once():
     integ = GeneralizedAlpha(s, *s.initial_state(), h=5e-3)
     integ.advance(0.05)
     steps, q = integ.steps, integ.q.copy()
-    s._F_steady = s._F_steady.copy()
-    s._F_steady[s.free[5]] = np.nan  # a free coordinate: the residual, not the matrix
+    c = integ._compiled
+    c._F_steady = c._F_steady.copy()
+    c._F_steady[s.free[5]] = np.nan  # a free coordinate: the residual, not the matrix
     with pytest.raises(StepFailure, match="non-finite generalized forces"):
         integ.advance(0.1)
     assert integ.steps == steps and integ.rejected_steps == 0

@@ -26,7 +26,7 @@ import scipy.sparse as sp
 from ..kinematics.geometry import finite_vector
 from ..kinematics.rotations import skew
 from .kernels import body_force
-from .loads import AffineLoad, LoadSum, _node_offset
+from .loads import AffineLoad, LoadSum, _node_offset, _offsets
 
 
 class FollowerForce:
@@ -44,6 +44,11 @@ class FollowerForce:
         self.local = np.linalg.solve(A0, force)  # the components it keeps (A0 orthonormal for straight and arc beams)
         self.dead = False
         self.steady = True
+        self._record = (1, k // model.layout.ne, _offsets(names), self.local, True)
+
+    def compiled_record(self):
+        """``(kind, node, offsets, vector, follower)`` for the compiled step (:mod:`skfem_crbf.forces.node_loads_numba`)."""
+        return self._record
 
     def force(self, e, t=0.0):
         e = np.asarray(e)

@@ -135,6 +135,11 @@ def scaled(load: Load, fn: Callable[[float], float]) -> TimeScaled:
     return TimeScaled(load, fn)
 
 
+def _offsets(names) -> np.ndarray:
+    """Offsets of r, r_y and r_z within a node's ANCF coordinates."""
+    return np.array([3 * names.index(kind) for kind in ("r", "r_y", "r_z")], dtype=np.int64)
+
+
 def _node_offset(model, node) -> int:
     nodes = model.nodes(node)
     if nodes.size != 1:
@@ -193,6 +198,12 @@ class NodalMoment:
         self.local = np.linalg.solve(A0, moment)  # section components in the reference
         self.dead = False
         self.steady = True
+        self._record = (0, k // model.layout.ne, _offsets(names), self.local if self.follower else self.moment,
+                        self.follower)
+
+    def compiled_record(self):
+        """``(kind, node, offsets, vector, follower)`` for the compiled step (:mod:`skfem_crbf.forces.node_loads_numba`)."""
+        return self._record
 
     def _state(self, e):
         a2, a3 = (np.asarray(e)[i] for i in self.idx)

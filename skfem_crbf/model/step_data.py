@@ -48,6 +48,11 @@ class StepData(NamedTuple):
     has_A0: np.ndarray      # (nnodes,) bool: A = A0 R(theta) (else A = R(theta))
     owner_element: np.ndarray  # (nnodes,) element that takes the node's geometric block
     owner_slot: np.ndarray     # (nnodes,) 0 or 1: which of its nodes
+    nl_kind: np.ndarray     # (L,) node-local loads (skfem_crbf.forces.node_loads_numba): kind
+    nl_node: np.ndarray     # (L,) node
+    nl_off: np.ndarray      # (L, 3) offsets of r, r_y, r_z in the node's ANCF coordinates
+    nl_vec: np.ndarray      # (L, 3) moment or force (components)
+    nl_follow: np.ndarray   # (L,) bool: a follower moment
     C: np.ndarray           # rotation vector constants (skfem_crbf.kinematics.rotations_numba)
     s_ser: np.ndarray
     u_ser: np.ndarray
@@ -62,13 +67,35 @@ def compiled_support(system) -> str | None:
     model = system.model
     if model.form is None:
         return "the model uses the point-by-point kernel (kernel='points'); the compiled step needs the Gram form"
-    if not system.loads.dead:
-        return ("a load depends on the configuration (a nodal moment or a follower force); the compiled step "
-                "takes dead loads only")
+    odd = split_loads(system.loads)[2]
+    if odd:
+        return (f"the load {odd[0]!r} depends on the configuration and has no compiled form (compiled_record); "
+                "the compiled step takes dead loads, nodal moments and follower forces")
     for m in system.layout.maps:
         if m.rotation is not None and getattr(m.rotation, "compiled_kind", None) not in (0, 1):
             return f"the rotation parametrisation {m.rotation.name!r} has no compiled kernel (compiled_kind)"
     return None
+
+
+def split_loads(load, factors=()):
+    """``(dead, node, other)``: the dead loads and the node-local loads with compiled forms, each with the
+    time functions that scale it (``(load, factors)``), and the rest.
+
+    The compiled step evaluates the dead loads' force once per step (it
+    does not change during the iterations) and the node-local ones in each
+    iteration, scaled by the product of their factors at the step's time.
+    """
+    from ..forces.loads import LoadSum, TimeScaled
+    if getattr(load, "dead", False):
+        return [(load, factors)], [], []
+    if isinstance(load, LoadSum):
+        parts = [split_loads(x, factors) for x in load.loads]
+        return tuple(sum((p[i] for p in parts), []) for i in range(3))
+    if isinstance(load, TimeScaled):
+        return split_loads(load.load, factors + (load._factor,))
+    if hasattr(load, "compiled_record"):
+        return [], [(load, factors)], []
+    return [], [], [load]
 
 
 def step_data(system) -> StepData:
@@ -98,6 +125,8 @@ def step_data(system) -> StepData:
         if frames is not None:
             A0[nodes], has_A0[nodes] = frames, True
     C, s_ser, u_ser, w_ser = rotation_vector_constants()
+    records = [x.compiled_record() for x, _ in split_loads(system.loads)[1]]
+    nl = len(records)
     i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
     return StepData(
         identity=bool(layout.is_identity), n=int(system.n), kl=int(red.assembler.kl), ku=int(red.assembler.ku),
@@ -109,5 +138,9 @@ def step_data(system) -> StepData:
         translation=np.ascontiguousarray(form.translation, dtype=float), Hx=form.Hx,
         codes=codes, args=args, th=th, al=al, kind=kind, threshold=threshold, A0=A0, has_A0=has_A0,
         owner_element=i64(red.owner_element), owner_slot=i64(red.owner_slot),
+        nl_kind=np.array([r[0] for r in records], dtype=np.int64), nl_node=np.array([r[1] for r in records], dtype=np.int64),
+        nl_off=np.array([r[2] for r in records], dtype=np.int64).reshape(nl, 3),
+        nl_vec=np.array([r[3] for r in records], dtype=float).reshape(nl, 3),
+        nl_follow=np.array([r[4] for r in records], dtype=np.bool_),
         C=np.ascontiguousarray(C), s_ser=np.ascontiguousarray(s_ser), u_ser=np.ascontiguousarray(u_ser),
         w_ser=np.ascontiguousarray(w_ser))

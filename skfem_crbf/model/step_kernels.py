@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from ..forces.gram import _FAST, _forces, _forces_and_tangent
+from ..forces.node_loads_numba import node_load
 from ..kinematics.layout import hessian_quadratic
 from ..kinematics.maps import fill_node
 from ..kinematics.rotations_numba import derivatives_of_kind
@@ -109,12 +110,13 @@ def _element_forces(d, e, tangent):
 
 
 @njit(cache=True, fastmath=_FAST)
-def system_residual(d, p, pd, pdd, F, tangent, bp, gp, r, abT):
+def system_residual(d, p, pd, pdd, F, nl_scale, tangent, bp, gp, r, abT):
     """Residual ``r`` (n,) and, with ``tangent``, the iteration matrix into ``abT`` (see :mod:`skfem_crbf.model.band_lu`).
 
     ``p, pd, pdd`` are all reduced coordinates, velocities and accelerations
-    (free and driven), ``F`` the external ANCF force.  Returns nothing;
-    ``r`` and ``abT`` are overwritten.
+    (free and driven), ``F`` the dead loads' ANCF force, ``nl_scale`` the
+    time factors of the node-local loads of ``d``.  Returns nothing; ``r``
+    and ``abT`` are overwritten.
     """
     # numba does not hoist named-tuple fields out of loops: bind them once
     M_el, edofs, eslots, slots, t = d.M_el, d.edofs, d.eslots, d.slots, d.t
@@ -140,6 +142,7 @@ def system_residual(d, p, pd, pdd, F, tangent, bp, gp, r, abT):
             for j in range(ne2):
                 acc += M_el[el, i, j] * x[j]
             R[edofs[el, i]] += acc
+    NB, loaded = _node_loads(d, e, nl_scale, tangent, bp, R, nn, ne)
     r[:] = 0.0
     for k in range(nn):
         for m in range(s):
@@ -163,6 +166,12 @@ def system_residual(d, p, pd, pdd, F, tangent, bp, gp, r, abT):
             for i in range(ne2):
                 for j in range(ne2):
                     A[i, j] = M_el[el, i, j] + bp * K[el, i, j]
+            for b in range(2):
+                k = t[b, el]
+                if loaded[k] and d.owner_element[k] == el and d.owner_slot[k] == b:
+                    for i in range(ne):
+                        for j in range(ne):
+                            A[b * ne + i, b * ne + j] += NB[k, i, j]
             _scatter(eslots[el], A, abT, kv)
         return
     # mass times d(B q'' + gamma)/dq, dq' (node level), and the geometric blocks sum_i beta_p R_i d2e_i/dp2
@@ -178,6 +187,14 @@ def system_residual(d, p, pd, pdd, F, tangent, bp, gp, r, abT):
                     acc += h * (bp * Pdd[k, n] + 2.0 * gp * Pd[k, n])
                     G[k, m, n] += Rb * h
                 HX[k, a, m] = acc
+        if loaded[k]:  # the loads' stiffness mapped, B^T (-beta_p dQ/de) B
+            for m in range(s):
+                for n in range(s):
+                    acc = 0.0
+                    for a in range(ne):
+                        for c in range(ne):
+                            acc += B[k, a, m] * NB[k, a, c] * B[k, c, n]
+                    G[k, m, n] += acc
     # B and HX are mostly zeros (copied blocks, three rotation columns): products over their entries only
     nzB, cntB = _nonzeros(B)
     nzH, cntH = _nonzeros(HX)
@@ -211,6 +228,31 @@ def system_residual(d, p, pd, pdd, F, tangent, bp, gp, r, abT):
                     for c in range(s):
                         S[b * s + rr, b * s + c] += G[k, rr, c]
         _scatter(eslots[el], S, abT, kv)
+
+
+@njit(cache=True)
+def _node_loads(d, e, nl_scale, tangent, bp, R, nn, ne):
+    """Subtract the node-local loads' forces from R; their ``-beta_p dQ/de`` node blocks and which nodes have one."""
+    NB = np.zeros((nn if tangent else 1, ne, ne))
+    loaded = np.zeros(nn, dtype=np.bool_)
+    x, Q, dQ = np.empty(9), np.empty(9), np.empty((9, 9))
+    for l in range(d.nl_kind.size):
+        k, off = d.nl_node[l], d.nl_off[l]
+        for b in range(3):
+            for i in range(3):
+                x[3 * b + i] = e[k * ne + off[b] + i]
+        node_load(d.nl_kind[l], x, d.nl_vec[l], d.nl_follow[l], nl_scale[l], Q, dQ, tangent)
+        for b in range(3):
+            for i in range(3):
+                R[k * ne + off[b] + i] -= Q[3 * b + i]
+        if tangent:
+            loaded[k] = True
+            for b in range(3):
+                for c in range(3):
+                    for i in range(3):
+                        for j in range(3):
+                            NB[k, off[b] + i, off[c] + j] -= bp * dQ[3 * b + i, 3 * c + j]
+    return NB, loaded
 
 
 @njit(cache=True)

@@ -245,7 +245,7 @@ class GeneralizedAlpha:
         counts = np.array([self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
                            s.force_evaluations, s.tangent_evaluations], dtype=np.int64)
         c.flags[0] = int(self._rebuild)
-        code = advance_steps(c.data, c.free, state, p, pd, pdd, c.force(0.0), clock, float(t_target),
+        code = advance_steps(c.data, c.free, state, p, pd, pdd, c.force(0.0), c.scales(0.0), clock, float(t_target),
                              np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
                              self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h)
         self.q, self.v, self.a, self.qdd = (x.copy() for x in state)

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve
-from ..model.step_data import step_data
+from ..model.step_data import split_loads, step_data
 from ..kinematics.rotations_numba import singularity_of_kind
 from ..model.step_kernels import system_residual
 
@@ -26,7 +26,7 @@ CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL = 0, 1, 2, 3, 4
 
 
 @njit(cache=True)
-def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, h, coef, tol, max_iter, rebuild_rate,
+def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol, max_iter, rebuild_rate,
                 abT, piv, Lc, flags, lu_h, out):
     """One generalized-alpha step attempt of size h (see ``GeneralizedAlpha._step``).
 
@@ -65,7 +65,7 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, h, coef, tol, max_iter
         for i in range(n):
             p[free[i]], pd[free[i]], pdd[free[i]] = q[i], v[i], qdd[i]
         if flags[0]:
-            system_residual(d, p, pd, pdd, F, True, bp, gp, r, abT)
+            system_residual(d, p, pd, pdd, F, nl_scale, True, bp, gp, r, abT)
             ntan += 1
             if not np.all(np.isfinite(abT)):
                 break  # as a singular matrix: halve the step
@@ -78,7 +78,7 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, h, coef, tol, max_iter
                 break
             fresh, prev = True, -1.0
         else:
-            system_residual(d, p, pd, pdd, F, False, bp, gp, r, abT)
+            system_residual(d, p, pd, pdd, F, nl_scale, False, bp, gp, r, abT)
             nres += 1
         if not np.all(np.isfinite(r)):
             return NONFINITE, it, nres, ntan, nfac
@@ -131,7 +131,7 @@ def _needs_check(d, q, p, free):
 
 
 @njit(cache=True)
-def advance_steps(d, free, state, p, pd, pdd, F, clock, t_target, tols, counts, coef, max_iter, rebuild_rate,
+def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols, counts, coef, max_iter, rebuild_rate,
                   abT, piv, Lc, flags, lu_h):
     """Steps to ``t_target`` with a constant force and no motions, as ``GeneralizedAlpha.advance`` does.
 
@@ -148,7 +148,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, clock, t_target, tols, counts, 
         h = min(clock[1], t_target - clock[0])
         tol = max(tols[0] * min(1.0, (h / tols[2]) ** 2), tols[1])
         code, its, nres, ntan, nfac = newton_step(d, free, state[0], state[1], state[2], state[3], p, pd, pdd, F,
-                                                  h, coef, tol, max_iter, rebuild_rate, abT, piv, Lc, flags,
+                                                  nl_scale, h, coef, tol, max_iter, rebuild_rate, abT, piv, Lc, flags,
                                                   lu_h, out)
         counts[2] += its
         counts[3] += nfac
@@ -191,6 +191,10 @@ class CompiledStep:
         self.coef = np.array(coefficients, dtype=float)
         self.free = np.ascontiguousarray(system.free, dtype=np.int64)
         self._e0 = system.model.e0
+        self._dead, self._node, _ = split_loads(system.loads)
+        self._F_steady = None
+        if all(getattr(x, "steady", False) and not fs for x, fs in self._dead):
+            self._F_steady = self.force(0.0)
         #: steady loads and no motions: whole intervals run in one call (:func:`advance_steps`)
         self.multistep = not system.motions and bool(system.loads.steady)
 
@@ -200,11 +204,11 @@ class CompiledStep:
         p, pd = s.full(q, v, t1)  # driven values at t1 (free entries are replaced)
         pdd = s._driven_accelerations(t1)
         pdd = np.zeros(p.size) if pdd is None else pdd
-        F = self.force(t1)
+        F, nl_scale = self.force(t1), self.scales(t1)
         if rebuild:
             self.flags[0] = 1
         out = np.empty((4, q.size))
-        code, its, nres, ntan, nfac = newton_step(self.data, self.free, q, v, a, qdd, p, pd, pdd, F, h,
+        code, its, nres, ntan, nfac = newton_step(self.data, self.free, q, v, a, qdd, p, pd, pdd, F, nl_scale, h,
                                                   self.coef, tol, max_iter, rebuild_rate, self.abT, self.piv,
                                                   self.Lc, self.flags, self.lu_h, out)
         s.force_evaluations += nres
@@ -214,7 +218,16 @@ class CompiledStep:
 
     def force(self, t: float) -> np.ndarray:
         """The dead loads' ANCF force at time t (it does not depend on the configuration)."""
-        return np.ascontiguousarray(self.system.external_force(self._e0, t), dtype=float)
+        if self._F_steady is not None:
+            return self._F_steady
+        F = np.zeros(self._e0.size)
+        for load, factors in self._dead:
+            F += np.prod([f(t) for f in factors]) * load.force(self._e0, t)
+        return F
+
+    def scales(self, t: float) -> np.ndarray:
+        """The time factors of the node-local loads at time t."""
+        return np.array([np.prod([f(t) for f in factors]) for _, factors in self._node], dtype=float)
 
     @property
     def rebuild(self) -> bool:
