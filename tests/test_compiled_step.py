@@ -162,11 +162,13 @@ def test_residual_equal_numpy_with_moments_and_follower_forces(element, rotation
     assert dr < 1e-13 and dS < 1e-13
 
 
-def test_trajectory_with_moments_equals_numpy_path():
-    """0.2 s under moments and follower forces: same counts, states to 1e-10 m."""
+@pytest.mark.parametrize("element, rotation", [("ancf24", None), ("crbf18", "rotation_vector")])
+def test_trajectory_with_moments_equals_numpy_path(element, rotation):
+    """0.2 s under 3-D moments and follower forces (an unsymmetric matrix, also on ANCF meshes): same counts,
+    states to 1e-10 m."""
     runs = {}
     for compiled in (False, True):
-        s = _node_load_system("crbf18", "rotation_vector")
+        s = _node_load_system(element, rotation)
         runs[compiled] = simulate(s, 0.2, 0.01, "genalpha", h=2e-3, compiled=compiled, rotation_warning=False,
                                   sensors=[NodePosition(4, "tip")])
     a, b = runs[False], runs[True]
@@ -198,6 +200,13 @@ def test_compiled_option_and_reason():
         GeneralizedAlpha(other, *other.initial_state(), compiled=True)
     moment = BeamSystem(m, m.spherical_joint(0), loads=nodal_moment(m, 3, (0.0, 0.0, 1.0)))
     assert GeneralizedAlpha(moment, *moment.initial_state()).compiled
+
+    class Doubled(type(nodal_moment(m, 3, (0.0, 0.0, 1.0)))):  # changes the force, inherits the compiled form
+        def force(self, e, t=0.0):
+            return 2.0 * super().force(e, t)
+
+    changed = BeamSystem(m, m.spherical_joint(0), loads=Doubled(m, 3, (0.0, 0.0, 1.0)))
+    assert not GeneralizedAlpha(changed, *changed.initial_state()).compiled
     with pytest.raises(ValueError, match="compiled must be"):
         GeneralizedAlpha(s, *s.initial_state(), compiled="yes")
 

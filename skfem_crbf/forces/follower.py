@@ -44,11 +44,11 @@ class FollowerForce:
         self.local = np.linalg.solve(A0, force)  # the components it keeps (A0 orthonormal for straight and arc beams)
         self.dead = False
         self.steady = True
-        self._record = (1, k // model.layout.ne, _offsets(names), self.local, True)
+        self._node, self._offsets = k // model.layout.ne, _offsets(names)
 
     def compiled_record(self):
         """``(kind, node, offsets, vector, follower)`` for the compiled step (:mod:`skfem_crbf.forces.node_loads_numba`)."""
-        return self._record
+        return 1, self._node, self._offsets, self.local, True
 
     def force(self, e, t=0.0):
         e = np.asarray(e)

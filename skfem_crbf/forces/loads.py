@@ -198,12 +198,11 @@ class NodalMoment:
         self.local = np.linalg.solve(A0, moment)  # section components in the reference
         self.dead = False
         self.steady = True
-        self._record = (0, k // model.layout.ne, _offsets(names), self.local if self.follower else self.moment,
-                        self.follower)
+        self._node, self._offsets = k // model.layout.ne, _offsets(names)
 
     def compiled_record(self):
         """``(kind, node, offsets, vector, follower)`` for the compiled step (:mod:`skfem_crbf.forces.node_loads_numba`)."""
-        return self._record
+        return 0, self._node, self._offsets, self.local if self.follower else self.moment, self.follower
 
     def _state(self, e):
         a2, a3 = (np.asarray(e)[i] for i in self.idx)

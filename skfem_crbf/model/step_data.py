@@ -21,6 +21,7 @@ class StepData(NamedTuple):
     """Everything :func:`skfem_crbf.model.step_kernels.system_residual` needs (read only)."""
 
     identity: bool          # every node an ANCF node without ties: p is e
+    symmetric: bool         # the iteration matrix is symmetric (identity, no node-local loads): Cholesky
     n: int                  # free coordinates
     kl: int                 # band of the iteration matrix
     ku: int
@@ -60,7 +61,11 @@ class StepData(NamedTuple):
 
 
 def compiled_support(system) -> str | None:
-    """None if ``system`` can run the compiled step, else the reason it cannot (a sentence)."""
+    """None if ``system`` can run the compiled step, else the reason it cannot (a sentence).
+
+    The compiled step takes the loads' data (``compiled_record``) when the
+    integrator is built: a load changed afterwards acts on the NumPy path only.
+    """
     from .system import BeamSystem
     if type(system) is not BeamSystem:  # a subclass may change the equations
         return f"the system is a {type(system).__name__}, not a BeamSystem"
@@ -72,7 +77,9 @@ def compiled_support(system) -> str | None:
         return (f"the load {odd[0]!r} depends on the configuration and has no compiled form (compiled_record); "
                 "the compiled step takes dead loads, nodal moments and follower forces")
     for m in system.layout.maps:
-        if m.rotation is not None and getattr(m.rotation, "compiled_kind", None) not in (0, 1):
+        if m.rotation is not None and (getattr(m.rotation, "compiled_kind", None) not in (0, 1)
+                                       or not compiled_by(type(m.rotation), "compiled_kind",
+                                                          ("derivatives", "singularity_measure"))):
             return f"the rotation parametrisation {m.rotation.name!r} has no compiled kernel (compiled_kind)"
     return None
 
@@ -93,9 +100,20 @@ def split_loads(load, factors=()):
         return tuple(sum((p[i] for p in parts), []) for i in range(3))
     if isinstance(load, TimeScaled):
         return split_loads(load.load, factors + (load._factor,))
-    if hasattr(load, "compiled_record"):
+    if hasattr(load, "compiled_record") and compiled_by(type(load), "compiled_record", ("force", "stiffness")):
         return [], [(load, factors)], []
     return [], [], [load]
+
+
+def compiled_by(cls, attribute: str, methods) -> bool:
+    """True if the class that gives ``cls`` its ``attribute`` also gives it ``methods``.
+
+    A subclass that changes a load's ``force`` (or a parametrisation's
+    ``derivatives``) but inherits the compiled form would otherwise be
+    integrated with its parent's formula.
+    """
+    owner = next(c for c in cls.__mro__ if attribute in c.__dict__)
+    return all(next(c for c in cls.__mro__ if name in c.__dict__) is owner for name in methods)
 
 
 def step_data(system) -> StepData:
@@ -129,7 +147,8 @@ def step_data(system) -> StepData:
     nl = len(records)
     i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
     return StepData(
-        identity=bool(layout.is_identity), n=int(system.n), kl=int(red.assembler.kl), ku=int(red.assembler.ku),
+        identity=bool(layout.is_identity), symmetric=bool(layout.is_identity) and nl == 0, n=int(system.n),
+        kl=int(red.assembler.kl), ku=int(red.assembler.ku),
         t=i64(model.beam.mesh.t), edofs=i64(model.element_dofs.T),
         eslots=i64(np.concatenate([red._free_nodes[model.beam.mesh.t[0]], red._free_nodes[model.beam.mesh.t[1]]], 1)),
         gather=i64(model._gather), slots=i64(red._free_nodes),

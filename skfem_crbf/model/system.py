@@ -72,7 +72,7 @@ class BeamSystem:
                 raise ValueError("two prescribed motions drive the same coordinates")
             fixed = np.union1d(fixed, all_driven)
         self._driven = driven
-        self._motion_t, self._motion_state = None, None
+        self._motion_states = {}  # time -> the motions' states, for the last few times asked
         self.fixed = fixed
         keep = np.ones(n_p, dtype=bool)
         keep[fixed] = False
@@ -115,11 +115,19 @@ class BeamSystem:
 
     # ------------------------------------------------------------ kinematics
     def _motion(self, t):
-        """Values, velocities and accelerations of every driven coordinate at t (cached for the last t)."""
-        if self._motion_t != t:
-            self._motion_state = [m.state(t) for m in self.motions]
-            self._motion_t = t
-        return self._motion_state
+        """Values, velocities and accelerations of every driven coordinate at t (cached for the last few t).
+
+        A step asks for its new time while the monitors ask for the
+        accepted one: one entry would evaluate the motions twice per step.
+        """
+        out = self._motion_states.get(t)
+        if out is None:
+            if len(self._motion_states) >= 4:
+                self._motion_states.pop(next(iter(self._motion_states)))
+            # copies: a motion may refill the same arrays on every call
+            out = self._motion_states[t] = [tuple(np.array(x, dtype=float) for x in m.state(t))
+                                            for m in self.motions]
+        return out
 
     def full(self, q: np.ndarray, v: np.ndarray | None = None, t: float = 0.0):
         """Reduced coordinates (and velocities) of the whole mesh from the free ones at time t."""

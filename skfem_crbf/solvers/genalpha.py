@@ -241,7 +241,7 @@ class GeneralizedAlpha:
         state = np.array([self.q, self.v, self.a, self.qdd])
         p, pd = s.full(self.q, self.v, 0.0)
         pdd = np.zeros(p.size)
-        clock = np.array([self.t, self.h, self.h_nominal, self.h_min])
+        clock = np.array([self.t, self.h, self.h_nominal, self.h_min, self.h])
         counts = np.array([self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
                            s.force_evaluations, s.tangent_evaluations], dtype=np.int64)
         c.flags[0] = int(self._rebuild)
@@ -254,7 +254,7 @@ class GeneralizedAlpha:
          s.force_evaluations, s.tangent_evaluations) = (int(x) for x in counts)
         self._rebuild = c.rebuild
         if code == NONFINITE:
-            raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + self.h:.6g} s "
+            raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + clock[4]:.6g} s "
                               "from a finite state (NaN or inf in the model data or loads)")
         if code == SINGULAR:
             check_state(s, self.q, self.t)  # raises with the node and the remedy
@@ -269,8 +269,9 @@ class GeneralizedAlpha:
         code, its, state = c.attempt(self.q, self.v, self.a, self.qdd, self.t + h, h, self._tolerance(h),
                                      self.max_iter, self.rebuild_rate, self._rebuild)
         self._rebuild = c.rebuild
-        self.newton_iterations += its
         self.factorizations += c.factorizations
+        if code != NONFINITE:  # the NumPy path raises before it counts the iterations
+            self.newton_iterations += its
         if code == NONFINITE:
             raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + h:.6g} s "
                               "from a finite state (NaN or inf in the model data or loads)")

@@ -69,13 +69,13 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol
             ntan += 1
             if not np.all(np.isfinite(abT)):
                 break  # as a singular matrix: halve the step
-            nfac += 1
             lu_h[0] = h
             flags[0] = 0
-            flags[1] = 1 if d.identity and band_cholesky(abT, d.kl, d.ku, Lc) else 0
+            flags[1] = 1 if d.symmetric and band_cholesky(abT, d.kl, d.ku, Lc) else 0
             if flags[1] == 0 and band_lu(abT, d.kl, d.ku, piv) != 0:
                 flags[0] = 1
-                break
+                break  # a singular matrix is not counted (as BandedLU, which raises)
+            nfac += 1
             fresh, prev = True, -1.0
         else:
             system_residual(d, p, pd, pdd, F, nl_scale, False, bp, gp, r, abT)
@@ -136,7 +136,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     """Steps to ``t_target`` with a constant force and no motions, as ``GeneralizedAlpha.advance`` does.
 
     ``state`` rows q, q', a, q'' (updated in place), ``clock`` = (t, h,
-    h_nominal, h_min), ``tols`` = (tol, floor, TOL_STEP), ``counts`` =
+    h_nominal, h_min, the step size tried last on NONFINITE), ``tols`` = (tol, floor, TOL_STEP), ``counts`` =
     (steps, rejected, iterations, factorisations, good steps since the last
     cut, residuals, tangents), all updated.  Returns CONVERGED at the
     target, NONFINITE, SINGULAR (the accepted state needs
@@ -150,19 +150,20 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
         code, its, nres, ntan, nfac = newton_step(d, free, state[0], state[1], state[2], state[3], p, pd, pdd, F,
                                                   nl_scale, h, coef, tol, max_iter, rebuild_rate, abT, piv, Lc, flags,
                                                   lu_h, out)
-        counts[2] += its
         counts[3] += nfac
         counts[5] += nres
         counts[6] += ntan
-        if code == NONFINITE:
+        if code == NONFINITE:  # raised before the iterations are counted, as in GeneralizedAlpha._step
+            clock[4] = h
             return NONFINITE
+        counts[2] += its
         if code == CONVERGED:
             state[:] = out
             clock[0] = t_target if abs(t_target - clock[0] - h) <= 1e-9 * clock[2] else clock[0] + h
+            if _needs_check(d, state[0], p, free):  # check_state raises before the step is counted
+                return SINGULAR
             counts[0] += 1
             counts[4] += 1
-            if _needs_check(d, state[0], p, free):
-                return SINGULAR
             if clock[1] < clock[2] and counts[4] >= 4:
                 clock[1] = min(2.0 * clock[1], clock[2])
                 counts[4] = 0
