@@ -126,7 +126,10 @@ def cmd_solid(args) -> int:
 def _integrator_options(args) -> dict:
     """The chosen integrator's options from the command line (each integrator has its own)."""
     if args.integrator == "genalpha":
-        return {"h": args.h, "rho_inf": args.rho_inf}
+        out = {"h": args.h, "rho_inf": args.rho_inf}
+        if getattr(args, "numpy_step", False):
+            out["compiled"] = False
+        return out
     return {"rtol": args.rtol, "atol": args.atol}
 
 

@@ -143,7 +143,8 @@ class GeneralizedAlpha:
     @property
     def stats(self) -> dict:
         return {"steps": self.steps, "rejected_steps": self.rejected_steps,
-                "newton_iterations": self.newton_iterations, "factorizations": self.factorizations}
+                "newton_iterations": self.newton_iterations, "factorizations": self.factorizations,
+                "compiled_step": self.compiled}
 
     def advance(self, t_target: float) -> None:
         """Step to ``t_target`` (raises :class:`StepFailure`, keeping the last good state)."""
