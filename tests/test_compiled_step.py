@@ -226,3 +226,21 @@ def test_nonfinite_load_stops_the_compiled_step_at_once():
         integ.advance(0.1)
     assert integ.steps == steps and integ.rejected_steps == 0
     np.testing.assert_array_equal(integ.q, q)
+
+
+def test_cli_numpy_step_gives_the_same_history(tmp_path):
+    """`skfem-crbf pendulum --numpy-step`: the NumPy path ran (summary says so) and its history equals the default's."""
+    import csv
+    import json
+
+    from skfem_crbf.cli import main
+    runs = {}
+    for flag in ([], ["--numpy-step"]):
+        out = tmp_path / ("numpy" if flag else "compiled")
+        assert main(["pendulum", "--elements", "3", "--t-end", "0.1", "--out", str(out), "--quiet", "--no-vtk",
+                     *flag]) == 0
+        with open(out / "history.csv") as fh:
+            runs[bool(flag)] = ([float(r["tip_x [m]"]) for r in csv.DictReader(fh)],
+                                json.loads((out / "summary.json").read_text()))
+    assert runs[False][1]["compiled_step"] is True and runs[True][1]["compiled_step"] is False
+    assert np.abs(np.subtract(runs[False][0], runs[True][0])).max() < 1e-12
