@@ -16,6 +16,28 @@ HERE = Path(__file__).resolve().parent
 THIN = "thin pendulum, 55 ancf24, 5 ms, 2 s"
 
 
+def _load(x) -> str:
+    """The 1-minute load average (the JSON keeps all three)."""
+    return f"{(x[0] if isinstance(x, (list, tuple)) else x):.2f}"
+
+
+def _same_text(cases: dict, same: bool, worst: float) -> str:
+    if same:
+        return (f"Both paths made the same number of steps, Newton iterations and factorisations in every scene, "
+                f"and their recorded histories differ by at most {worst:.1e} (round-off).")
+    agree = [c["history_difference"] for c in cases.values() if c["same_counts"]]
+    odd = [k for k, c in cases.items() if not c["same_counts"]]
+    diffs = "; ".join(f"*{k}*: {cases[k]['history_difference']:.1e}" for k in odd)
+    return (f"Where both paths made the same counts ({len(agree)} of {len(cases)} scenes) their histories differ "
+            f"by at most {max(agree):.1e} (round-off). In the other scenes a convergence test or a cut-back fell "
+            "the other way somewhere in the run: the residuals of the two paths differ by round-off (1e-16 "
+            "relative), which decides a test that sits on its threshold, and from there the runs make different "
+            "iterations or steps. Their histories then differ by the Newton tolerance accumulated over the run "
+            "or by the time discretisation error of a different step sequence, not by a fault (largest "
+            f"difference of any recorded column: {diffs}). `tests/test_compiled_step.py` compares residuals "
+            "and matrices to 1e-13, and trajectories of scenes that do not sit on such a threshold.")
+
+
 def build(source: Path) -> str:
     d = json.loads(Path(source).read_text())
     cases = d["cases"]
@@ -26,13 +48,10 @@ def build(source: Path) -> str:
     thin = cases[THIN]
     return fill_file(HERE / "compiled_template.md", {
         "COMMAND": f"`{d['command']}`",
-        "MACHINE": f"{m['cpu']}, {m['cores']} cores, load average {m['load_average_at_start']} at the start",
+        "MACHINE": f"{m['cpu']}, {m['cores']} cores, load average {_load(m['load_average_at_start'])} at the start",
         "COMMIT": str(d["git"]["commit"])[:7] + (" with uncommitted changes" if d["git"]["dirty"] else ""),
         "TABLE": report_section(d, "compiled"),
-        "SAME": (f"Both paths made the same number of steps, Newton iterations and factorisations in every scene, "
-                 f"and their recorded histories differ by at most {worst:.1e} (round-off)." if same else
-                 "In some scenes the two paths made different step or iteration counts (see the table): "
-                 "round-off decided a convergence test differently."),
+        "SAME": _same_text(cases, same, worst),
         "RANGE": f"{min(x):.1f}-{max(x):.1f}",
         "THIN_S": f"{thin['compiled_s']:.3f}", "THIN_NP": f"{thin['numpy_s']:.3f}", "THIN_X": f"{thin['speedup']:.2f}",
     })

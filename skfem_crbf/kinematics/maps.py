@@ -108,11 +108,13 @@ class NodalMap:
         _fill(P, self._codes, self._args, self._th, self._al, A, dA, ddA, e, B, H, second)
         return e, B, (H if second else None)
 
-    def from_ancf(self, e0: np.ndarray, A0: np.ndarray | None = None) -> np.ndarray:
+    def from_ancf(self, e0: np.ndarray, A0: np.ndarray | None = None, verify: bool = True) -> np.ndarray:
         """Reduced coordinates of ANCF nodal coordinates (m, ne), e.g. the reference.
 
         With reference frames ``A0`` (m, 3, 3) the rotation parameters are
-        those of ``A0^T A`` (zero at the reference).
+        those of ``A0^T A`` (zero at the reference).  ``verify=False`` skips
+        the check below, for callers whose coordinates are representable by
+        construction (a rigid motion of a representable reference).
 
         Raises ``ValueError`` if the ANCF coordinates are not representable
         (e.g. non-orthonormal transverse gradients for a CRBF map).
@@ -132,6 +134,8 @@ class NodalMap:
                 P[:, self.slices[arg]] = vec[kind]
             elif how == "alpha_col":
                 P[:, self.slices["alpha"]] = np.linalg.norm(vec[kind], axis=1)[:, None]
+        if not verify:
+            return P
         back = self.evaluate(P, second=False, A0=A0)[0]
         err = np.abs(back - e0).max()
         if not err <= 1e-8 * max(1.0, np.abs(e0).max()):

@@ -104,11 +104,12 @@ class RigidRotation:
             if m.is_identity:  # ANCF node: the reduced coordinates are the ANCF ones
                 p.append(e[i]), v.append(ed[i]), acc.append(edd[i])
                 continue
-            pk = m.from_ancf(e[i][None, :], None if A0 is None else A0[None])[0]
+            # a rigid rotation of the node's (representable) reference: no representability check
+            pk = m.from_ancf(e[i][None, :], None if A0 is None else A0[None], verify=False)[0]
             _, B, H = m.evaluate(pk[None, :], second=True, A0=None if A0 is None else A0[None])
-            B = B[0]
-            vk = np.linalg.lstsq(B, ed[i], rcond=None)[0]
+            B_plus = np.linalg.pinv(B[0])  # B has full column rank: the least-squares solutions are exact
+            vk = B_plus @ ed[i]
             gamma = 0.0 if H is None else np.einsum("amn,m,n->a", H[0], vk, vk)
-            ak = np.linalg.lstsq(B, edd[i] - gamma, rcond=None)[0]
+            ak = B_plus @ (edd[i] - gamma)
             p.append(pk), v.append(vk), acc.append(ak)
         return tuple(np.concatenate(x)[self._pick] for x in (p, v, acc))
