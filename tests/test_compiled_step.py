@@ -244,3 +244,11 @@ def test_cli_numpy_step_gives_the_same_history(tmp_path):
                                 json.loads((out / "summary.json").read_text()))
     assert runs[False][1]["compiled_step"] is True and runs[True][1]["compiled_step"] is False
     assert np.abs(np.subtract(runs[False][0], runs[True][0])).max() < 1e-12
+
+
+def test_compile_notice_is_silent_once_compiled():
+    """After a compiled run in this process the step is loaded: no 'compiling' line on the next integrator."""
+    from skfem_crbf.solvers.genalpha_compiled import compile_notice
+    s = pendulum_system("ancf24", 2, "thin")
+    simulate(s, 0.01, 0.01, "genalpha", h=5e-3, sensors=[NodePosition(2, "tip")])
+    assert compile_notice() is None

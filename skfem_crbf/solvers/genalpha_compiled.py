@@ -13,6 +13,8 @@ dead loads' force, which do not change during the iterations.
 """
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from numba import njit
 
@@ -177,10 +179,32 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     return CONVERGED
 
 
+def compile_notice() -> str | None:
+    """A line for stderr if the step is about to be compiled (not loaded in this process nor cached on disk).
+
+    The first compilation after an install takes about a minute (numba
+    then caches it next to the package, or in its user-wide cache); a
+    silent minute would look like a hang.  None when it is cached or the
+    cache cannot be inspected (numba internals).
+    """
+    if newton_step.signatures:
+        return None
+    try:
+        if newton_step._cache._cache_file._load_index():
+            return None
+    except Exception:  # pragma: no cover - another numba version: say nothing rather than guess
+        return None
+    return ("skfem-crbf: compiling the time step for this machine (once after an install, about a minute; "
+            "numba caches it)")
+
+
 class CompiledStep:
     """The arrays and kept factors of one integrator's compiled path."""
 
     def __init__(self, system, coefficients):
+        note = compile_notice()
+        if note:
+            print(note, file=sys.stderr, flush=True)
         self.system = system
         self.data = step_data(system)
         n, kl, ku = self.data.n, self.data.kl, self.data.ku
