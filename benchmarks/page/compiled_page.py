@@ -53,6 +53,8 @@ def build(source: Path) -> str:
         "TABLE": report_section(d, "compiled"),
         "SAME": _same_text(cases, same, worst),
         "RANGE": f"{min(x):.1f}-{max(x):.1f}",
+        "FAC_PER_STEP": f"{thin['counts']['factorizations'][1] / thin['counts']['steps'][1]:.2f}",
+        "ITS_PER_STEP": f"{thin['counts']['newton_iterations'][1] / thin['counts']['steps'][1]:.1f}",
         "THIN_S": f"{thin['compiled_s']:.3f}", "THIN_NP": f"{thin['numpy_s']:.3f}", "THIN_X": f"{thin['speedup']:.2f}",
     })
 
