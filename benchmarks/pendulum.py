@@ -259,20 +259,26 @@ def targets(chosen, slopes) -> list:
 
 
 def profile(spec: str, top: int = 12) -> dict:
-    """cProfile one run ``ELEMENT:N:PRESET:H_MS`` (2 s, generalized-alpha); print the functions by own time."""
+    """cProfile one run ``ELEMENT:N:PRESET:H_MS`` (2 s, generalized-alpha); print the functions by own time.
+
+    The run takes the NumPy reference path (``compiled=False``): the
+    compiled step is one call per output interval, which a profile cannot
+    split; docs/compiled_step.md times the two paths against each other.
+    """
     import cProfile
     import pstats
     element, n, preset, h_ms = spec.split(":")
     warm_up([element])
     prof = cProfile.Profile()
     prof.enable()
-    run = timed_run(element, int(n), preset, T_END, "genalpha", h=float(h_ms) * 1e-3, rho_inf=RHO_INF)
+    run = timed_run(element, int(n), preset, T_END, "genalpha", h=float(h_ms) * 1e-3, rho_inf=RHO_INF,
+                    compiled=False)
     prof.disable()
     stats = pstats.Stats(prof)
     total = sum(v[2] for v in stats.stats.values())
     rows = sorted(((v[2], v[3], v[1], f"{k[0].split('/')[-1]}:{k[1]}({k[2]})") for k, v in stats.stats.items()),
                   reverse=True)[:top]
-    emit("profile", f"\nprofile of {element}, {n} elements, {preset}, h = {h_ms} ms: wall {run['wall_time_s']:.3f} s "
+    emit("profile", f"\nprofile of {element}, {n} elements, {preset}, h = {h_ms} ms, NumPy path: wall {run['wall_time_s']:.3f} s "
           f"(under cProfile), {run['stats']}; functions by own time:\n")
     emit("profile", number_table(["function", "calls", "own [s]", "own [%]", "incl. [s]"],
                        [[name, calls, own, 100 * own / total, incl] for own, incl, calls, name in rows]))
