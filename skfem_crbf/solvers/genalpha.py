@@ -18,6 +18,11 @@ kept across iterations and steps and rebuilt only when convergence slows
 (contraction rate above ``rebuild_rate``), a step needed many iterations,
 or the step size changed.  A step whose iterations fail with a fresh
 matrix is halved (cut-back); after a few good steps the size grows back.
+
+By default each step attempt (or a whole output interval, where nothing
+changes in time) runs in compiled code with the same rules
+(:mod:`~skfem_crbf.solvers.genalpha_compiled`); ``_step`` below is the
+readable NumPy reference, which ``compiled=False`` selects.
 """
 from __future__ import annotations
 
