@@ -86,6 +86,9 @@ class RigidRotation:
         self._shift[:, position] = self.center
         self._shift = self._shift.reshape(-1, 3)
         self._K2 = self.K @ self.K
+        # each node's map and frame, looked up once (state() runs every step)
+        self._maps = [layout.node_map(k) for k in self.nodes]
+        self._ancf_only = all(m.is_identity for m, _ in self._maps)
 
     def _ancf(self, t):
         th, w, a = float(self.angle(t)), float(self.angle.d1(t)), float(self.angle.d2(t))
@@ -97,10 +100,10 @@ class RigidRotation:
 
     def state(self, t: float):
         e, ed, edd = self._ancf(t)
-        layout = self.model.layout
+        if self._ancf_only:  # ANCF nodes: the reduced coordinates are the ANCF ones
+            return tuple(x.reshape(-1)[self._pick] for x in (e, ed, edd))
         p, v, acc = [], [], []
-        for i, k in enumerate(self.nodes):
-            m, A0 = layout.node_map(k)
+        for i, (m, A0) in enumerate(self._maps):
             if m.is_identity:  # ANCF node: the reduced coordinates are the ANCF ones
                 p.append(e[i]), v.append(ed[i]), acc.append(edd[i])
                 continue
