@@ -252,3 +252,14 @@ def test_compile_notice_is_silent_once_compiled():
     s = pendulum_system("ancf24", 2, "thin")
     simulate(s, 0.01, 0.01, "genalpha", h=5e-3, sensors=[NodePosition(2, "tip")])
     assert compile_notice() is None
+
+
+@pytest.mark.parametrize("name", ["euler_xyz", "rotation_vector"])
+def test_compiled_singularity_measure_equals_the_parametrisation(name):
+    """The compiled step's singularity check uses the same measure as the classes (to 1e-14, 200 random sets)."""
+    from skfem_crbf.kinematics.rotations import get_rotation
+    from skfem_crbf.kinematics.rotations_numba import singularity_of_kind
+    rot = get_rotation(name)
+    theta = np.random.default_rng(7).uniform(-3.0, 3.0, (200, 3))
+    compiled = np.array([singularity_of_kind(rot.compiled_kind, th) for th in theta])
+    np.testing.assert_allclose(compiled, rot.singularity_measure(theta), rtol=0, atol=1e-14)
