@@ -160,8 +160,8 @@ def system_residual(d, p, pd, pdd, F, nl_scale, tangent, bp, gp, r, abT):
         return
     abT[:, :] = 0.0
     kv = d.kl + d.ku
-    A = np.empty((ne2, ne2))
     if d.identity:
+        A = np.empty((ne2, ne2))
         for el in range(nel):
             for i in range(ne2):
                 for j in range(ne2):
