@@ -28,6 +28,17 @@ CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL = 0, 1, 2, 3, 4
 
 
 @njit(cache=True)
+def all_finite(X) -> bool:
+    """No NaN or inf in X; one pass without the temporary of ``np.isfinite`` (a third of its time on a band)."""
+    flat = X.ravel()
+    bad = 0
+    for i in range(flat.size):
+        x = flat[i]
+        bad += (x - x) != 0.0  # NaN for inf and NaN; an integer sum, which vectorises
+    return bad == 0
+
+
+@njit(cache=True)
 def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol, max_iter, rebuild_rate,
                 abT, piv, Lc, flags, lu_h, out):
     """One generalized-alpha step attempt of size h (see ``GeneralizedAlpha._step``).
@@ -62,14 +73,14 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol
         a = a_base + c * qdd
         q = q_base + h * h * beta * a
         v = v_base + h * gamma * a
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (all_finite(q) and all_finite(v)):
             break
         for i in range(n):
             p[free[i]], pd[free[i]], pdd[free[i]] = q[i], v[i], qdd[i]
         if flags[0]:
             system_residual(d, p, pd, pdd, F, nl_scale, True, bp, gp, r, abT)
             ntan += 1
-            if not np.all(np.isfinite(abT)):
+            if not all_finite(abT):
                 break  # as a singular matrix: halve the step
             lu_h[0] = h
             flags[0] = 0
@@ -82,7 +93,7 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol
         else:
             system_residual(d, p, pd, pdd, F, nl_scale, False, bp, gp, r, abT)
             nres += 1
-        if not np.all(np.isfinite(r)):
+        if not all_finite(r):
             return NONFINITE, it, nres, ntan, nfac
         for i in range(n):
             d_[i] = -r[i]
@@ -116,7 +127,7 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol
 @njit(cache=True)
 def _needs_check(d, q, p, free):
     """True if the accepted state is not finite or a node passed its rotation singularity threshold."""
-    if not np.all(np.isfinite(q)):
+    if not all_finite(q):
         return True
     for i in range(free.size):
         p[free[i]] = q[i]
