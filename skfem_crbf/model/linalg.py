@@ -102,3 +102,29 @@ class CSRProduct:
         y = np.empty(self.shape[0])
         _csr_matvec(*self._args, np.ascontiguousarray(x, dtype=float), y)
         return y
+
+
+def element_quadratic(x: np.ndarray, A_el: np.ndarray, element_dofs: np.ndarray) -> float:
+    """``1/2 x^T A x`` with A the assembly of the element matrices ``A_el`` (nel, m, m).
+
+    ``element_dofs`` (m, nel) as ``BeamModel.element_dofs``.  The kinetic
+    energy of every output sample: element by element, compiled, a third of
+    the time of the batched NumPy product and its gather at these sizes.
+    """
+    return _element_quadratic(np.ascontiguousarray(x, dtype=float), A_el, element_dofs)
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})  # reassociation lets the row products vectorise
+def _element_quadratic(x, A_el, dofs):
+    m, nel = dofs.shape
+    xe = np.empty(m)
+    acc = 0.0
+    for el in range(nel):
+        for i in range(m):
+            xe[i] = x[dofs[i, el]]
+        for i in range(m):
+            s = 0.0
+            for j in range(m):
+                s += A_el[el, i, j] * xe[j]
+            acc += xe[i] * s
+    return 0.5 * acc

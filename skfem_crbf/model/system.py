@@ -26,7 +26,7 @@ from ..forces.loads import total_load
 from ..kinematics.checks import check_dofs
 from .bodies import body_mass_blocks
 from .reduced import ReducedMap, node_blocks_of
-from .linalg import BandedLU, CSRProduct, factor_once
+from .linalg import BandedLU, CSRProduct, element_quadratic, factor_once
 
 
 #: the columns of :meth:`BeamSystem.energies` and their unit
@@ -331,10 +331,7 @@ class BeamSystem:
     def energies(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict:
         """Kinetic, strain and load potential energy (gravity, dead forces) and their sum (J)."""
         e, ed = self.velocities(q, v, t)
-        # element by element (M is their assembly): about half the time of the sparse product, whose
-        # dispatch dominates at these sizes
-        X = ed[self.model.element_dofs.T]
-        T = 0.5 * float(np.vdot(X, np.matmul(self.M_el, X[:, :, None])))
+        T = element_quadratic(ed, self.M_el, self.model.element_dofs)  # M is their assembly
         U = self.model.strain_energy(e)
         V = self.loads.potential(e, t)
         return {"energy_kinetic": T, "energy_strain": U, "energy_potential": V, "energy_total": T + U + V}
