@@ -40,7 +40,8 @@ class LoadSum:
     def __init__(self, loads: Sequence[Load]):
         self.loads = []
         for load in loads:
-            if not isinstance(load, Load):
+            # the Protocol's isinstance inspects every member: try the common classes first
+            if not isinstance(load, (LoadSum, AffineLoad, NodalMoment, TimeScaled)) and not isinstance(load, Load):
                 raise TypeError(f"{load!r} is not a load (it needs force(e, t) and stiffness(e, t))")
             self.loads.extend(load.loads if isinstance(load, LoadSum) else [load])
         self.dead = all(getattr(x, "dead", False) for x in self.loads)

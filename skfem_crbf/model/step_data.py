@@ -69,14 +69,18 @@ def compiled_support(system) -> str | None:
     from .system import BeamSystem
     if type(system) is not BeamSystem:  # a subclass may change the equations
         return f"the system is a {type(system).__name__}, not a BeamSystem"
-    model = system.model
+    return model_support(system.model, system.loads)
+
+
+def model_support(model, loads) -> str | None:
+    """None if the compiled residual covers ``model`` under ``loads`` (dynamics and statics), else why not."""
     if model.form is None:
         return "the model uses the point-by-point kernel (kernel='points'); the compiled step needs the Gram form"
-    odd = split_loads(system.loads)[2]
+    odd = split_loads(loads)[2]
     if odd:
         return (f"the load {odd[0]!r} depends on the configuration and has no compiled form (compiled_record); "
                 "the compiled step takes dead loads, nodal moments and follower forces")
-    for m in system.layout.maps:
+    for m in model.layout.maps:
         if m.rotation is not None and (getattr(m.rotation, "compiled_kind", None) not in (0, 1)
                                        or not compiled_by(type(m.rotation), "compiled_kind",
                                                           ("derivatives", "singularity_measure"))):
@@ -121,7 +125,16 @@ def step_data(system) -> StepData:
     reason = compiled_support(system)
     if reason is not None:
         raise ValueError(reason)
-    model, layout, red = system.model, system.layout, system.reduced
+    return model_data(system.model, system.reduced, system.loads, system.M_el)
+
+
+def model_data(model, red, loads, M_el: np.ndarray) -> StepData:
+    """The arrays of ``model`` on the free coordinates of the reduced map ``red`` under ``loads``.
+
+    ``M_el`` are the element masses (zeros for statics).  The caller has
+    checked :func:`model_support`.
+    """
+    layout = model.layout
     form = model.form
     nn, s = layout.nnodes, layout.s_max
     nk = len(layout.maps[0].kinds)
@@ -143,16 +156,16 @@ def step_data(system) -> StepData:
         if frames is not None:
             A0[nodes], has_A0[nodes] = frames, True
     C, s_ser, u_ser, w_ser = rotation_vector_constants()
-    records = [x.compiled_record() for x, _ in split_loads(system.loads)[1]]
+    records = [x.compiled_record() for x, _ in split_loads(loads)[1]]
     nl = len(records)
     i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
     return StepData(
-        identity=bool(layout.is_identity), symmetric=bool(layout.is_identity) and nl == 0, n=int(system.n),
+        identity=bool(layout.is_identity), symmetric=bool(layout.is_identity) and nl == 0, n=int(red.free.size),
         kl=int(red.assembler.kl), ku=int(red.assembler.ku),
         t=i64(model.beam.mesh.t), edofs=i64(model.element_dofs.T),
         eslots=i64(np.concatenate([red._free_nodes[model.beam.mesh.t[0]], red._free_nodes[model.beam.mesh.t[1]]], 1)),
         gather=i64(model._gather), slots=i64(red._free_nodes),
-        padded=i64(layout.padded_dofs), M_el=np.ascontiguousarray(system.M_el, dtype=float),
+        padded=i64(layout.padded_dofs), M_el=np.ascontiguousarray(M_el, dtype=float),
         E0=form.E0, H=form.H, cls=i64(form.cls), pairs=i64(form.pairs), index=i64(form.index),
         translation=np.ascontiguousarray(form.translation, dtype=float), Hx=form.Hx,
         codes=codes, args=args, th=th, al=al, kind=kind, threshold=threshold, A0=A0, has_A0=has_A0,

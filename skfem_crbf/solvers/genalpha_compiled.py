@@ -190,23 +190,24 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     return CONVERGED
 
 
-def compile_notice() -> str | None:
-    """A line for stderr if the step is about to be compiled (not loaded in this process nor cached on disk).
+def compile_notice(dispatcher=None, what: str = "the time step", takes: str = "about a minute") -> str | None:
+    """A line for stderr if ``dispatcher`` (default :func:`newton_step`) is about to be compiled.
 
-    The first compilation after an install takes about a minute (numba
-    then caches it next to the package, or in its user-wide cache); a
-    silent minute would look like a hang.  None when it is cached or the
-    cache cannot be inspected (numba internals).
+    That is: not loaded in this process nor cached on disk.  The first
+    compilation after an install takes ``takes`` (numba then caches it next
+    to the package, or in its user-wide cache); a silent minute would look
+    like a hang.  None when it is cached or the cache cannot be inspected
+    (numba internals).
     """
-    if newton_step.signatures:
+    dispatcher = newton_step if dispatcher is None else dispatcher
+    if dispatcher.signatures:
         return None
     try:
-        if newton_step._cache._cache_file._load_index():
+        if dispatcher._cache._cache_file._load_index():
             return None
     except Exception:  # pragma: no cover - another numba version: say nothing rather than guess
         return None
-    return ("skfem-crbf: compiling the time step for this machine (once after an install, about a minute; "
-            "numba caches it)")
+    return f"skfem-crbf: compiling {what} for this machine (once after an install, {takes}; numba caches it)"
 
 
 class CompiledStep:

@@ -20,6 +20,7 @@ from ..forces.loads import total_load
 from ..kinematics.checks import check_count, check_dofs, check_positive, check_real, check_vector
 from ..model.reduced import ReducedMap, split_node_local
 from ..model.linalg import BandedLU
+from ..model.step_data import model_support
 from .errors import StaticSolveError
 from .stability import band_inertia, dense_inertia
 
@@ -64,7 +65,7 @@ class StaticResult:
 
 def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, tol: float = 1e-10,
                  max_iter: int = 25, min_increment: float = 1e-4, p_start=None,
-                 t: float = 0.0) -> StaticResult:
+                 t: float = 0.0, compiled: bool | None = None) -> StaticResult:
     """Solve the static problem of ``model`` under ``loads``.
 
     Parameters
@@ -93,8 +94,16 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         Initial guess (default the reference).
     t
         Time at which time-dependent loads are evaluated.
+    compiled
+        ``None`` (default): the Newton iterations run compiled
+        (:mod:`skfem_crbf.solvers.static_compiled`) where the model and loads
+        allow it; ``True`` requires that (``ValueError`` naming the obstacle);
+        ``False``: the NumPy reference.  Both give the same iterates to
+        round-off.
     """
     load_steps = check_count(load_steps, "load_steps")
+    if compiled not in (None, True, False):
+        raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
     max_iter = check_count(max_iter, "max_iter")
     tol = check_positive(tol, "tol")
     min_increment = check_positive(min_increment, "min_increment", high=1.0)
@@ -106,7 +115,9 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         p[fixed] = check_vector(fixed_values, fixed.size, "fixed_values")
     else:
         p[fixed] = model.p0[fixed]
-    free = np.setdiff1d(np.arange(model.n_p), fixed)
+    keep = np.ones(model.n_p, dtype=bool)
+    keep[fixed] = False
+    free = np.flatnonzero(keep)  # = setdiff1d(arange(n_p), fixed), without its sort
     loads = total_load(loads)
     e_start = model.to_ancf(p)
     f_start = loads.force(e_start, t)
@@ -115,8 +126,18 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
     # relative to the load itself: a floor in newtons would make small-unit models converge to an
     # absolute residual far above their load (a 4 mm beam under 1e-8 N)
     fscale = float(np.linalg.norm(f_start)) or 1.0
-    linearise = _linearisation(model, loads.stiffness(e_start, t), free)
-    external = _external(model, loads, t)
+    reason = model_support(model, loads) if compiled is not False else "compiled=False"
+    if compiled is True and reason is not None:
+        raise ValueError(f"compiled=True: {reason}")
+    if reason is None:
+        from .static_compiled import CompiledNewton
+        newton = _compiled_newton(CompiledNewton(model, loads, free, t), tol * fscale, max_iter)
+    else:
+        linearise = _linearisation(model, loads.stiffness(e_start, t), free)
+        external = _external(model, loads, t)
+
+        def newton(trial, target, last):
+            return _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale, last)
 
     lam, dlam = 0.0, 1.0 / load_steps
     iterations = cutbacks = 0
@@ -126,7 +147,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         target = lam + dlam
         trial = p.copy()
         last = {}
-        ok, it = _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale, last)
+        ok, it = newton(trial, target, last)
         iterations += it
         near = model.layout.rotation_singularity(trial, free)
         if ok and near is not None:
@@ -151,6 +172,15 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
                         load_steps=len(history), cutbacks=cutbacks,
                         wall_time_s=time.perf_counter() - t0, history=history,
                         negative_eigenvalues=negative)
+
+
+def _compiled_newton(solver, tol_abs, max_iter):
+    """``newton(p, lam, last)`` of the compiled path; ``last["tangent"]`` gives the inertia."""
+    def newton(trial, target, last):
+        ok, it = solver(trial, target, tol_abs, max_iter)
+        last["tangent"] = solver
+        return ok, it
+    return newton
 
 
 def _singular_message(near, lam) -> str:
