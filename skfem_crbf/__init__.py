@@ -24,6 +24,7 @@ from .forces.section import BeamSection, ContinuumSection, continuum_section
 from .model.section_model import beam_model_from_section
 from .model.system import BeamSystem
 from .model.bodies import sphere_inertia, tip_body
+from .model.free_bodies import free_body
 from .model.motion import RigidRotation
 from .solvers import (StaticResult, StaticSolveError, solve_static, DynamicResult, IntegrationError,
                       simulate)
@@ -41,5 +42,5 @@ __all__ = [
     "IntegrationError", "simulate", "sensors", "FrameWriter", "write_beam_vtu",
     "BeamSection", "ContinuumSection", "continuum_section", "beam_model_from_section",
     "join_beams", "Joint", "follower_force", "line_load", "time_functions", "sphere_inertia", "tip_body",
-    "RigidRotation",
+    "free_body", "RigidRotation",
 ]

@@ -209,3 +209,18 @@ def crbf12_map(rotation: str = "euler_xyz") -> NodalMap:
     """CRBF12 on LINBEAM18: p = [r, theta], r_y = a2, r_z = a3 (Eq. 23-24)."""
     return NodalMap("crbf12", "linbeam18", [("copy", "r"), ("col", 1), ("col", 2)],
                     [("r", 3), ("theta", 3)], rotation)
+
+
+def free_body_maps(parent: str, rotation: str = "rotation_vector") -> list:
+    """Maps of a free rigid body's node: p = [r, theta], e = [r, a1, a2, a3], a_i the columns of A(theta).
+
+    The linear parent's nodes have no slot for a1, so there the body's node
+    carries ``[r, a2, a3]`` and a second map, of a helper node whose theta
+    is tied to the body's (:mod:`skfem_crbf.model.free_bodies`), carries
+    ``[a1, a2, a3]``.
+    """
+    r_theta = [("r", 3), ("theta", 3)]
+    if parent == "ancf24":
+        return [NodalMap("free_body", parent, [("copy", "r"), ("col", 0), ("col", 1), ("col", 2)], r_theta, rotation)]
+    return [NodalMap("free_body", parent, [("copy", "r"), ("col", 1), ("col", 2)], r_theta, rotation),
+            NodalMap("free_body_axes", parent, [("col", 0), ("col", 1), ("col", 2)], [("theta", 3)], rotation)]

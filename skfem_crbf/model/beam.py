@@ -28,6 +28,7 @@ from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, a
                                  centerline_rule, check_rule_points, class_rule, element_classes,
                                  section_rule, translation_coefficients)
 from ..kinematics.joints import check_joints, joint_ties
+from .free_bodies import FreeBodyNodes
 
 
 class BeamModel:
@@ -83,6 +84,9 @@ class BeamModel:
         ``(rhoIy, rhoIz)`` in kg m: rotary inertias per length set apart from
         ``rho A`` by the section mass rule (:mod:`skfem_crbf.forces.section`);
         None (default): those of the homogeneous section.
+    free_bodies
+        :func:`~skfem_crbf.model.free_bodies.free_body` list: rigid bodies on nodes of
+        their own (body i on node ``beam.nnodes + i``, for joints), as ``model.free_bodies``.
     """
 
     def __init__(self, beam: Beam, element: str = "ancf24", material: Material | None = None,
@@ -90,7 +94,7 @@ class BeamModel:
                  k2: float = 5 / 6, k3: float = 5 / 6, axial_points: int | None = None,
                  section_points=DEFAULT_SECTION_POINTS, centerline_points: int | None = None,
                  kernel: str = "gram", integration: str = "full", rotation_frame: str = "reference",
-                 rotary_inertia=None, joints=()):
+                 rotary_inertia=None, joints=(), free_bodies=()):
         if kernel not in ("gram", "points"):
             raise ValueError(f"unknown force kernel {kernel!r}; choose 'gram' or 'points'")
         self.spec = element_spec(element)
@@ -116,7 +120,9 @@ class BeamModel:
         if len(maps) != beam.nnodes:
             raise ValueError(f"need one nodal map per node ({beam.nnodes}), got {len(maps)}")
         self.joints = list(joints)
-        self.layout = NodalLayout(maps, joint_ties(self.joints, maps))
+        fb = FreeBodyNodes(free_bodies, self.parent, beam.nnodes)
+        maps = list(maps) + fb.maps
+        self.layout = NodalLayout(maps, joint_ties(self.joints, maps[:fb.n_named]) + fb.ties)
         if self.layout.parent != self.parent:
             raise ValueError(f"nodal maps are on parent {self.layout.parent!r}, element "
                              f"{element!r} needs {self.parent!r}")
@@ -126,18 +132,16 @@ class BeamModel:
         self.quadrature = dict(axial=axial_points, section=tuple(section_points),
                                centerline=centerline_points)
         elem_cls = PARENTS[self.parent]
-        # scikit-fem: the DOF numbering and boundary selection of the vector element
-        # (skfem's Dofs, without evaluating a basis), scalar bases (fresh element
-        # instances) for the axial quadrature.
+        # scikit-fem: the DOF numbering and boundary selection of the vector element (skfem's Dofs,
+        # without evaluating a basis), scalar bases (fresh element instances) for the axial quadrature.
         self._vector_elem, self._dofs = vector_numbering(beam.mesh, elem_cls)  # shared per topology
         self._basis = None
         self.elem = self._vector_elem.elem
         self.element_dofs = self._dofs.element_dofs
-        self.n_e = self._dofs.N
-        if self.n_e != self.layout.n_e:  # pragma: no cover - consistency of the two numberings
+        self.n_e = self.layout.n_e  # the beam's coordinates (scikit-fem's numbering), then the free bodies'
+        if self._dofs.N + fb.e0.size != self.n_e:  # pragma: no cover - consistency of the two numberings
             raise RuntimeError("DOF numbering mismatch between scikit-fem and the nodal layout")
-        e0_nodes = beam.nodal_reference(self.elem.dofnames)  # (nnodes, nk, 3)
-        self.e0 = e0_nodes.reshape(-1).copy()
+        self.e0 = np.concatenate([beam.nodal_reference(self.elem.dofnames).reshape(-1), fb.e0])
         if rotation_frame not in ("reference", "global"):
             raise ValueError(f"rotation_frame must be 'reference' or 'global', got {rotation_frame!r}")
         self.rotation_frame = rotation_frame
@@ -151,14 +155,14 @@ class BeamModel:
         E0 = self.element_coordinates(self.e0)
 
         self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
-        self.volume_rule = self.rules[0]
-        self.kernel = kernel
+        self.volume_rule, self.kernel = self.rules[0], kernel
         self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem)) \
             if kernel == "gram" else None
         self._assembler = assembler(self.element_dofs.T, self.n_e)  # shared per topology
-
-        self._mass = self._mass_el = None
-        self._reduced = None
+        # element nodes (2, nel') and ANCF DOFs (nel', 2 ne) of the elements, then the free bodies' pseudo-elements
+        self.pairs, self.pair_dofs = fb.pairs(beam.mesh.t, self.layout.ne)
+        self.free_bodies = fb.bodies(self.pair_dofs, self.nelements)
+        self._mass = self._mass_el = self._reduced = None
 
     def _build_rules(self, E0, axial_points, section_points, centerline_points):
         """Integration rules of the elastic energy (:func:`~skfem_crbf.forces.integration.energy_rules`).
@@ -180,7 +184,7 @@ class BeamModel:
 
     def describe(self) -> dict:
         """Everything needed to build this model again (for summary.json and reports)."""
-        rotations = sorted({m.rotation.name for m in self.layout.maps if m.rotation is not None})
+        rotations = sorted({m.rotation.name for m in self.layout.maps[:self.beam.nnodes] if m.rotation is not None})
         return {"element": self.element, "elements": int(self.nelements), "elastic_model": self.model,
                 "integration": self.integration, "rotation": rotations[0] if len(rotations) == 1 else rotations,
                 "rotation_frame": self.rotation_frame, "kernel": self.kernel,
@@ -350,8 +354,9 @@ class BeamModel:
             raise ValueError("a node selection is a function of the arc length (lambda x: np.isclose(x[0], 0.0)), "
                              f"a node index or a non-empty list of them, got {where!r}")
         nodes = np.atleast_1d(raw.astype(int))
-        if np.any(nodes < 0) or np.any(nodes >= self.beam.nnodes):
-            raise ValueError(f"node indices must lie in [0, {self.beam.nnodes - 1}], got {nodes.tolist()}")
+        n = self.beam.nnodes + len(self.free_bodies)  # beam nodes, then free bodies' nodes
+        if np.any(nodes < 0) or np.any(nodes >= n):
+            raise ValueError(f"node indices must lie in [0, {n - 1}], got {nodes.tolist()}")
         return nodes
 
     def dofs(self, where, names=None) -> np.ndarray:

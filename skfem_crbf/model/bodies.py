@@ -47,9 +47,11 @@ def sphere_inertia(mass: float, radius: float) -> np.ndarray:
 class NodeBody:
     """A rigid body fixed to one node of a :class:`~skfem_crbf.model.beam.BeamModel`.
 
-    Build it with :func:`tip_body`.  ``element`` is the element whose mass
-    block carries it, ``dofs`` that element's ANCF coordinates, ``C``
-    (4, n) the coefficients of (r, a1, a2, a3) in them (nodal-vector
+    Build it with :func:`tip_body`, or as a free body with a node of its
+    own (:func:`~skfem_crbf.model.free_bodies.free_body`, then
+    ``model.free_bodies``).  ``element`` is the element (for a free body
+    the pseudo-element of its node) whose mass block carries it, ``dofs``
+    that element's ANCF coordinates, ``C`` (4, n) the coefficients of (r, a1, a2, a3) in them (nodal-vector
     level, before the Kronecker product with the three components).
     """
 
@@ -62,6 +64,7 @@ class NodeBody:
     C: np.ndarray
     center_reference: np.ndarray  # global position of the centre at the reference (m)
     radius: float | None = None  # for display only (VTK glyphs)
+    name: str = ""  # a free body's name (scene files name its node {"body": name})
 
     def moments(self) -> np.ndarray:
         """``[[m, m c^T], [m c, J]]``: mass, first and second moments about the node (section frame)."""
@@ -92,8 +95,24 @@ class NodeBody:
         """The body's weight ``m g`` at its centre, a conservative dead load on the ANCF coordinates."""
         g = finite_vector(g, "gravity")
         F = np.zeros(n_e)
-        F[self.dofs] = self.mass * (self.center_map().T @ g)
+        np.add.at(F, self.dofs, self.mass * (self.center_map().T @ g))  # a free body's dofs may repeat
         return AffineLoad(F, potential=True)
+
+
+def check_inertia(inertia) -> np.ndarray:
+    """A body's inertia tensor (3, 3) as floats (zeros for None), or a one-line ``ValueError``."""
+    try:
+        I_c = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
+    except (TypeError, ValueError):  # ragged or not numbers
+        raise ValueError("body inertia must be a finite 3 x 3 tensor (kg m^2)") from None
+    if I_c.shape != (3, 3) or not np.all(np.isfinite(I_c)):
+        raise ValueError(f"body inertia must be a finite 3 x 3 tensor (kg m^2), got shape {I_c.shape}")
+    if not np.allclose(I_c, I_c.T, rtol=0, atol=1e-12 * max(1.0, np.abs(I_c).max())):
+        raise ValueError("body inertia tensor must be symmetric")
+    w = np.linalg.eigvalsh(I_c)
+    if w[0] < -1e-12 * max(1.0, w[-1]) or w[0] + w[1] < w[2] * (1 - 1e-9):
+        raise ValueError(f"body inertia principal values {w} are not physical (each >= 0, triangle inequality)")
+    return I_c
 
 
 def tip_body(model, node, mass: float, inertia=None, offset=(0.0, 0.0, 0.0),
@@ -130,14 +149,10 @@ def tip_body(model, node, mass: float, inertia=None, offset=(0.0, 0.0, 0.0),
     k = int(nodes[0])
     mass = check_positive(mass, "body mass")
     offset = finite_vector(offset, "body offset")
-    I_c = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
-    if I_c.shape != (3, 3) or not np.all(np.isfinite(I_c)):
-        raise ValueError(f"body inertia must be a finite 3 x 3 tensor (kg m^2), got shape {I_c.shape}")
-    if not np.allclose(I_c, I_c.T, rtol=0, atol=1e-12 * max(1.0, np.abs(I_c).max())):
-        raise ValueError("body inertia tensor must be symmetric")
-    w = np.linalg.eigvalsh(I_c)
-    if w[0] < -1e-12 * max(1.0, w[-1]) or w[0] + w[1] < w[2] * (1 - 1e-9):
-        raise ValueError(f"body inertia principal values {w} are not physical (each >= 0, triangle inequality)")
+    I_c = check_inertia(inertia)
+    if k >= model.beam.nnodes:
+        raise ValueError(f"node {k} is a free body's node; a tip body is fixed to a beam node "
+                         f"(0..{model.beam.nnodes - 1})")
 
     names = model.elem.dofnames
     ne = model.layout.ne

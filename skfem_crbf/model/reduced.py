@@ -41,10 +41,9 @@ class ReducedMap:
         self.n = self.free.size
         index = np.full(n_p, -1, dtype=np.int64)
         index[self.free] = np.arange(self.n)
-        t = model.beam.mesh.t
-        ne = layout.ne
-        expected = np.concatenate([t[0][:, None] * ne + np.arange(ne), t[1][:, None] * ne + np.arange(ne)], 1)
-        if not np.array_equal(model.element_dofs.T, expected):  # pragma: no cover - numbering invariant
+        t = model.pairs  # the elements' nodes, then the free bodies' pseudo-elements (mass only)
+        self.n_elastic = model.nelements
+        if not np.array_equal(model.element_dofs.T, model.pair_dofs[:self.n_elastic]):  # pragma: no cover
             raise RuntimeError("element DOFs are not node blocks; the element-level mapping needs them")
         self._t = t
         self._free_nodes = np.where(layout.padded_dofs >= 0, np.append(index, -1)[layout.padded_dofs], -1)
@@ -98,13 +97,20 @@ class ReducedMap:
         """``sum_i R_i d2e_i/dp2`` per node (nnodes, s, s)."""
         return np.einsum("ka,kamn->kmn", R.reshape(Hn.shape[0], -1), Hn)
 
+    def pad(self, A: np.ndarray) -> np.ndarray:
+        """Element arrays of the elastic elements (nel, ...) with zero blocks for the free bodies' pseudo-elements."""
+        extra = self._t.shape[1] - A.shape[0]
+        return A if extra == 0 else np.concatenate([A, np.zeros((extra,) + A.shape[1:])])
+
     def tangent(self, Bn, Hn, A: np.ndarray, R: np.ndarray | None = None, node_blocks=None) -> np.ndarray:
         """Element arrays of ``B^T A B + sum_i R_i d2e_i/dp2 (+ node_blocks)``.
 
-        ``A`` are ANCF element matrices (nel, 2 ne, 2 ne); ``node_blocks``
+        ``A`` are ANCF element matrices (nel, 2 ne, 2 ne), those of the
+        free bodies' pseudo-elements zero if left out; ``node_blocks``
         optional extra ANCF node-level matrices (nnodes, ne, ne) (e.g.
         ``-dF_ext/de`` of moments), mapped as ``B_k^T N_k B_k``.
         """
+        A = self.pad(A)
         if Bn is None:
             S = A.copy()
             if node_blocks is not None:

@@ -70,6 +70,8 @@ def compiled_support(system) -> str | None:
     if type(system) is not BeamSystem:  # a subclass may change the equations
         return f"the system is a {type(system).__name__}, not a BeamSystem"
     model = system.model
+    if model.free_bodies:
+        return "the model has free rigid bodies, whose pseudo-elements the compiled step does not take"
     if model.form is None:
         return "the model uses the point-by-point kernel (kernel='points'); the compiled step needs the Gram form"
     odd = split_loads(system.loads)[2]

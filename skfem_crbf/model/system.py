@@ -24,6 +24,7 @@ import numpy as np
 
 from ..forces.loads import total_load
 from ..kinematics.checks import check_dofs
+from .assembly import assembler
 from .bodies import body_mass_blocks
 from .reduced import ReducedMap, node_blocks_of
 from .linalg import BandedLU, CSRProduct, factor_once
@@ -54,7 +55,8 @@ class BeamSystem:
     bodies
         Rigid bodies fixed to nodes (:func:`~skfem_crbf.model.bodies.tip_body`):
         their constant mass blocks join the beam's mass (their weight is a
-        load: ``body.gravity(model.n_e, g)``).
+        load: ``body.gravity(model.n_e, g)``).  The model's free bodies
+        (``model.free_bodies``) join by themselves, on their pseudo-elements.
     """
 
     def __init__(self, model, fixed=(), loads=None, motions=(), bodies=()):
@@ -90,14 +92,17 @@ class BeamSystem:
 
         self.reduced = ReducedMap(model, self.free)
         self.assembler = self.reduced.assembler
-        self.bodies = list(bodies)
+        bodies = list(bodies)
+        if any(b is f for b in bodies for f in model.free_bodies):
+            raise ValueError("bodies: the model's free bodies join its systems by themselves; pass tip bodies only")
+        self.bodies = list(model.free_bodies) + list(bodies)
         self.M_el = model.element_mass()  # with the section mass rule (rho A and rho I set apart)
         self.M = model.mass_matrix()
-        if self.bodies:
-            self.M_el = self.M_el.copy()
+        if self.bodies:  # free bodies: zero element blocks of their pseudo-elements to carry their mass
+            self.M_el = self.reduced.pad(self.M_el).copy()
             for el, block in zip(*body_mass_blocks(self.bodies, *self.M_el.shape[:2])):
                 self.M_el[el] += block
-            self.M = model._assemble_matrix(self.M_el)
+            self.M = assembler(model.pair_dofs, model.n_e).csr(self.M_el)
         self._mass_lu = None
         if self.identity:
             self._mass_lu = factor_once(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
@@ -260,7 +265,7 @@ class BeamSystem:
         r = red.reduce(Bn, R)
         if not tangent:
             return r
-        S = red.tangent(Bn, Hn, self.M_el + beta_p * Kel, beta_p * R, self._load_blocks(e, t, beta_p))
+        S = red.tangent(Bn, Hn, self.M_el + beta_p * red.pad(Kel), beta_p * R, self._load_blocks(e, t, beta_p))
         if Hn is not None:
             # mass times the derivative of e'' = B q'' + gamma with respect to q and q'
             Bel = red.blockdiag(Bn)
@@ -333,7 +338,7 @@ class BeamSystem:
         e, ed = self.velocities(q, v, t)
         # element by element (M is their assembly): about half the time of the sparse product, whose
         # dispatch dominates at these sizes
-        X = ed[self.model.element_dofs.T]
+        X = ed[self.model.pair_dofs]
         T = 0.5 * float(np.vdot(X, np.matmul(self.M_el, X[:, :, None])))
         U = self.model.strain_energy(e)
         V = self.loads.potential(e, t)

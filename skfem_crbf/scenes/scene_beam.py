@@ -7,8 +7,10 @@ geometry (length, elements, origin, direction, normal).  With ``members``
 (a list of geometries) the scene has several beams in one model, joined by
 ``joints`` (``{"type": "spherical" | "revolute" | "rigid", "a": NODE, "b":
 NODE}``).  A NODE is an index, ``"root"`` (node 0), ``"tip"`` (the last
-node), ``{"s": arc length}`` or ``{"member": k, "node": "root" | "tip" |
-index}``.
+node), ``{"s": arc length}``, ``{"member": k, "node": "root" | "tip" |
+index}`` or ``{"body": name}``, the node of a free body: ``bodies`` entries
+of ``"type": "free"`` join the model as free rigid bodies
+(:func:`~skfem_crbf.model.free_bodies.free_body`), which joints may name.
 """
 from __future__ import annotations
 
@@ -22,7 +24,9 @@ from ..kinematics.geometry import join_beams, straight_beam
 from ..kinematics.joints import JOINT_KINDS, Joint
 from ..kinematics.rotations import ROTATIONS
 from ..model.beam import BeamModel
-from .scene_keys import SceneError, choice, count, get, items, node, number, table, vector
+from ..model.bodies import sphere_inertia
+from ..model.free_bodies import free_body
+from .scene_keys import SceneError, choice, count, get, items, node, number, table, text, vector
 
 GEOMETRY_KEYS = {"length", "elements", "origin", "direction", "normal"}
 MODEL_KEYS = {"element", "width", "height", "material", "section", "elastic_model", "integration", "rotation",
@@ -74,9 +78,10 @@ def build_model(data: dict) -> BeamModel:
     members = get(data, "members", "scene", None)
     d = table(get(data, "beam", "scene"), "scene.beam", MODEL_KEYS | (GEOMETRY_KEYS if members is None else set()))
     width, height, material, options = _section(d, "scene.beam")
+    free = _free_bodies(get(data, "bodies", "scene", []), "scene.bodies")
     if members is None:
-        if "joints" in data:
-            raise SceneError("scene.joints: joints need several members (scene.members)")
+        if "joints" in data and not free:
+            raise SceneError("scene.joints: joints need several members (scene.members) or a free body")
         beam = wrap(lambda: _geometry(d, "scene.beam", width, height), "scene.beam")
     else:
         parts = [wrap(lambda g=g, i=i: _geometry(table(g, f"scene.members[{i}]", GEOMETRY_KEYS),
@@ -91,23 +96,67 @@ def build_model(data: dict) -> BeamModel:
         if not ELEMENTS[element].has_rotation:
             raise SceneError(f"scene.beam.rotation: element {element!r} has no rotation parameters")
         rotation = choice(rotation, "scene.beam.rotation", ROTATIONS)
+    names = [b.name for b in free]
     joints = []
     for i, j in enumerate(items(get(data, "joints", "scene", None), "scene.joints")):
         p = f"scene.joints[{i}]"
         j = table(j, p, {"type", "a", "b"})
         kind = choice(get(j, "type", p), f"{p}.type", JOINT_KINDS)
-        a, b = (resolve_node_in(beam, get(j, key, p), f"{p}.{key}") for key in ("a", "b"))
+        a, b = (resolve_node_in(beam, get(j, key, p), f"{p}.{key}", names) for key in ("a", "b"))
         joints.append(wrap(lambda: Joint(kind, a, b), p))
     model = options.pop("model")
     return wrap(lambda: BeamModel(
-        beam, element, material, model, rotation=rotation, joints=joints,
+        beam, element, material, model, rotation=rotation, joints=joints, free_bodies=free,
         integration=choice(get(d, "integration", "scene.beam", "full"), "scene.beam.integration", INTEGRATIONS),
         rotation_frame=choice(get(d, "rotation_frame", "scene.beam", "reference"), "scene.beam.rotation_frame",
                               ("reference", "global")), **options), "scene")
 
 
-def resolve_node_in(beam, value, path: str) -> int:
-    """A node index of ``beam`` from a scene NODE (see the module doc)."""
+def body_inertia(b: dict, path: str, mass: float):
+    """The inertia tensor of a scene body entry: ``inertia`` (3 x 3) or ``sphere_radius``, or None."""
+    radius, inertia = get(b, "sphere_radius", path, None), get(b, "inertia", path, None)
+    if radius is not None and inertia is not None:
+        raise SceneError(f"{path}: give inertia or sphere_radius, not both")
+    if radius is not None:
+        return sphere_inertia(mass, number(radius, f"{path}.sphere_radius", positive=True)), radius
+    if inertia is not None:
+        rows = items(inertia, f"{path}.inertia")
+        if len(rows) != 3:
+            raise SceneError(f"{path}.inertia: expected a 3 x 3 tensor, got {inertia!r}")
+        inertia = [vector(r, f"{path}.inertia[{j}]") for j, r in enumerate(rows)]
+    return inertia, None
+
+
+FREE_BODY_KEYS = {"type", "name", "position", "mass", "inertia", "sphere_radius", "offset", "rotation"}
+
+
+def _free_bodies(data, path) -> list:
+    """The ``bodies`` entries of ``"type": "free"`` as free bodies, in order (their names checked by the caller)."""
+    out = []
+    for i, b in enumerate(items(data, path)):
+        p = f"{path}[{i}]"
+        if choice(get(table(b, p), "type", p, "tip"), f"{p}.type", ("tip", "free")) != "free":
+            continue
+        b = table(b, p, FREE_BODY_KEYS)
+        mass = number(get(b, "mass", p), f"{p}.mass", positive=True)
+        inertia, radius = body_inertia(b, p, mass)
+        if inertia is None:
+            raise SceneError(f"{p}: a free body needs inertia or sphere_radius")
+        rotation = choice(get(b, "rotation", p, "rotation_vector"), f"{p}.rotation", ROTATIONS)
+        out.append(wrap(lambda: free_body(vector(get(b, "position", p), f"{p}.position"), mass, inertia,
+                                          vector(get(b, "offset", p, [0, 0, 0]), f"{p}.offset"),
+                                          rotation=rotation, radius=radius,
+                                          name=text(get(b, "name", p, f"body{i}"), f"{p}.name")), p))
+    return out
+
+
+def resolve_node_in(beam, value, path: str, bodies=()) -> int:
+    """A node index of ``beam`` from a scene NODE (see the module doc); ``bodies`` the free bodies' names."""
+    if isinstance(value, dict) and "body" in value:
+        name = get(table(value, path, {"body"}), "body", path)
+        if name not in bodies:
+            raise SceneError(f"{path}.body: no free body called {name!r} (free bodies: {', '.join(bodies) or 'none'})")
+        return beam.nnodes + list(bodies).index(name)
     if isinstance(value, dict) and "member" in value:
         value = table(value, path, {"member", "node"})
         k = value["member"]
@@ -124,5 +173,5 @@ def resolve_node_in(beam, value, path: str) -> int:
 
 
 def resolve_node(model, value, path: str) -> int:
-    """A node index of ``model``'s mesh from a scene NODE."""
-    return resolve_node_in(model.beam, value, path)
+    """A node index of ``model``'s mesh (or of a free body) from a scene NODE."""
+    return resolve_node_in(model.beam, value, path, [b.name for b in model.free_bodies])

@@ -16,12 +16,12 @@ import numpy as np
 
 from ..forces.follower import follower_force, line_load
 from ..forces.loads import gravity, nodal_moment, point_load, scaled
-from ..model.bodies import sphere_inertia, tip_body
+from ..model.bodies import tip_body
 from ..model.motion import RigidRotation
 from ..model.system import BeamSystem
 from ..output import sensors as sensor_lib
 from ..solvers.dynamic import INTEGRATORS, integrator_options
-from .scene_beam import build_model, resolve_node as _node, wrap as _wrap
+from .scene_beam import body_inertia, build_model, resolve_node as _node, wrap as _wrap
 from .scene_keys import SceneError, choice, get, items, number, table, text, time_function, vector
 
 TOP_KEYS = {"title", "beam", "members", "joints", "supports", "bodies", "loads", "motions", "sensors", "simulation"}
@@ -73,26 +73,19 @@ def _supports(model, data, path) -> np.ndarray:
 
 
 def _bodies(model, data, path) -> dict:
-    out = {}
+    """Tip bodies (built here) and the model's free bodies (built with it), by name."""
+    out, free = {}, iter(model.free_bodies)
     for i, b in enumerate(items(data, path)):
         p = f"{path}[{i}]"
-        b = table(b, p, {"name", "node", "mass", "inertia", "sphere_radius", "offset"})
         name = text(get(b, "name", p, f"body{i}"), f"{p}.name")
         if name in out:
             raise SceneError(f"{p}.name: two bodies are called {name!r}")
+        if get(b, "type", p, "tip") == "free":  # checked by build_model
+            out[name] = next(free)
+            continue
+        b = table(b, p, {"type", "name", "node", "mass", "inertia", "sphere_radius", "offset"})
         mass = number(get(b, "mass", p), f"{p}.mass", positive=True)
-        radius = get(b, "sphere_radius", p, None)
-        inertia = get(b, "inertia", p, None)
-        if radius is not None and inertia is not None:
-            raise SceneError(f"{p}: give inertia or sphere_radius, not both")
-        if radius is not None:
-            radius = number(radius, f"{p}.sphere_radius", positive=True)
-            inertia = sphere_inertia(mass, radius)
-        elif inertia is not None:
-            rows = items(inertia, f"{p}.inertia")
-            if len(rows) != 3:
-                raise SceneError(f"{p}.inertia: expected a 3 x 3 tensor, got {inertia!r}")
-            inertia = [vector(r, f"{p}.inertia[{j}]") for j, r in enumerate(rows)]
+        inertia, radius = body_inertia(b, p, mass)
         k = _node(model, get(b, "node", p), f"{p}.node")
         offset = vector(get(b, "offset", p, [0, 0, 0]), f"{p}.offset")
         out[name] = _wrap(lambda: tip_body(model, k, mass, inertia, offset, radius), p)
@@ -209,8 +202,8 @@ def load_scene(source) -> Scene:
     options = table(get(sim, "options", "scene.simulation", {}), "scene.simulation.options",
                     set(integrator_options(integrator)))
     options = {k: number(v, f"scene.simulation.options.{k}") for k, v in options.items()}
-    system = _wrap(lambda: BeamSystem(model, fixed, loads=loads, motions=motions, bodies=list(bodies.values())),
-                   "scene")
+    tips = [b for b in bodies.values() if all(b is not f for f in model.free_bodies)]
+    system = _wrap(lambda: BeamSystem(model, fixed, loads=loads, motions=motions, bodies=tips), "scene")
     return Scene(system, sens, bodies, number(get(sim, "t_end", "scene.simulation"), "scene.simulation.t_end",
                                               positive=True),
                  number(get(sim, "dt_out", "scene.simulation", 0.01), "scene.simulation.dt_out", positive=True),

@@ -229,7 +229,7 @@ def _arcs(data: dict, beam) -> list:
         v, member = item[key], None
         if isinstance(v, dict) and "member" in v:
             v, member = v["node"], v["member"]
-        if isinstance(v, dict):
+        if isinstance(v, dict) and "s" in v:  # not {"body": name}, a free body's node on every mesh
             first, last = beam.members[member] if member is not None else (0, beam.nnodes - 1)
             out.append((member, v["s"] / float(beam.s[last] - beam.s[first])))
     return out
