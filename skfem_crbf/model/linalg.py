@@ -111,7 +111,7 @@ def element_quadratic(x: np.ndarray, A_el: np.ndarray, element_dofs: np.ndarray)
     energy of every output sample: element by element, compiled, a third of
     the time of the batched NumPy product and its gather at these sizes.
     """
-    return _element_quadratic(np.ascontiguousarray(x, dtype=float), A_el, element_dofs)
+    return _element_quadratic(np.ascontiguousarray(x, dtype=float), A_el, np.ascontiguousarray(element_dofs))
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})  # reassociation lets the row products vectorise

@@ -74,6 +74,8 @@ def compiled_support(system) -> str | None:
 
 def model_support(model, loads) -> str | None:
     """None if the compiled residual covers ``model`` under ``loads`` (dynamics and statics), else why not."""
+    if model.free_bodies:
+        return "the model has free rigid bodies, whose pseudo-elements the compiled step does not take"
     if model.form is None:
         return "the model uses the point-by-point kernel (kernel='points'); the compiled step needs the Gram form"
     odd = split_loads(loads)[2]
