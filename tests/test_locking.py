@@ -34,11 +34,12 @@ def test_selective_costs_nothing_per_evaluation():
 
 @pytest.mark.parametrize("element,n", [("ancf24", 32), ("crbf18", 32), ("linbeam18", 32), ("crbf12", 32)])
 def test_rollup_is_locking_free(element, n):
-    # slender (L/h = 1000) and moderate (L/h = 100) beams give the same error: no locking left
+    # slender (L/h = 1000) and moderate (L/h = 100) beams differ by no more than the moderate beam's
+    # thickness effect, of order (kappa h)^2 = 2.5e-4 (no locking left, which would grow with L/h)
     thin = rollup(element, n, 0.01, 0.25, integration="selective")
     thick = rollup(element, n, 0.1, 0.25, integration="selective")
-    assert thin["error"] <= 1e-3 and thick["error"] <= 1e-3
-    assert thin["error"] == pytest.approx(thick["error"], rel=0.25)
+    assert thin["error"] <= 1e-4 and thick["error"] <= 2.5e-4
+    assert abs(thin["error"] - thick["error"]) <= 2.5e-4
     locked = rollup(element, n, 0.01, 0.25)
     assert locked["error"] > 10 * thin["error"]
 

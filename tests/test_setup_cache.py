@@ -61,7 +61,7 @@ def test_cached_set_up_is_bit_identical_to_an_element_by_element_build(geometry,
             for name in "Ngw":
                 assert np.array_equal(getattr(r0, name), getattr(r1, name))
         plain = [IntegrationRule(r.N, r.g, r.w, r.D) for r in ref]  # no classes, no key: never cached
-        form = gram.gram_form(plain, m.element_coordinates(m.e0), translation_coefficients(m.elem))
+        form = gram.gram_form(plain, m.element_coordinates(m.e0), translation_coefficients(m.elem), m.correction)
         for name in ("H", "Hx", "cls", "E0"):
             assert np.array_equal(getattr(form, name), getattr(m.form, name))
         scale = section_mass_scale(m.elem, m.beam.width, m.beam.height, STEEL.rho, m.rotary_inertia)

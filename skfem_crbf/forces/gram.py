@@ -113,7 +113,7 @@ def clear_cache() -> None:
     _FORM_CACHE.clear()
 
 
-def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
+def gram_form(rules, E0: np.ndarray, translation: np.ndarray, correction=None) -> GramForm:
     """Integrate the quadratic form of the elastic energy over ``rules``.
 
     Parameters
@@ -127,6 +127,9 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
     translation
         Coefficients of the constant field of the parent basis
         (:func:`skfem_crbf.forces.quadrature.translation_coefficients`).
+    correction
+        :class:`~skfem_crbf.forces.chord.ChordCorrection` of ``integration="selective"``
+        (a quadratic form in the Gram entries itself), or None.
 
     Everything but ``E0`` is computed on one element per class of the rules
     (the classes of equal elements of :func:`~skfem_crbf.forces.quadrature.class_rule`),
@@ -140,21 +143,23 @@ def gram_form(rules, E0: np.ndarray, translation: np.ndarray) -> GramForm:
         raise ValueError("the rules of one form must share their element classes")
     ecls = np.arange(nel) if own is None else own
     keys = [r.key for r in rules]
-    ck = None if None in keys else (tuple((k, r.D.tobytes()) for k, r in zip(keys, rules)), t.tobytes())
+    ck = None if None in keys else (tuple((k, r.D.tobytes()) for k, r in zip(keys, rules)), t.tobytes(),
+                                    None if correction is None else (correction.V.tobytes(), correction.k.tobytes()))
     data = _FORM_CACHE.get(ck)
     if data is None:
         first = np.unique(ecls, return_index=True)[1]  # classes are numbered in order of first appearance
-        data = _class_form([r.classes() for r in rules], E0s[first], ecls)
+        data = _class_form([r.classes() for r in rules], E0s[first], ecls, correction, first)
         _FORM_CACHE.put(ck, data)
     H, Hx, gcls, pairs, index = data
     return GramForm(H=H, cls=gcls[ecls], E0=np.ascontiguousarray(E0s), pairs=pairs, index=index, translation=t, Hx=Hx)
 
 
-def _class_form(rules, E0s: np.ndarray, ecls: np.ndarray):
+def _class_form(rules, E0s: np.ndarray, ecls: np.ndarray, correction=None, first=None):
     """``(H, Hx, cls, pairs, index)`` of rules with one row per class, ``cls`` per class row.
 
     ``E0s`` are the shifted reference nodal matrices of the rows, ``ecls``
-    the row of every element (to name elements in the error).
+    the row of every element (to name elements in the error), ``first``
+    the element of each row (for the ``correction``'s stiffness).
     """
     nsh = rules[0].g.shape[2]
     pairs = np.array([(a, b) for a in range(nsh) for b in range(a, nsh)], dtype=np.int64)
@@ -173,6 +178,10 @@ def _class_form(rules, E0s: np.ndarray, ecls: np.ndarray):
         H = H + np.matmul(Lw.transpose(0, 2, 1), DL.reshape(ncl, nq * 6, m))
         b = b + np.einsum("v,eqvm,eq->em", eps0, DL, w)
     u0 = np.einsum("eka,ekb->eab", E0s, E0s)[:, pairs[:, 0], pairs[:, 1]]
+    if correction is not None:  # its own reference chords: b gets H_c u0, so the check below holds
+        Hc = correction.hessian(pairs, first[reps])
+        H = H + Hc
+        b = b + np.einsum("emn,en->em", Hc, u0[reps])
     # dU/du vanishes at the reference: checks rules and E0 belong together (per element,
     # relative to its own coefficients, so that tiny elements beside large ones are judged fairly)
     res = np.abs(np.einsum("emn,en->em", H[cls], u0) - b[cls]).max(axis=1)

@@ -7,10 +7,24 @@ integrated along the axis with the rule that does not lock:
 group          Voigt rows          ANCF24 parent                LINBEAM18 parent
 =============  ==================  ===========================  ===================
 axial          xx                  Gauss (the axial default)    Gauss (default)
-shear          2xy, 2xz            Simpson (nodes and middle)   1 point (mid-element)
+shear          2xy, 2xz            centreline: Simpson (nodes   1 point (mid-element)
+                                   and middle); linear part
+                                   over the section: middle
 transverse     yy, zz, 2yz (+ xx   2-point Lobatto (the nodes)  2-point Lobatto,
                coupling)           on the section axes          on the section axes
 =============  ==================  ===========================  ===================
+
+plus the rotation-chord correction of :mod:`skfem_crbf.forces.chord`
+(:func:`selective_correction`), which makes the bending energy exact to
+O(dtheta^4) in the rotation dtheta between the nodal sections.
+
+*Shear of the cubic parent.*  2 eps_xy = r_x . r_y + y r_y,x . r_y +
+z r_z,x . r_y is linear over the section.  Simpson's points keep the
+centreline part; the linear part (the twist, and the gradient of the section
+stretch y r_y,x . r_y, which is (cos dtheta - 1) / l at the nodes of a bent
+element with linear r_y, a spurious stiffening of order dtheta^2) goes to the
+middle as the volume rule minus the centreline rule there (exact, since the
+section rule integrates y^2 and z^2 exactly; positive semi-definite).
 
 *Transverse terms at the nodes.*  The section vectors r_y, r_z are
 interpolated linearly between the nodes, so between two nodal sections that
@@ -66,6 +80,7 @@ from dataclasses import dataclass
 import numpy as np
 from skfem import CellBasis
 
+from .chord import chord_correction
 from .quadrature import axial_intorder
 
 INTEGRATIONS = ("full", "selective")
@@ -194,7 +209,7 @@ def energy_rules(parent: str, model: str, D_parts, integration: str, axial_point
     points = {"volume": axial_points, "centerline": centerline_points}
     if integration == "full":
         return [(AxialRule("gauss", points[s]), s, D) for s, D in zip(sections, D_parts)]
-    shear = AxialRule("midpoint", 1) if parent == "linbeam18" else AxialRule("lobatto", 3)
+    mid = AxialRule("midpoint", 1)
     out = []
     nodes = AxialRule("lobatto", 2, "section")
     for s, D in zip(sections, D_parts):
@@ -204,9 +219,13 @@ def energy_rules(parent: str, model: str, D_parts, integration: str, axial_point
             continue
         gauss = AxialRule("gauss", points[s])
         D_axial, D_shear, D_trans = split_groups(D)
-        for rule, part in ((gauss, D_axial), (shear or gauss, D_shear), (nodes, D_trans)):
-            if np.any(part):
-                out.append((rule, s, part))
+        parts = [(gauss, s, D_axial), (nodes, s, D_trans)]
+        if parent == "linbeam18":
+            parts.insert(1, (mid, s, D_shear))
+        else:  # centreline shear on Simpson's points, its linear part over the section at the middle
+            parts[1:1] = [(AxialRule("lobatto", 3), "centerline", D_shear), (mid, s, D_shear),
+                          (mid, "centerline", -D_shear)]
+        out.extend(p for p in parts if np.any(p[2]))
     # the tangent is not normal to the section axes on a curved linear element: no shear there
     if any(r[0].frame == "section" and np.any(r[2][list(SHEAR)]) for r in out):  # pragma: no cover
         raise RuntimeError("a rule on the section axes must not carry transverse shear")
@@ -215,3 +234,15 @@ def energy_rules(parent: str, model: str, D_parts, integration: str, axial_point
     on_main = [r[0] == main and r[1] == "volume" for r in out]
     first = (main, "volume", sum((r[2] for r, m in zip(out, on_main) if m), np.zeros((6, 6))))
     return [first] + [r for r, m in zip(out, on_main) if not m]
+
+
+def selective_correction(parent: str, dofnames, D_parts, integration: str, section, lengths, E0):
+    """The :class:`~skfem_crbf.forces.chord.ChordCorrection` of ``selective`` (None for ``full``).
+
+    Its modulus is the axial group's (``D_axial[0, 0]`` of the volume part
+    ``D_parts[0]``), the one the element's bending energy is integrated with;
+    ``section`` is the volume's section rule.
+    """
+    if integration != "selective":
+        return None
+    return chord_correction(parent, dofnames, float(split_groups(D_parts[0])[0][0, 0]), section, lengths, E0)

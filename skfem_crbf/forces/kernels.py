@@ -46,22 +46,27 @@ def voigt_to_tensor(s: np.ndarray) -> np.ndarray:
     return S
 
 
-def strain_energy(E: np.ndarray, rules, backend: str = "numba") -> np.ndarray:
-    """Elastic energy per element, U = 1/2 sum w eps^T D eps (Eq. 25/26), (nel,)."""
+def strain_energy(E: np.ndarray, rules, backend: str = "numba", correction=None) -> np.ndarray:
+    """Elastic energy per element, U = 1/2 sum w eps^T D eps (Eq. 25/26), (nel,).
+
+    ``correction``: the :class:`~skfem_crbf.forces.chord.ChordCorrection` of
+    ``integration="selective"`` (added), or None.
+    """
+    extra = 0.0 if correction is None else correction.energy(E)
     if backend == "numba":
         from . import kernels_numba as nb
         U = np.zeros(E.shape[0])
         E = np.ascontiguousarray(E)
         for rule in rules:
             nb.energy(E, rule.g, rule.w, rule.D, U)
-        return U
+        return U + extra
     if backend != "numpy":
         raise ValueError(f"unknown kernel backend {backend!r}")
     U = 0.0
     for rule in rules:
         eps = green_lagrange(deformation_gradient(E, rule.g))
         U = U + 0.5 * np.einsum("eqi,ij,eqj,eq->e", eps, rule.D, eps, rule.w)
-    return U
+    return U + extra
 
 
 def _strain_operator(F: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -78,13 +83,13 @@ def _strain_operator(F: np.ndarray, g: np.ndarray) -> np.ndarray:
     return B
 
 
-def internal_forces(E: np.ndarray, rules, tangent: bool = True, backend: str = "numba"):
+def internal_forces(E: np.ndarray, rules, tangent: bool = True, backend: str = "numba", correction=None):
     """Internal force f = dU/de and tangent K = d2U/de2 per element.
 
     The generalized elastic force of the paper is ``Q_e = -f``.
     ``backend='numba'`` runs the compiled kernels of
     :mod:`skfem_crbf.forces.kernels_numba`; ``'numpy'`` the vectorised reference
-    below (same results to round-off).
+    below (same results to round-off).  ``correction``: as in :func:`strain_energy`.
 
     Returns
     -------
@@ -103,8 +108,7 @@ def internal_forces(E: np.ndarray, rules, tangent: bool = True, backend: str = "
                 nb.forces_and_tangent(E, rule.g, rule.w, rule.D, f, K)
             else:
                 nb.forces(E, rule.g, rule.w, rule.D, f)
-        f = f.reshape(nel, n)
-        return (f, K) if tangent else f
+        return _corrected(f.reshape(nel, n), K, E, correction, tangent)
     if backend != "numpy":
         raise ValueError(f"unknown kernel backend {backend!r}")
     for rule in rules:
@@ -123,7 +127,14 @@ def internal_forces(E: np.ndarray, rules, tangent: bool = True, backend: str = "
             # geometric (initial stress) part: (g_a . S g_b) I3
             Kg = np.einsum("eqai,eqij,eqbj,eq->eab", rule.g, S, rule.g, rule.w)
             K += np.einsum("eab,kl->eakbl", Kg, np.eye(3)).reshape(nel, n, n)
-    f = f.reshape(nel, n)
+    return _corrected(f.reshape(nel, n), K, E, correction, tangent)
+
+
+def _corrected(f, K, E, correction, tangent):
+    if correction is not None:
+        out = correction.forces(E, tangent)
+        f = f + (out[0] if tangent else out)
+        K = K + out[1] if tangent else K
     return (f, K) if tangent else f
 
 

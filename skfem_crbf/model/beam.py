@@ -19,7 +19,7 @@ from ..forces import gram
 from ..forces.kernels import internal_forces, strain_energy, consistent_mass, body_force
 from ..kinematics.layout import NodalLayout
 from ..elements.registry import element_spec
-from ..forces.integration import INTEGRATIONS, energy_rules
+from ..forces.integration import INTEGRATIONS, energy_rules, selective_correction
 from ..kinematics.checks import check_positive
 from ..forces.material import Material, MODELS, ecm_split
 from ..forces.section import check_rotary_inertia, section_mass_scale
@@ -153,7 +153,7 @@ class BeamModel:
         self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule = self.rules[0]
         self.kernel = kernel
-        self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem)) \
+        self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem), self.correction) \
             if kernel == "gram" else None
         self._assembler = assembler(self.element_dofs.T, self.n_e)  # shared per topology
 
@@ -164,7 +164,8 @@ class BeamModel:
         """Integration rules of the elastic energy (:func:`~skfem_crbf.forces.integration.energy_rules`).
 
         GCM: the volume with D (Eq. 25); ECM: the volume with D0 and the
-        centreline with Dv (Eq. 26); ``selective`` splits them by strain group.
+        centreline with Dv (Eq. 26); ``selective`` splits them by strain group
+        and sets ``self.correction`` (:mod:`skfem_crbf.forces.chord`; None for ``full``).
         """
         beam, elem_cls = self.beam, PARENTS[self.parent]
         axial_intorder(axial_points), axial_intorder(centerline_points)  # checks the counts
@@ -173,7 +174,10 @@ class BeamModel:
                     "centerline": centerline_rule(beam.width, beam.height)}
         mesh = beam.mesh
         # one rule per class of equal elements (bit-identical geometry), shared across models
-        classes = element_classes(E0, translation_coefficients(self.elem), mesh.p[0, mesh.t[1]] - mesh.p[0, mesh.t[0]])
+        lengths = mesh.p[0, mesh.t[1]] - mesh.p[0, mesh.t[0]]
+        classes = element_classes(E0, translation_coefficients(self.elem), lengths)
+        self.correction = selective_correction(self.parent, self.elem.dofnames, parts, self.integration,
+                                               sections["volume"], lengths, E0)
         return [class_rule(axial, mesh, elem_cls, E0, classes, sections[section], D)
                 for axial, section, D in energy_rules(self.parent, self.model, parts, self.integration,
                                                       axial_points, centerline_points)]
@@ -227,7 +231,7 @@ class BeamModel:
         """Per-element internal forces (nel, 3 nsh) and tangents of nodal matrices ``E``."""
         if self.form is not None:
             return gram.internal_forces(E, self.form, tangent=tangent)
-        return internal_forces(E, self.rules, tangent=tangent)
+        return internal_forces(E, self.rules, tangent=tangent, correction=self.correction)
 
     def internal_force(self, e: np.ndarray, tangent: bool = True):
         """ANCF internal force f = dU/de (= -Q_e) and, optionally, K_e = df/de."""
@@ -241,7 +245,7 @@ class BeamModel:
         E = self.element_coordinates(e)
         if self.form is not None:
             return float(gram.strain_energy(E, self.form).sum())
-        return float(strain_energy(E, self.rules).sum())
+        return float(strain_energy(E, self.rules, correction=self.correction).sum())
 
     def element_mass(self) -> np.ndarray:
         """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set (cached)."""
