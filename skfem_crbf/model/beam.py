@@ -19,7 +19,7 @@ from ..forces import gram
 from ..forces.kernels import internal_forces, strain_energy, consistent_mass, body_force
 from ..kinematics.layout import NodalLayout
 from ..elements.registry import element_spec
-from ..forces.integration import INTEGRATIONS, energy_rules
+from ..forces.integration import INTEGRATIONS, energy_rules, selective_correction
 from ..kinematics.checks import check_positive
 from ..forces.material import Material, MODELS, ecm_split
 from ..forces.section import check_rotary_inertia, section_mass_scale
@@ -29,6 +29,7 @@ from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, a
                                  section_rule, translation_coefficients)
 from ..kinematics.joints import check_joints, joint_ties
 from .free_bodies import FreeBodyNodes
+from .selection import select_dofs, select_nodes
 
 
 class BeamModel:
@@ -156,7 +157,7 @@ class BeamModel:
 
         self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule, self.kernel = self.rules[0], kernel
-        self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem)) \
+        self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem), self.correction) \
             if kernel == "gram" else None
         self._assembler = assembler(self.element_dofs.T, self.n_e)  # shared per topology
         # element nodes (2, nel') and ANCF DOFs (nel', 2 ne) of the elements, then the free bodies' pseudo-elements
@@ -168,7 +169,8 @@ class BeamModel:
         """Integration rules of the elastic energy (:func:`~skfem_crbf.forces.integration.energy_rules`).
 
         GCM: the volume with D (Eq. 25); ECM: the volume with D0 and the
-        centreline with Dv (Eq. 26); ``selective`` splits them by strain group.
+        centreline with Dv (Eq. 26); ``selective`` splits them by strain group
+        and sets ``self.correction`` (:mod:`skfem_crbf.forces.chord`; None for ``full``).
         """
         beam, elem_cls = self.beam, PARENTS[self.parent]
         axial_intorder(axial_points), axial_intorder(centerline_points)  # checks the counts
@@ -177,7 +179,10 @@ class BeamModel:
                     "centerline": centerline_rule(beam.width, beam.height)}
         mesh = beam.mesh
         # one rule per class of equal elements (bit-identical geometry), shared across models
-        classes = element_classes(E0, translation_coefficients(self.elem), mesh.p[0, mesh.t[1]] - mesh.p[0, mesh.t[0]])
+        lengths = mesh.p[0, mesh.t[1]] - mesh.p[0, mesh.t[0]]
+        classes = element_classes(E0, translation_coefficients(self.elem), lengths)
+        self.correction = selective_correction(self.parent, self.elem.dofnames, parts, self.integration,
+                                               sections["volume"], lengths, E0)
         return [class_rule(axial, mesh, elem_cls, E0, classes, sections[section], D)
                 for axial, section, D in energy_rules(self.parent, self.model, parts, self.integration,
                                                       axial_points, centerline_points)]
@@ -231,7 +236,7 @@ class BeamModel:
         """Per-element internal forces (nel, 3 nsh) and tangents of nodal matrices ``E``."""
         if self.form is not None:
             return gram.internal_forces(E, self.form, tangent=tangent)
-        return internal_forces(E, self.rules, tangent=tangent)
+        return internal_forces(E, self.rules, tangent=tangent, correction=self.correction)
 
     def internal_force(self, e: np.ndarray, tangent: bool = True):
         """ANCF internal force f = dU/de (= -Q_e) and, optionally, K_e = df/de."""
@@ -245,7 +250,7 @@ class BeamModel:
         E = self.element_coordinates(e)
         if self.form is not None:
             return float(gram.strain_energy(E, self.form).sum())
-        return float(strain_energy(E, self.rules).sum())
+        return float(strain_energy(E, self.rules, correction=self.correction).sum())
 
     def element_mass(self) -> np.ndarray:
         """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set (cached)."""
@@ -332,59 +337,12 @@ class BeamModel:
 
     # ------------------------------------------------------------ selection
     def nodes(self, where) -> np.ndarray:
-        """Node indices selected like scikit-fem's ``basis.get_dofs(where)``.
-
-        ``where`` is a callable of the arc-length coordinate (``lambda x:
-        np.isclose(x[0], 0)``), a node index or a list of node indices.
-        """
-        length = float(np.ptp(self.beam.mesh.p[0]))
-        if callable(where):
-            dofs = self._dofs.get_facet_dofs(self.beam.mesh.facets_satisfying(where)).all()
-            nodes = np.unique(dofs // self.layout.ne)
-            if nodes.size == 0:
-                raise ValueError(f"the selection {getattr(where, '__name__', where)!r} picks no node: it is a "
-                                 f"function of the arc length x[0], which runs from 0 to {length:g} "
-                                 "(e.g. lambda x: np.isclose(x[0], 0.0)); or give node indices")
-            return nodes
-        try:
-            raw = np.asarray(where)
-        except (TypeError, ValueError):  # ragged nesting
-            raw = np.asarray([], dtype=float)
-        if raw.dtype.kind not in "iu" or raw.size == 0 or raw.ndim > 1:
-            raise ValueError("a node selection is a function of the arc length (lambda x: np.isclose(x[0], 0.0)), "
-                             f"a node index or a non-empty list of them, got {where!r}")
-        nodes = np.atleast_1d(raw.astype(int))
-        n = self.beam.nnodes + len(self.free_bodies)  # beam nodes, then free bodies' nodes
-        if np.any(nodes < 0) or np.any(nodes >= n):
-            raise ValueError(f"node indices must lie in [0, {n - 1}], got {nodes.tolist()}")
-        return nodes
+        """Node indices selected like scikit-fem's ``basis.get_dofs(where)`` (see :mod:`.selection`)."""
+        return select_nodes(self, where)
 
     def dofs(self, where, names=None) -> np.ndarray:
-        """Reduced DOF indices of the selected nodes, optionally only some names.
-
-        Names are those of the node's map, e.g. ``'r^1'``, ``'r_x^2'``,
-        ``'theta^3'``, ``'alpha'``; a name without component (``'r'``)
-        selects all its components, and ``'section'`` the cross-section's
-        coordinates whatever the element (``r_y``, ``r_z`` or ``theta``).
-        Every name must exist on every selected node (a clamp that silently
-        missed a coordinate would be a pin).
-        """
-        out = []
-        for k in self.nodes(where):
-            mnames = self.layout.names(k)
-            bare = {n.split("^")[0] for n in mnames}
-            wanted = None if names is None else \
-                [x for n in names for x in (("r_y", "r_z", "theta") if n == "section" else (n,))
-                 if n != "section" or x in bare]
-            missing = [] if wanted is None else [n for n in wanted if n not in mnames and n not in bare]
-            if missing:
-                raise ValueError(f"node {k} ({self.layout.maps[k].name}) has no DOF {', '.join(missing)}; it has "
-                                 f"{', '.join(sorted(bare))} ('section' names its cross-section for any element)")
-            sel = range(len(mnames)) if wanted is None else \
-                [i for i, n in enumerate(mnames) if n in wanted or n.split("^")[0] in wanted]
-            out.extend(self.layout.node_dofs(k)[list(sel)])
-        out = np.array(out, dtype=int)
-        return out[np.sort(np.unique(out, return_index=True)[1])]  # tied nodes share indices: list them once
+        """Reduced DOF indices of the selected nodes, optionally only some names (see :mod:`.selection`)."""
+        return select_dofs(self, where, names)
 
     def clamp(self, where) -> np.ndarray:
         """DOFs of a clamp: every reduced coordinate of the selected nodes."""
