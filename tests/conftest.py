@@ -83,3 +83,20 @@ def iteration_matrix_check(system, q, v, qdd, d, beta_p=0.3, x=1e-6, rtol=1e-5, 
     fd = (system.residual(q + beta_p * x * d, v, qdd + x * d, t)
           - system.residual(q - beta_p * x * d, v, qdd - x * d, t)) / (2 * x)
     np.testing.assert_allclose(S @ d, fd, rtol=0, atol=rtol * np.abs(fd).max())
+
+
+def rollup_lowest_eigenvalue(r, f, p=None):
+    """Lowest eigenvalue of the free tangent (elastic + the end moment's stiffness) of a roll-up result ``r``.
+
+    At its equilibrium, or at the reduced coordinates ``p``; ``f`` is the roll-up's moment fraction.
+    """
+    from skfem_crbf import nodal_moment
+    from skfem_crbf.scenes.locking import ROLLUP
+    m = r["_model"]
+    n = m.nelements
+    free = np.setdiff1d(np.arange(m.n_p), m.clamp(0))
+    load = nodal_moment(m, n, (0.0, 0.0, f * 2 * np.pi * ROLLUP["EI"] / ROLLUP["length"]))
+    p = r["_result"].p if p is None else p
+    e = m.to_ancf(p)
+    _, K = m.reduced_residual(p, load.force(e), load.stiffness(e))
+    return np.sort(np.linalg.eigvals(K.toarray()[np.ix_(free, free)]).real)[0]

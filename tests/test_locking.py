@@ -2,9 +2,11 @@
 import numpy as np
 import pytest
 
-from skfem_crbf import BeamModel, Material, nodal_moment, straight_beam
+from skfem_crbf import BeamModel, Material, straight_beam
 from skfem_crbf.elements.registry import ELEMENTS
 from skfem_crbf.scenes.locking import bend_45, rollup
+
+from conftest import rollup_lowest_eigenvalue
 
 
 def _eigenvalues(m, fixed=()):
@@ -48,19 +50,14 @@ def test_rollup_deformed_state_has_no_soft_spurious_mode():
     # the tangent of the equilibrium (elastic + the moment's stiffness) at the rolled-up state is as
     # stiff as at the start: its lowest eigenvalues stay those of bending (no near-zero mode)
     r = rollup("ancf24", 16, 0.01, 0.25, integration="selective")
-    m, res = r["_model"], r["_result"]
+    m = r["_model"]
     free = np.setdiff1d(np.arange(m.n_p), m.clamp(0))
-    load = nodal_moment(m, 16, (0.0, 0.0, 0.25 * 2 * np.pi * 100.0 / 10.0))
-
-    def lowest(p):
-        e = m.to_ancf(p)
-        _, K = m.reduced_residual(p, load.force(e), load.stiffness(e))
-        return np.sort(np.linalg.eigvals(K.toarray()[np.ix_(free, free)]).real)[0]
-    assert lowest(res.p) > 0.5 * lowest(m.p0)
+    start = rollup_lowest_eigenvalue(r, 0.25, m.p0)
+    assert rollup_lowest_eigenvalue(r, 0.25) > 0.5 * start
     # and at the straight reference (no locking there) the softest mode is the full integration's
     full = rollup("ancf24", 16, 0.01, 0.25)["_model"]
     _, K = full.reduced_residual(full.p0, np.zeros(full.n_e))
-    assert lowest(m.p0) == pytest.approx(np.linalg.eigvalsh(K.toarray()[np.ix_(free, free)]).min(), rel=1e-3)
+    assert start == pytest.approx(np.linalg.eigvalsh(K.toarray()[np.ix_(free, free)]).min(), rel=1e-3)
 
 
 def test_bend_all_elements_agree_and_converge():

@@ -5,7 +5,7 @@ import pytest
 from skfem_crbf import BeamModel, Material, arc_beam, straight_beam
 from skfem_crbf.forces.chord import BETA
 from skfem_crbf.scenes.locking import rollup
-from conftest import random_rotation, rigid_motion
+from conftest import rollup_lowest_eigenvalue, random_rotation, rigid_motion
 
 CUBIC, LINEAR = ("ancf24", "crbf18", "crbf14"), ("linbeam18", "crbf12")
 
@@ -108,13 +108,4 @@ def test_rollup_converges_faster_than_l_squared(thin_rollups, element):
 def test_rolled_up_linear_element_has_no_soft_spurious_mode():
     # LINBEAM18 at f = 0.25: the tangent of the equilibrium stays as stiff as at the start
     r = rollup("linbeam18", 32, 0.01, 0.25, integration="selective")
-    m, res = r["_model"], r["_result"]
-    from skfem_crbf import nodal_moment
-    free = np.setdiff1d(np.arange(m.n_p), m.clamp(0))
-    load = nodal_moment(m, 32, (0.0, 0.0, 0.25 * 2 * np.pi * 100.0 / 10.0))
-
-    def lowest(p):
-        e = m.to_ancf(p)
-        _, K = m.reduced_residual(p, load.force(e), load.stiffness(e))
-        return np.sort(np.linalg.eigvals(K.toarray()[np.ix_(free, free)]).real)[0]
-    assert lowest(res.p) > 0.5 * lowest(m.p0)
+    assert rollup_lowest_eigenvalue(r, 0.25) > 0.5 * rollup_lowest_eigenvalue(r, 0.25, r["_model"].p0)
