@@ -15,6 +15,8 @@ import numpy as np
 #: peak memory of a beam model and its solve per element (bytes, measured: 70 to 100 kB
 #: with the default quadrature; see :mod:`skfem_crbf.studies.cli_checks`)
 ELEMENT_BYTES = 1e5
+#: models below this estimate skip the memory check (1,000 elements)
+SMALL_MODEL_BYTES = 1e8
 
 
 def _is_real(value) -> bool:

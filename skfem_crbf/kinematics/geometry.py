@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from skfem import MeshLine1
 
-from .checks import ELEMENT_BYTES, check_count, check_memory, check_positive, check_real
+from .checks import ELEMENT_BYTES, SMALL_MODEL_BYTES, check_count, check_memory, check_positive, check_real
 
 #: lengths (m) a beam may have: fourth powers of them enter the section integrals and
 #: must stay far from the floating-point range
@@ -69,7 +69,8 @@ def _check_offset(point, size, name):
 
 def _check_elements(n):
     n = check_count(n, "number of elements")
-    check_memory(n * ELEMENT_BYTES, f"a model of {n} elements", "use fewer elements")
+    if n * ELEMENT_BYTES > SMALL_MODEL_BYTES:  # reading /proc costs more than building a small model
+        check_memory(n * ELEMENT_BYTES, f"a model of {n} elements", "use fewer elements")
     return n
 
 

@@ -97,21 +97,34 @@ class BeamSystem:
             raise ValueError("bodies: the model's free bodies join its systems by themselves; pass tip bodies only")
         self.bodies = list(model.free_bodies) + list(bodies)
         self.M_el = model.element_mass()  # with the section mass rule (rho A and rho I set apart)
-        self.M = model.mass_matrix()
         if self.bodies:  # free bodies: zero element blocks of their pseudo-elements to carry their mass
             self.M_el = self.reduced.pad(self.M_el).copy()
             for el, block in zip(*body_mass_blocks(self.bodies, *self.M_el.shape[:2])):
                 self.M_el[el] += block
-            self.M = assembler(model.pair_dofs, model.n_e).csr(self.M_el)
+        # the sparse masses only where the NumPy path asks (the compiled step works element by element)
+        self._M = self._M_free_product = None
         self._mass_lu = None
         if self.identity:
             self._mass_lu = factor_once(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
-            # ANCF: the residual lives on the free coordinates only (fixed ones do not accelerate);
-            # the free scatter sums the same element entries in the same order as M[free][:, free]
-            self._M_free = CSRProduct(self.assembler.csr(self.M_el))
         self.length = float(np.ptp(model.beam.mesh.p[0]))
         self.reset_counters()
         self._has_rotations = any(m.rotation is not None for m, *_ in layout.groups)
+
+    @property
+    def M(self):
+        """The ANCF mass matrix (sparse), with the bodies' blocks."""
+        if self._M is None:
+            model = self.model
+            self._M = assembler(model.pair_dofs, model.n_e).csr(self.M_el) if self.bodies else model.mass_matrix()
+        return self._M
+
+    @property
+    def _M_free(self):
+        # ANCF: the residual lives on the free coordinates only (fixed ones do not accelerate);
+        # the free scatter sums the same element entries in the same order as M[free][:, free]
+        if self._M_free_product is None:
+            self._M_free_product = CSRProduct(self.assembler.csr(self.M_el))
+        return self._M_free_product
 
     def reset_counters(self) -> None:
         """Zero the force and tangent evaluation counters (``simulate`` does at the start of a run)."""
