@@ -8,6 +8,35 @@ import pytest
 warnings.filterwarnings("ignore", message="Unable to calculate global DOF locations")
 
 
+def pytest_sessionstart(session):
+    """Drop numba's on-disk caches of the package when a compiled kernel's source changed.
+
+    numba checks only a cached function's own file: the compiled step, which
+    inlines the residual kernels of other modules, would otherwise run the
+    kernels as they were when it was cached (a silent wrong number after an
+    edit).  A clean checkout or a fresh install has no cache and is unaffected.
+    """
+    import hashlib
+    from pathlib import Path
+    import skfem_crbf
+    pkg = Path(skfem_crbf.__file__).resolve().parent
+    digest = hashlib.sha256()
+    for f in sorted(pkg.rglob("*.py")):
+        text = f.read_bytes()
+        if b"@njit" in text:
+            digest.update(f.relative_to(pkg).as_posix().encode() + text)
+    stamp = pkg / "__pycache__" / "kernel-sources.sha256"
+    try:
+        if stamp.is_file() and stamp.read_text() == digest.hexdigest():
+            return
+        for f in [*pkg.rglob("*.nbi"), *pkg.rglob("*.nbc")]:
+            f.unlink()
+        stamp.parent.mkdir(exist_ok=True)
+        stamp.write_text(digest.hexdigest())
+    except OSError:  # a read-only install: its caches were built from its own sources
+        pass
+
+
 def pytest_addoption(parser):
     parser.addoption("--fuzz-cases", type=int, default=None, metavar="N",
                      help="cases of the seeded fuzz test of bad input (tests/test_fuzz.py); default 600")

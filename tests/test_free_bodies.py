@@ -220,13 +220,23 @@ def test_iteration_matrix_with_a_free_body(element, rng):
     np.testing.assert_allclose((S1 - S0) @ dv, fd, rtol=0, atol=1e-6 * np.abs(fd).max())
 
 
-def test_compiled_step_declines_free_bodies():
-    m = _model("crbf18", [free_body((2.0, 0.0, 0.0), 1.0, IB)])
-    s = BeamSystem(m, m.clamp([0, 1, 2]))
-    q, v = s.initial_state()
-    assert GeneralizedAlpha(s, q, v).compiled_reason.startswith("the model has free rigid bodies")
-    with pytest.raises(ValueError, match="compiled=True: the model has free rigid bodies"):
-        GeneralizedAlpha(s, q, v, compiled=True)
+@pytest.mark.parametrize("element", ["ancf24", "crbf18", "crbf12"])
+def test_compiled_step_equals_numpy_path_with_a_free_body(element):
+    # a body on a spherical joint at the tip of a flexible beam, under gravity: the compiled step (the
+    # pseudo-element's mass in the same element loop) takes the NumPy path's steps and reaches its states
+    rot = {"rotation": "rotation_vector"} if element.startswith("crbf") else {}
+    m = _model(element, [free_body((1.0, 0.0, 0.0), 1.5, IB, offset=(0.1, -0.2, 0.05))],
+               joints=[Joint("spherical", 2, 3)], **rot)
+    b = m.free_bodies[0]
+    g = (0.0, -9.81, 0.0)
+    s = BeamSystem(m, m.clamp(0), loads=[gravity(m, g), b.gravity(m.n_e, g)])
+    runs = [simulate(s, 0.1, 0.01, h=2e-3, compiled=c, rotation_warning=False,
+                     sensors=[sensors.NodePosition(b.node, "body")]) for c in (False, True)]
+    assert runs[1].stats["compiled_step"] and not runs[0].stats["compiled_step"]
+    for key in ("steps", "newton_iterations", "factorizations"):
+        assert runs[1].stats[key] == runs[0].stats[key]
+    for col in ("body_x", "body_y", "body_z"):
+        np.testing.assert_allclose(runs[1].history[col], runs[0].history[col], rtol=0, atol=1e-10)
 
 
 def test_free_body_input_errors():

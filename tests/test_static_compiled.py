@@ -72,3 +72,14 @@ def test_option_errors():
     with pytest.raises(ValueError, match="compiled must be None, True or False"):
         solve_static(m, load, m.clamp(0), compiled="yes")
     assert solve_static(m, load, m.clamp(0)).newton_iterations > 0  # the default falls back to NumPy
+
+
+def test_free_body_hanging_equals_numpy_path():
+    # a free body's pseudo-element (mass only, no stiffness) in the compiled tangent: the same solve
+    from skfem_crbf import Joint, free_body
+    m = BeamModel(straight_beam(1.0, 4, 0.05, 0.05), "crbf12", Material(2e9, 0.3, 500.0), "ecm",
+                  rotation="euler_xyz", integration="selective",
+                  free_bodies=[free_body((1.0, 0.0, 0.0), 3.0, np.diag([0.4, 0.7, 1.0]), offset=(0.0, -0.5, 0.0),
+                                         rotation="euler_xyz")], joints=[Joint("revolute", 4, 5)])
+    a, b = _both(m, m.free_bodies[0].gravity(m.n_e, (0.0, -9.81, 0.0)), m.clamp(0))
+    _same(a, b)

@@ -25,13 +25,13 @@ class StepData(NamedTuple):
     n: int                  # free coordinates
     kl: int                 # band of the iteration matrix
     ku: int
-    t: np.ndarray           # (2, nel) element nodes
-    edofs: np.ndarray       # (nel, 2 ne) ANCF index of each element coordinate
-    eslots: np.ndarray      # (nel, 2 s) free index of each element's node coordinates, -1 if dropped
-    gather: np.ndarray      # (nel, 3, nsh) ANCF index of each nodal-matrix entry
+    t: np.ndarray           # (2, nel') element nodes, then the free bodies' pseudo-elements (mass only)
+    edofs: np.ndarray       # (nel', 2 ne) ANCF index of each element coordinate
+    eslots: np.ndarray      # (nel', 2 s) free index of each element's node coordinates, -1 if dropped
+    gather: np.ndarray      # (nel, 3, nsh) ANCF index of each nodal-matrix entry (the elastic elements)
     slots: np.ndarray       # (nnodes, s) free index of each node coordinate, -1 if fixed or padding
     padded: np.ndarray      # (nnodes, s) reduced index of each node coordinate, -1 for padding
-    M_el: np.ndarray        # (nel, 2 ne, 2 ne) element masses with the bodies
+    M_el: np.ndarray        # (nel', 2 ne, 2 ne) element masses with the bodies
     E0: np.ndarray          # Gram form (skfem_crbf.forces.gram.GramForm)
     H: np.ndarray
     cls: np.ndarray
@@ -74,8 +74,6 @@ def compiled_support(system) -> str | None:
 
 def model_support(model, loads) -> str | None:
     """None if the compiled residual covers ``model`` under ``loads`` (dynamics and statics), else why not."""
-    if model.free_bodies:
-        return "the model has free rigid bodies, whose pseudo-elements the compiled step does not take"
     if model.form is None:
         return "the model uses the point-by-point kernel (kernel='points'); the compiled step needs the Gram form"
     odd = split_loads(loads)[2]
@@ -164,8 +162,8 @@ def model_data(model, red, loads, M_el: np.ndarray) -> StepData:
     return StepData(
         identity=bool(layout.is_identity), symmetric=bool(layout.is_identity) and nl == 0, n=int(red.free.size),
         kl=int(red.assembler.kl), ku=int(red.assembler.ku),
-        t=i64(model.beam.mesh.t), edofs=i64(model.element_dofs.T),
-        eslots=i64(np.concatenate([red._free_nodes[model.beam.mesh.t[0]], red._free_nodes[model.beam.mesh.t[1]]], 1)),
+        t=i64(model.pairs), edofs=i64(model.pair_dofs),  # elements, then the free bodies' pseudo-elements
+        eslots=i64(np.concatenate([red._free_nodes[model.pairs[0]], red._free_nodes[model.pairs[1]]], 1)),
         gather=i64(model._gather), slots=i64(red._free_nodes),
         padded=i64(layout.padded_dofs), M_el=np.ascontiguousarray(M_el, dtype=float),
         E0=form.E0, H=form.H, cls=i64(form.cls), pairs=i64(form.pairs), index=i64(form.index),

@@ -122,6 +122,7 @@ def system_residual(d, p, pd, pdd, F, nl_scale, tangent, bp, gp, r, abT):
     M_el, edofs, eslots, slots, t = d.M_el, d.edofs, d.eslots, d.slots, d.t
     nn, s = d.padded.shape
     nel, ne2 = edofs.shape
+    nk = d.gather.shape[0]  # elastic elements; those after them carry a free body's mass only
     ne = ne2 // 2
     if d.identity:  # p is e
         e, edd = p, pdd
@@ -138,7 +139,7 @@ def system_residual(d, p, pd, pdd, F, nl_scale, tangent, bp, gp, r, abT):
         for j in range(ne2):
             x[j] = edd[edofs[el, j]]
         for i in range(ne2):
-            acc = f[el, i]
+            acc = f[el, i] if el < nk else 0.0
             for j in range(ne2):
                 acc += M_el[el, i, j] * x[j]
             R[edofs[el, i]] += acc
@@ -165,7 +166,7 @@ def system_residual(d, p, pd, pdd, F, nl_scale, tangent, bp, gp, r, abT):
         for el in range(nel):
             for i in range(ne2):
                 for j in range(ne2):
-                    A[i, j] = M_el[el, i, j] + bp * K[el, i, j]
+                    A[i, j] = M_el[el, i, j] + (bp * K[el, i, j] if el < nk else 0.0)
             for b in range(2):
                 k = t[b, el]
                 if loaded[k] and d.owner_element[k] == el and d.owner_slot[k] == b:
@@ -208,7 +209,7 @@ def system_residual(d, p, pd, pdd, F, nl_scale, tangent, bp, gp, r, abT):
                 a, c = nzB[k, z, 0], nzB[k, z, 1]
                 w = B[k, a, c]
                 for i in range(ne2):
-                    T[i, b * s + c] += (M_el[el, i, o + a] + bp * K[el, i, o + a]) * w
+                    T[i, b * s + c] += (M_el[el, i, o + a] + (bp * K[el, i, o + a] if el < nk else 0.0)) * w
             for z in range(cntH[k]):
                 a, c = nzH[k, z, 0], nzH[k, z, 1]
                 w = HX[k, a, c]

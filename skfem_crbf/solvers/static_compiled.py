@@ -123,8 +123,8 @@ class CompiledNewton:
         if note:
             print(note, file=sys.stderr, flush=True)
         red = ReducedMap(model, free)
-        nel, nd = model.element_dofs.shape[1], model.element_dofs.shape[0]
-        self.data = model_data(model, red, loads, np.zeros((nel, nd, nd)))
+        npairs, nd = model.pair_dofs.shape  # the elements and the free bodies' pseudo-elements
+        self.data = model_data(model, red, loads, np.zeros((npairs, nd, nd)))
         self.free = np.ascontiguousarray(free, dtype=np.int64)
         dead, node, _ = split_loads(loads)
         F = np.zeros(model.n_e)
