@@ -8,6 +8,27 @@ import pytest
 warnings.filterwarnings("ignore", message="Unable to calculate global DOF locations")
 
 
+def _kernel_sources(pkg) -> str:
+    """A digest of the package's compiled kernels: the files with ``@njit`` and the package modules they
+    import from (constants such as ``VOIGT_PAIRS`` are frozen into the compiled code)."""
+    import hashlib
+    import re
+    files = {f for f in pkg.rglob("*.py") if b"@njit" in f.read_bytes()}
+    for f in list(files):
+        for dots, name in re.findall(r"^from (\.+)([\w.]*) import", f.read_text(), re.M):
+            base = f.parent
+            for _ in range(len(dots) - 1):
+                base = base.parent
+            target = base.joinpath(*name.split(".")) if name else base
+            for cand in (target.with_suffix(".py"), target / "__init__.py"):
+                if cand.is_file():
+                    files.add(cand)
+    digest = hashlib.sha256()
+    for f in sorted(files):
+        digest.update(f.relative_to(pkg).as_posix().encode() + f.read_bytes())
+    return digest.hexdigest()
+
+
 def pytest_sessionstart(session):
     """Drop numba's on-disk caches of the package when a compiled kernel's source changed.
 
@@ -16,23 +37,22 @@ def pytest_sessionstart(session):
     kernels as they were when it was cached (a silent wrong number after an
     edit).  A clean checkout or a fresh install has no cache and is unaffected.
     """
-    import hashlib
     from pathlib import Path
+    import numba
     import skfem_crbf
     pkg = Path(skfem_crbf.__file__).resolve().parent
-    digest = hashlib.sha256()
-    for f in sorted(pkg.rglob("*.py")):
-        text = f.read_bytes()
-        if b"@njit" in text:
-            digest.update(f.relative_to(pkg).as_posix().encode() + text)
+    digest = _kernel_sources(pkg)
     stamp = pkg / "__pycache__" / "kernel-sources.sha256"
     try:
-        if stamp.is_file() and stamp.read_text() == digest.hexdigest():
+        if stamp.is_file() and stamp.read_text() == digest:
             return
-        for f in [*pkg.rglob("*.nbi"), *pkg.rglob("*.nbc")]:
-            f.unlink()
+        roots = [pkg] + ([Path(numba.config.CACHE_DIR)] if numba.config.CACHE_DIR else [])
+        for root in roots:  # NUMBA_CACHE_DIR: numba keeps the caches there instead
+            for f in [*root.rglob("*.nbi"), *root.rglob("*.nbc")]:
+                if root == pkg or "skfem_crbf" in str(f):
+                    f.unlink()
         stamp.parent.mkdir(exist_ok=True)
-        stamp.write_text(digest.hexdigest())
+        stamp.write_text(digest)
     except OSError:  # a read-only install: its caches were built from its own sources
         pass
 

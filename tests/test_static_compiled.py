@@ -83,3 +83,18 @@ def test_free_body_hanging_equals_numpy_path():
                                          rotation="euler_xyz")], joints=[Joint("revolute", 4, 5)])
     a, b = _both(m, m.free_bodies[0].gravity(m.n_e, (0.0, -9.81, 0.0)), m.clamp(0))
     _same(a, b)
+
+
+@pytest.mark.parametrize("element", ["ancf24", "crbf18", "crbf12"])
+def test_free_body_with_node_loads_equals_numpy_path(element):
+    # node-local loads (a moment on a beam node, a follower force) with a free body: the NumPy path's node
+    # blocks cover the body's nodes too (review finding: it raised), and both paths agree
+    from skfem_crbf import Joint, free_body
+    kw = {"rotation": "rotation_vector"} if element != "ancf24" else {}
+    m = BeamModel(straight_beam(1.0, 4, 0.05, 0.05), element, Material(2e9, 0.3, 500.0), "ecm",
+                  free_bodies=[free_body((1.0, 0.0, 0.0), 3.0, np.diag([0.4, 0.7, 1.0]), offset=(0.0, -0.5, 0.2))],
+                  joints=[Joint("spherical", 4, 5)], **kw)
+    loads = [m.free_bodies[0].gravity(m.n_e, (0.0, -9.81, 0.0)), nodal_moment(m, 2, (0.0, 0.0, 1.0)),
+             follower_force(m, 3, (0.0, -0.5, 0.0)), point_load(m, 5, (3.0, 0.0, 0.0))]
+    a, b = _both(m, loads, m.clamp(0))
+    _same(a, b)

@@ -309,7 +309,7 @@ class BeamModel:
         r = red.reduce(Bn, R)
         if not tangent:
             return r
-        nb = None if Kext is None else -node_blocks_of(Kext, self.beam.nnodes, self.layout.ne)
+        nb = None if Kext is None else -node_blocks_of(Kext, self.layout.nnodes, self.layout.ne)  # bodies too
         return r, red.tangent(Bn, Hn, Kel, R, nb)
 
     def reduced_residual(self, p: np.ndarray, fext, Kext=None, tangent: bool = True):

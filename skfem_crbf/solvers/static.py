@@ -98,8 +98,9 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         ``None`` (default): the Newton iterations run compiled
         (:mod:`skfem_crbf.solvers.static_compiled`) where the model and loads
         allow it; ``True`` requires that (``ValueError`` naming the obstacle);
-        ``False``: the NumPy reference.  Both give the same iterates to
-        round-off.
+        ``False``: the NumPy reference.  Both reach the same accepted states
+        (to round-off) with the same cut-backs; only an increment that
+        diverges may stop after a different number of iterations.
     """
     load_steps = check_count(load_steps, "load_steps")
     if compiled not in (None, True, False):
