@@ -16,8 +16,12 @@ import numpy as np
 
 from skfem_crbf.studies.versioning import code_version
 
+from .kernels import emit, number_table
+from .peer_analysis import KINDS, job_of, label
+
 T_END, DT_OUT, RHO_INF = 2.0, 0.01, 0.8
-KINDS = ("ge3d", "cable3d", "ge2d", "cable2d")
+#: Newton tolerances (ours, Exudyn) of the tolerance check: the defaults, then 100x and 10^4x looser
+TOLERANCES = ((1e-9, 1e-8), (1e-7, 1e-6), (1e-5, 1e-4))
 #: shear correction factor of the geometrically exact beams: 5/6, as our ECM (``material.ecm_split``)
 SHEAR_FACTOR = 5 / 6
 
@@ -196,8 +200,11 @@ def cache_dir() -> str:
 
 
 # -------------------------------------------------------------------- ours
-def ours_pendulum(element, n, preset, h, model, tol=None) -> dict:
+def ours_pendulum(element, n, preset, h, model, tol=None, integration="full") -> dict:
     """One run of ours; ``tol``: the generalized-alpha Newton tolerance (None: our default).
+
+    ``integration``: the elastic energy's rules, ``'full'`` (the paper's) or
+    ``'selective'`` (locking-free, :mod:`skfem_crbf.forces.integration`).
 
     Timed is ``simulate`` (integrator set-up with the initial acceleration,
     the steps and the samples), as ``SolveDynamic`` in Exudyn; not timed is
@@ -208,7 +215,7 @@ def ours_pendulum(element, n, preset, h, model, tol=None) -> dict:
     options = {} if tol is None else {"tol": tol}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        system = pendulum_system(element, n, preset, model=model)
+        system = pendulum_system(element, n, preset, model=model, integration=integration)
         t0 = time.perf_counter()
         try:
             # the paper's outputs (tip, centre strains, energies), as every run of ours records them
@@ -217,17 +224,19 @@ def ours_pendulum(element, n, preset, h, model, tol=None) -> dict:
         except IntegrationError as exc:
             res = exc.result
         wall = time.perf_counter() - t0
-    return {"code": "ours", "element": element, "model": model, "elements": n, "h": h, "time_s": wall,
-            "completed": res.completed, "times": res.times, "tip_x": res.history["tip_x"],
+    return {"code": "ours", "element": element, "model": model, "integration": integration, "elements": n,
+            "h": h, "time_s": wall, "completed": res.completed, "times": res.times, "tip_x": res.history["tip_x"],
             "steps": res.stats["steps"], "newton_iterations": res.stats["newton_iterations"],
             "jacobians": res.stats["factorizations"], "warnings": len(caught),
             "max_eps_xx": float(np.max(np.abs(res.history["eps_xx"])))}
 
 
-def ours_cantilever(element, n, load, model) -> dict:
+def ours_cantilever(element, n, load, model, integration="full") -> dict:
+    """One static solve of ours; timed is the solve without the model set-up (``solve_time_s``)."""
     from skfem_crbf.scenes.paper import solve_cantilever
-    r = solve_cantilever(element, n, load, model)
-    return {"code": "ours", "element": element, "model": model, "elements": n, "time_s": r["solve_time_s"],
+    r = solve_cantilever(element, n, load, model, integration=integration)
+    return {"code": "ours", "element": element, "model": model, "integration": integration, "elements": n,
+            "time_s": r["solve_time_s"],
             "setup_s": r["setup_time_s"], "completed": True, "tip": r["tip_displacement"],
             "newton_iterations": r["newton_iterations"], "steps": r["load_steps"]}
 
@@ -241,3 +250,118 @@ def our_reference(preset: str, model: str) -> np.ndarray:
     if not ref["completed"]:
         raise RuntimeError(f"reference run failed: {ref['message']}")
     return np.asarray(ref["history"]["tip_x"], float)
+
+
+# --------------------------------------------------------------- advisor
+def advisor_picks(scene: str, preset, thresholds, models, quick: bool = False, skip: bool = False) -> list[dict]:
+    """The advisor's pick for every model and threshold, as a job of ours to time like the others.
+
+    ``scene`` is one of the advisor's named scenes (``'pendulum-thin'``,
+    ``'pendulum-thick'``, ``'cantilever-large'``: the paper's model, GCM);
+    a pendulum in another model goes to the advisor as a file of the
+    preset's parameters with that model.  The advisor picks element, mesh and
+    integration option (``advise(..., integration='both')``); its pendulum
+    recommendation runs at generalized-alpha's default step, which the job
+    takes.  The calls of one model share one folder of probe runs, so the
+    second threshold reuses the first's probes.  ``quick``: ANCF24 and
+    LINBEAM18 only.  A call that finds no pick is kept with ``failed``.
+    """
+    if skip:
+        return []
+    import inspect
+    import json
+    from skfem_crbf.scenes.paper import PENDULUM
+    from skfem_crbf.solvers.genalpha import GeneralizedAlpha
+    from skfem_crbf.studies.advisor import advise
+    h = inspect.signature(GeneralizedAlpha.__init__).parameters["h"].default if preset else None
+    out = []
+    with tempfile.TemporaryDirectory(prefix="peer-advisor-") as tmp:
+        for model in models:
+            arg = scene
+            if preset is not None and model != PENDULUM[preset]["model"]:
+                arg = os.path.join(tmp, f"{preset}-{model}.json")
+                with open(arg, "w") as f:
+                    json.dump({**PENDULUM[preset], "model": model}, f)
+            for thr in thresholds:
+                rec = {"threshold": thr, "model": model,
+                       "scene": scene if arg == scene else f"{scene} parameters with model {model}"}
+                t0 = time.perf_counter()
+                try:
+                    adv = advise(arg, "tip", thr, cache_dir=os.path.join(tmp, f"runs-{model}"), integration="both",
+                                 element_types=("ancf24", "linbeam18") if quick else None)
+                except RuntimeError as exc:
+                    rec["failed"] = str(exc)
+                else:
+                    rec.update(job=["ours", adv.element, adv.elements, h, model, adv.integration],
+                               integrator=adv.integrator, predicted_error=adv.predicted_error,
+                               predicted_time_s=adv.predicted_time_s, probe_time_s=adv.probe_time_s,
+                               runner_up=adv.runner_up, skipped=adv.skipped)
+                rec["wall_s"] = time.perf_counter() - t0
+                print(f"  advisor {scene} {model} {100 * thr:g} %: "
+                      f"{rec.get('failed') or rec['job'][1:]} ({rec['wall_s']:.1f} s)", file=sys.stderr, flush=True)
+                out.append(rec)
+    return out
+
+
+# ---------------------------------------------------------------- checks
+def tolerance_check(preset, records, runs, solve) -> list[dict]:
+    """The equal-accuracy pairs (own yardstick, the largest threshold) rerun with 100x and 10^4x looser tolerances.
+
+    ``records``: the ratio records of every yardstick; ``solve(job, tol)``
+    reruns a job with a Newton tolerance (None: the code's default).
+    """
+    from skfem_crbf.studies.cases import nrmse
+    thr = max(x["threshold"] for x in records)
+    rec = next(x for x in records if x["yardstick"] == "own" and x["threshold"] == thr)
+    if rec["ours"] is None:
+        return []
+    by_job = {job_of(r): r for r in runs}
+    ours = by_job[tuple(rec["ours"]["job"])]
+    rows, out = [], []
+    for kind in ("ge3d", "ge2d"):
+        peer = rec["ratios"].get(kind)
+        if peer is None:
+            continue
+        peer = by_job[tuple(peer["exudyn"]["job"])]
+        for level, (t_ours, t_exu) in enumerate(TOLERANCES):
+            pair = [solve(job_of(r), tol if level else None) for r, tol in ((ours, t_ours), (peer, t_exu))]
+            change = [nrmse(p["tip_x"], r["tip_x"]) for p, r in zip(pair, (ours, peer))]
+            rows.append([kind, f"{t_ours:g} / {t_exu:g}", label(ours), float(pair[0]["time_s"]),
+                         f"{100 * change[0]:.2g}", label(peer), float(pair[1]["time_s"]), f"{100 * change[1]:.2g}",
+                         f"{pair[0]['time_s'] / pair[1]['time_s']:.2f}x"])
+            out.append({"exudyn_element": kind, "tolerance_ours": t_ours, "tolerance_exudyn": t_exu,
+                        "ours": label(ours), "ours_time_s": pair[0]["time_s"], "ours_change": change[0],
+                        "exudyn": label(peer), "exudyn_time_s": pair[1]["time_s"], "exudyn_change": change[1],
+                        "ratio": pair[0]["time_s"] / pair[1]["time_s"]})
+    emit(f"{preset}_tol", f"{preset} pendulum: the 'own, {100 * thr:g} %' pairs with looser Newton tolerances (ours: the "
+         "generalized-alpha tol, a correction below tol * L; Exudyn: newton.relativeTolerance; the first row of each "
+         "element is the default of both codes); change = NRMSE of tip X against the same run at the default "
+         "tolerance; one timed run each (the tables above: best of the sweeps):\n")
+    emit(f"{preset}_tol", number_table(["Exudyn", "tol ours / Exudyn", "ours", "time [s]", "change [%]",
+                                        "Exudyn run", "time [s]", "change [%]", "ours / Exudyn"], rows) if rows
+         else f"(no ge3d or ge2d run is below {100 * thr:g} %: no pair to rerun)")
+    return out
+
+
+def modelling_check(args) -> list[dict]:
+    """The thick pendulum with E x 1, 10, 100: how the codes' difference follows the axial strain."""
+    from skfem_crbf.scenes.paper import PENDULUM
+    from skfem_crbf.studies.cases import nrmse
+    rows, out = [], []
+    for factor in (1, 10, 100):
+        scene = {**PENDULUM["thick"], "E": PENDULUM["thick"]["E"] * factor}
+        ours = ours_pendulum("ancf24", args.check_elements, scene, 1e-3, "ecm")
+        peers = {k: exudyn_pendulum(k, args.check_exudyn_elements, scene, 1e-3)["tip_x"] for k in ("ge2d", "cable2d")}
+        d = {"E_factor": factor, "max_centre_strain": ours["max_eps_xx"],
+             "ours_vs_ge2d": nrmse(ours["tip_x"], peers["ge2d"]),
+             "ours_vs_cable2d": nrmse(ours["tip_x"], peers["cable2d"]),
+             "cable2d_vs_ge2d": nrmse(peers["cable2d"], peers["ge2d"])}
+        out.append(d)
+        rows.append([f"{factor}", f"{100 * d['max_centre_strain']:.3g}",
+                     *[f"{100 * d[k]:.3g}" for k in ("ours_vs_ge2d", "ours_vs_cable2d", "cable2d_vs_ge2d")]])
+    emit("check", f"modelling check: the thick pendulum with Young's modulus x 1, 10, 100 (ours: ancf24 ECM "
+         f"n={args.check_elements}, Exudyn n={args.check_exudyn_elements}, h 1 ms): NRMSE of tip X between "
+         "the codes beside the largest Green strain eps_xx at the beam centre (ours):\n")
+    emit("check", number_table(["E factor", "max eps_xx [%]", "ours vs ge2d [%]", "ours vs cable2d [%]",
+                                "cable2d vs ge2d [%]"], rows))
+    return out
