@@ -263,3 +263,39 @@ def test_compiled_singularity_measure_equals_the_parametrisation(name):
     theta = np.random.default_rng(7).uniform(-3.0, 3.0, (200, 3))
     compiled = np.array([singularity_of_kind(rot.compiled_kind, th) for th in theta])
     np.testing.assert_allclose(compiled, rot.singularity_measure(theta), rtol=0, atol=1e-14)
+
+
+def _hub_system(element):
+    rot = {} if element == "ancf24" else {"rotation": "rotation_vector"}
+    m = BeamModel(straight_beam(1.0, 4, 0.05, 0.04), element, Material(2e8, 0.3, 7800.0), "ecm", **rot)
+    hub = RigidRotation(m, 0, (0.0, 0.3, 1.0), SpinUp(0.4, 6.0), center=(0.0, 0.1, 0.0))
+    return BeamSystem(m, loads=gravity(m, (0.0, -9.81, 0.0)), motions=[hub]), hub
+
+
+def test_compiled_motion_equals_rigid_rotation_state():
+    # the driven values, velocities and accelerations of the compiled motion (motion_numba.drive) are
+    # RigidRotation.state's, during the spin-up and after it
+    from skfem_crbf.model.motion_numba import drive, motion_arrays
+    s, hub = _hub_system("ancf24")
+    arrays = motion_arrays(s)
+    assert arrays is not None
+    for t in (0.0, 0.13, 0.4, 0.77):
+        p, pd, pdd = (np.zeros(s.model.n_p) for _ in range(3))
+        drive(*arrays, t, p, pd, pdd)
+        for got, want in zip((p, pd, pdd), hub.state(t)):
+            np.testing.assert_allclose(got[hub.dofs], want, rtol=0, atol=1e-13 * max(1.0, np.abs(want).max()))
+
+
+@pytest.mark.parametrize("element", ["ancf24", "crbf18"])
+def test_driven_trajectory_equals_numpy_path(element):
+    """0.6 s on a spinning hub (through and past the spin-up): ANCF nodes run whole intervals compiled,
+    CRBF nodes step by step; both take the NumPy path's steps and states."""
+    s, hub = _hub_system(element)
+    runs = [simulate(s, 0.6, 0.05, h=2e-3, compiled=c, rotation_warning=False,
+                     sensors=[NodePosition(4, "tip")]) for c in (False, True)]
+    from skfem_crbf.solvers.genalpha_compiled import CompiledStep
+    assert CompiledStep(s, (0.1, 0.2, 0.3, 0.6)).multistep == (element == "ancf24")
+    for key in ("steps", "newton_iterations", "factorizations"):
+        assert runs[1].stats[key] == runs[0].stats[key]
+    for col in ("tip_x", "tip_y", "tip_z"):
+        np.testing.assert_allclose(runs[1].history[col], runs[0].history[col], rtol=0, atol=1e-10)

@@ -109,3 +109,7 @@ class SpinUp:
     def d2(self, t):
         T, w = self.T, self.omega
         return w / T * (1.0 - np.cos(2 * np.pi * t / T)) if t <= T else 0.0
+
+    def compiled_record(self) -> tuple:
+        """``(kind, T, omega)`` for the compiled step (:mod:`skfem_crbf.model.motion_numba`, kind 1)."""
+        return 1.0, self.T, self.omega

@@ -98,6 +98,18 @@ class RigidRotation:
         return ((Y + self._shift).reshape(shape), (w * (Y @ K.T)).reshape(shape),
                 (Y @ (a * K + w * w * K2).T).reshape(shape))
 
+    def compiled_record(self):
+        """``(angle record, K, K^2, X, shift, pick)`` for the compiled step, or None.
+
+        Only ANCF nodes (their reduced coordinates are the turned vectors) and
+        an angle with a compiled form (``SpinUp``) qualify, with ``state``
+        not overridden; :mod:`skfem_crbf.model.motion_numba` evaluates them.
+        """
+        own = getattr(type(self.angle), "compiled_record", None)
+        if not self._ancf_only or own is None:
+            return None
+        return self.angle.compiled_record(), self.K, self._K2, self._X, self._shift, self._pick
+
     def state(self, t: float):
         e, ed, edd = self._ancf(t)
         if self._ancf_only:  # ANCF nodes: the reduced coordinates are the ANCF ones

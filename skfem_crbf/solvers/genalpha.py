@@ -241,11 +241,11 @@ class GeneralizedAlpha:
         return False
 
     def _advance_compiled(self, t_target: float) -> None:
-        """:meth:`advance` in one compiled call (steady loads, no motions: nothing changes between steps)."""
+        """:meth:`advance` in one compiled call (steady loads; motions, if any, compiled too)."""
         from .genalpha_compiled import NONFINITE, SINGULAR, TOO_SMALL, advance_steps
         c, s = self._compiled, self.system
         state = np.array([self.q, self.v, self.a, self.qdd])
-        p, pd = s.full(self.q, self.v, 0.0)
+        p, pd = s.full(self.q, self.v, self.t)  # driven entries: set at every step's time by the motions' arrays
         pdd = np.zeros(p.size)
         clock = np.array([self.t, self.h, self.h_nominal, self.h_min, self.h])
         counts = np.array([self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
@@ -253,7 +253,7 @@ class GeneralizedAlpha:
         c.flags[0] = int(self._rebuild)
         code = advance_steps(c.data, c.free, state, p, pd, pdd, c.force(0.0), c.scales(0.0), clock, float(t_target),
                              np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
-                             self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h)
+                             self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.motion)
         self.q, self.v, self.a, self.qdd = (x.copy() for x in state)
         self.t, self.h = float(clock[0]), float(clock[1])
         (self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,

@@ -21,6 +21,7 @@ from numba import njit
 from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve
 from ..model.step_data import split_loads, step_data
 from ..kinematics.rotations_numba import singularity_of_kind
+from ..model.motion_numba import drive, motion_arrays
 from ..model.step_kernels import system_residual
 
 #: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL)
@@ -145,8 +146,12 @@ def _needs_check(d, q, p, free):
 
 @njit(cache=True)
 def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols, counts, coef, max_iter, rebuild_rate,
-                  abT, piv, Lc, flags, lu_h):
-    """Steps to ``t_target`` with a constant force and no motions, as ``GeneralizedAlpha.advance`` does.
+                  abT, piv, Lc, flags, lu_h, motion):
+    """Steps to ``t_target`` with a constant force, as ``GeneralizedAlpha.advance`` does.
+
+    ``motion`` holds the prescribed motions' arrays
+    (:func:`~skfem_crbf.model.motion_numba.motion_arrays`, empty without
+    motions): their driven coordinates are set at each step's new time.
 
     ``state`` rows q, q', a, q'' (updated in place), ``clock`` = (t, h,
     h_nominal, h_min, the step size tried last on NONFINITE), ``tols`` = (tol, floor, TOL_STEP), ``counts`` =
@@ -157,9 +162,12 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     h_min).
     """
     out = np.empty_like(state)
+    m_angle, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off = motion
     while t_target - clock[0] > 1e-9 * clock[2]:
         h = min(clock[1], t_target - clock[0])
         tol = max(tols[0] * min(1.0, (h / tols[2]) ** 2), tols[1])
+        if m_angle.shape[0]:
+            drive(m_angle, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, clock[0] + h, p, pd, pdd)
         code, its, nres, ntan, nfac = newton_step(d, free, state[0], state[1], state[2], state[3], p, pd, pdd, F,
                                                   nl_scale, h, coef, tol, max_iter, rebuild_rate, abT, piv, Lc, flags,
                                                   lu_h, out)
@@ -232,8 +240,10 @@ class CompiledStep:
         self._F_steady = None
         if all(getattr(x, "steady", False) and not fs for x, fs in self._dead):
             self._F_steady = self.force(0.0)
-        #: steady loads and no motions: whole intervals run in one call (:func:`advance_steps`)
-        self.multistep = not system.motions and bool(system.loads.steady)
+        #: the motions' arrays (empty without motions; None if one has no compiled form)
+        self.motion = motion_arrays(system)
+        #: steady loads and compiled motions: whole intervals run in one call (:func:`advance_steps`)
+        self.multistep = self.motion is not None and bool(system.loads.steady)
 
     def attempt(self, q, v, a, qdd, t1, h, tol, max_iter, rebuild_rate, rebuild):
         """``(code, iterations, (q, v, a, qdd) or None)`` of one step attempt to time t1."""
