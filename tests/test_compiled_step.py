@@ -299,3 +299,20 @@ def test_driven_trajectory_equals_numpy_path(element):
         assert runs[1].stats[key] == runs[0].stats[key]
     for col in ("tip_x", "tip_y", "tip_z"):
         np.testing.assert_allclose(runs[1].history[col], runs[0].history[col], rtol=0, atol=1e-10)
+
+
+def test_angle_subclass_without_its_own_record_steps_in_python():
+    # a SpinUp subclass with other formulas must not be driven by SpinUp's compiled record
+    class Faster(SpinUp):
+        def __call__(self, t):
+            return 2.0 * super().__call__(t)
+
+        def d1(self, t):
+            return 2.0 * super().d1(t)
+
+        def d2(self, t):
+            return 2.0 * super().d2(t)
+    s, hub = _hub_system("ancf24")
+    hub.angle = Faster(0.4, 6.0)
+    from skfem_crbf.solvers.genalpha_compiled import CompiledStep
+    assert hub.compiled_record() is None and not CompiledStep(s, (0.1, 0.2, 0.3, 0.6)).multistep

@@ -105,8 +105,11 @@ class RigidRotation:
         an angle with a compiled form (``SpinUp``) qualify, with ``state``
         not overridden; :mod:`skfem_crbf.model.motion_numba` evaluates them.
         """
-        own = getattr(type(self.angle), "compiled_record", None)
-        if not self._ancf_only or own is None:
+        from .step_data import compiled_by
+        kind = type(self.angle)
+        # a subclass that changes the angle's formulas but inherits the record would be driven by its parent's
+        if not self._ancf_only or getattr(kind, "compiled_record", None) is None or \
+                not compiled_by(kind, "compiled_record", ("__call__", "d1", "d2")):
             return None
         return self.angle.compiled_record(), self.K, self._K2, self._X, self._shift, self._pick
 
