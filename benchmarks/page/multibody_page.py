@@ -12,7 +12,7 @@ import numpy as np
 
 from skfem_crbf.elements.registry import ELEMENTS, element_spec
 from skfem_crbf.output.charts import pyplot, save_chart
-from skfem_crbf.studies.pages.common import fill_file, rows_table
+from skfem_crbf.studies.pages.common import fill_file, page_main, rows_table
 
 HERE = Path(__file__).resolve().parent
 
@@ -163,17 +163,8 @@ def page(results: dict, img: Path) -> str:
 
 
 def main(argv=None) -> int:
-    import argparse
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("source", help="the --json file of benchmarks.multibody_sweep")
-    ap.add_argument("--out", default="docs/multibody_results.md", help="the page (charts go to img/ beside it)")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    img = out.parent / "img"
-    img.mkdir(parents=True, exist_ok=True)
-    out.write_text(page(json.loads(Path(args.source).read_text()), img))
-    print(f"wrote {out} and two charts in {img}")
-    return 0
+    return page_main(argv, __doc__.splitlines()[0], "the --json file of benchmarks.multibody_sweep", "docs/multibody_results.md",
+                     lambda path, img: page(json.loads(path.read_text()), img), charts=True)
 
 
 if __name__ == "__main__":

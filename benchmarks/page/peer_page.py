@@ -17,7 +17,7 @@ import numpy as np
 
 from benchmarks.kernels import report_section
 from benchmarks.peer_analysis import KINDS, scale_times, winner_text
-from skfem_crbf.studies.pages.common import fill_file, sci
+from skfem_crbf.studies.pages.common import fill_file, page_main, sci
 
 HERE = Path(__file__).resolve().parent
 TITLES = {"thin": "thin pendulum", "thick": "thick pendulum", "cantilever": "large cantilever"}
@@ -352,17 +352,8 @@ def page(d: dict, img: Path | None = None) -> str:
 
 
 def main(argv=None) -> int:
-    import argparse
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("source", help="the --json file of benchmarks.exudyn_peer")
-    ap.add_argument("--out", default="docs/peer.md", help="the page (charts go to img/ beside it)")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    img = out.parent / "img"
-    img.mkdir(parents=True, exist_ok=True)
-    out.write_text(page(json.loads(Path(args.source).read_text()), img))
-    print(f"wrote {out} and {len(KEYS)} charts in {img}")
-    return 0
+    return page_main(argv, __doc__.splitlines()[0], "the --json file of benchmarks.exudyn_peer", "docs/peer.md",
+                     lambda path, img: page(json.loads(path.read_text()), img), charts=True)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numba import njit
 
 
 @runtime_checkable
@@ -97,19 +98,23 @@ class SpinUp:
         self.T, self.omega = float(T), float(omega)
 
     def __call__(self, t):
-        T, w = self.T, self.omega
-        if t <= T:
-            return w / T * (0.5 * t * t + (T / (2 * np.pi)) ** 2 * (np.cos(2 * np.pi * t / T) - 1.0))
-        return w * (t - 0.5 * T)
+        return spin_up_angle(self.T, self.omega, float(t))[0]
 
     def d1(self, t):
-        T, w = self.T, self.omega
-        return w / T * (t - T / (2 * np.pi) * np.sin(2 * np.pi * t / T)) if t <= T else w
+        return spin_up_angle(self.T, self.omega, float(t))[1]
 
     def d2(self, t):
-        T, w = self.T, self.omega
-        return w / T * (1.0 - np.cos(2 * np.pi * t / T)) if t <= T else 0.0
+        return spin_up_angle(self.T, self.omega, float(t))[2]
 
     def compiled_record(self) -> tuple:
         """``(kind, T, omega)`` for the compiled step (:mod:`skfem_crbf.model.motion_numba`, kind 1)."""
         return 1.0, self.T, self.omega
+
+
+@njit(cache=True)
+def spin_up_angle(T, w, t):
+    """``(theta, theta', theta'')`` of :class:`SpinUp` at t (one formula for Python and the compiled step)."""
+    if t <= T:
+        return (w / T * (0.5 * t * t + (T / (2 * np.pi)) ** 2 * (np.cos(2 * np.pi * t / T) - 1.0)),
+                w / T * (t - T / (2 * np.pi) * np.sin(2 * np.pi * t / T)), w / T * (1.0 - np.cos(2 * np.pi * t / T)))
+    return w * (t - 0.5 * T), w, 0.0

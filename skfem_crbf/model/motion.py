@@ -15,6 +15,7 @@ import numpy as np
 from ..forces.time_functions import TimeFunction
 from ..kinematics.geometry import finite_vector
 from ..kinematics.rotations import rotation_about, skew
+from .step_data import compiled_by
 
 
 class Motion(Protocol):
@@ -105,7 +106,6 @@ class RigidRotation:
         an angle with a compiled form (``SpinUp``) qualify, with ``state``
         not overridden; :mod:`skfem_crbf.model.motion_numba` evaluates them.
         """
-        from .step_data import compiled_by
         kind = type(self.angle)
         # a subclass that changes the angle's formulas but inherits the record would be driven by its parent's
         if not self._ancf_only or getattr(kind, "compiled_record", None) is None or \

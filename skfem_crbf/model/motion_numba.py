@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..forces.time_functions import spin_up_angle
 from .step_data import compiled_by
 
 #: kinds of compiled angle functions (``compiled_record()[0]``)
@@ -53,23 +54,12 @@ def motion_arrays(system):
 
 
 @njit(cache=True)
-def _angle(rec, t):
-    """``(theta, theta', theta'')`` of an angle record at t (the formulas of ``SpinUp``)."""
-    T, w = rec[1], rec[2]
-    if t <= T:
-        s = 2.0 * np.pi / T
-        return (w / T * (0.5 * t * t + (np.cos(s * t) - 1.0) / (s * s)), w / T * (t - np.sin(s * t) / s),
-                w / T * (1.0 - np.cos(s * t)))
-    return w * (t - 0.5 * T), w, 0.0
-
-
-@njit(cache=True)
 def drive(angle, K, K2, X, shift, row_off, pick, dofs, pick_off, t, p, pd, pdd):
     """Set the driven entries of ``p, pd, pdd`` (all reduced coordinates) to the motions' values at t."""
     R = np.empty((3, 3))
     Y = np.empty(3)
     for m in range(angle.shape[0]):
-        th, w, a = _angle(angle[m], t)
+        th, w, a = spin_up_angle(angle[m, 1], angle[m, 2], t)  # kind 1, the only one
         s, c1 = np.sin(th), 1.0 - np.cos(th)
         for i in range(3):
             for j in range(3):

@@ -145,14 +145,26 @@ def make_page(page, name: str, docs, work, render_only: bool = False) -> Path:
     return path
 
 
-def page_main(argv, description: str, source_help: str, default_out: str, build) -> int:
-    """The command of a page script: ``SOURCE [--out FILE]``, ``build(Path(SOURCE)) -> Markdown``."""
+def page_main(argv, description: str, source_help: str, default_out: str, build, charts: bool = False) -> int:
+    """The command of a page script: ``SOURCE [--out FILE]``, ``build(Path(SOURCE)) -> Markdown``.
+
+    With ``charts`` the page draws charts: ``build(Path(SOURCE), img)`` with
+    ``img`` the folder ``img/`` beside the page (created).
+    """
     import argparse
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("source", help=source_help)
-    ap.add_argument("--out", default=default_out, help=f"the page to write (default: {default_out})")
+    help_out = f"the page to write (default: {default_out})" + ("; charts go to img/ beside it" if charts else "")
+    ap.add_argument("--out", default=default_out, help=help_out)
     args = ap.parse_args(argv)
-    Path(args.out).write_text(build(Path(args.source)))
-    print(f"wrote {args.out}")
+    out = Path(args.out)
+    if charts:
+        img = out.parent / "img"
+        img.mkdir(parents=True, exist_ok=True)
+        out.write_text(build(Path(args.source), img))
+        print(f"wrote {out} and its charts in {img}")
+    else:
+        out.write_text(build(Path(args.source)))
+        print(f"wrote {out}")
     return 0
 
