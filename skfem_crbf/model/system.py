@@ -348,7 +348,10 @@ class BeamSystem:
 
     def energies(self, q: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict:
         """Kinetic, strain and load potential energy (gravity, dead forces) and their sum (J)."""
-        e, ed = self.velocities(q, v, t)
+        return self.energy_terms(*self.velocities(q, v, t), t)
+
+    def energy_terms(self, e: np.ndarray, ed: np.ndarray, t: float = 0.0) -> dict:
+        """:meth:`energies` from the ANCF coordinates and velocities of the whole mesh."""
         # element by element, the free bodies' pseudo-elements too (M is their assembly)
         T = element_quadratic(ed, self.M_el, self.model.pair_dofs.T)
         U = self.model.strain_energy(e)

@@ -14,6 +14,7 @@ import numpy as np
 from skfem import CellBasis
 
 from ..model.system import ENERGY_COLUMNS
+from ..solvers.samples import block_energies
 
 from ..forces.quadrature import build_rule
 from ..kinematics.rotations import rotation_about, skew as skew_matrix
@@ -21,7 +22,13 @@ from .sample_kernels import probe_strain
 
 
 class Sensor(Protocol):
-    """The sensor protocol."""
+    """The sensor protocol.
+
+    A sensor may also have ``measure_block(system, block) -> {column:
+    array}``, the same values at every sample of a
+    :class:`~skfem_crbf.solvers.samples.SampleBlock`; ``simulate`` then
+    asks it once per block of samples instead of once per sample.
+    """
 
     def columns(self) -> dict[str, str]:
         """Column names and their units, in recording order."""
@@ -67,14 +74,26 @@ class NodePosition:
     def measure(self, system, q, v, t) -> dict[str, float]:
         return dict(zip(self.columns(), self._position(system, q, t)))
 
+    def _positions(self, system, block):
+        k = _node_index(self, system.model)
+        return np.array([system.model.node_position(e, k) for e in block.e]).reshape(len(block), 3)
+
+    def measure_block(self, system, block) -> dict[str, np.ndarray]:
+        """:meth:`measure` at every sample of a :class:`~skfem_crbf.solvers.samples.SampleBlock`."""
+        return dict(zip(self.columns(), self._positions(system, block).T))
+
 
 class NodeDisplacement(NodePosition):
     """Displacement of a node from its reference position (m)."""
 
+    def _reference(self, model):
+        return model.node_position(model.e0, _node_index(self, model))
+
     def measure(self, system, q, v, t) -> dict[str, float]:
-        model = system.model
-        u = self._position(system, q, t) - model.node_position(model.e0, _node_index(self, model))
-        return dict(zip(self.columns(), u))
+        return dict(zip(self.columns(), self._position(system, q, t) - self._reference(system.model)))
+
+    def measure_block(self, system, block) -> dict[str, np.ndarray]:
+        return dict(zip(self.columns(), (self._positions(system, block) - self._reference(system.model)).T))
 
 
 class BodyPosition:
@@ -186,10 +205,17 @@ class Strain:
     def columns(self) -> dict[str, str]:
         return {f"{self.prefix}_{c}": "-" for c in ("xx", "xy", "xz")}
 
+    def _probe(self, model):
+        return _per_model(self, model, lambda m: StrainProbe(m, self.s, self.y, self.z))
+
     def measure(self, system, q, v, t) -> dict[str, float]:
-        probe = _per_model(self, system.model, lambda m: StrainProbe(m, self.s, self.y, self.z))
-        eps = probe.strain(system.ancf(q, t))
+        eps = self._probe(system.model).strain(system.ancf(q, t))
         return dict(zip(self.columns(), (eps[0], 0.5 * eps[3], 0.5 * eps[4])))
+
+    def measure_block(self, system, block) -> dict[str, np.ndarray]:
+        probe = self._probe(system.model)
+        eps = np.array([probe.strain(e) for e in block.e]).reshape(len(block), -1)
+        return dict(zip(self.columns(), (eps[:, 0], 0.5 * eps[:, 3], 0.5 * eps[:, 4])))
 
 
 class Energy:
@@ -205,6 +231,9 @@ class Energy:
 
     def measure(self, system, q, v, t) -> dict[str, float]:
         return system.energies(q, v, t)
+
+    def measure_block(self, system, block) -> dict[str, np.ndarray]:
+        return block_energies(system, block)
 
 
 class StrainProbe:

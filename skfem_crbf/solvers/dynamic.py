@@ -25,6 +25,7 @@ from .adams import Adams
 from .errors import IntegrationError, StepFailure
 from .genalpha import GeneralizedAlpha
 from .monitors import ElementRotationMonitor, check_state
+from .samples import SampleBlock, block_energies
 
 
 class Integrator(Protocol):
@@ -129,6 +130,9 @@ class _SystemEnergies:
     def measure(self, system, q, v, t) -> dict:
         return system.energies(q, v, t)
 
+    def measure_block(self, system, block) -> dict:
+        return block_energies(system, block)
+
 
 def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "genalpha", v0=None,
              p_start=None, callback=None, keep_states: bool = False, progress: bool = False,
@@ -206,10 +210,12 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         from tqdm import tqdm
         bar = tqdm(total=len(times) - 1, desc=f"{integrator} t", unit="sample", file=sys.stderr, leave=False)
 
-    def record(t, q, vel):
+    def record(t, q, vel, measured=None):
+        # measured: per sensor, its values at this sample if a block measured them (else None)
         row = {}
-        for sensor in sensors:
-            row.update(sensor.measure(system, q, vel, t))
+        for j, sensor in enumerate(sensors):
+            values = None if measured is None else measured[j]
+            row.update(sensor.measure(system, q, vel, t) if values is None else values)
         rows.append(row)
         done.append(t)
         if keep_states:
@@ -225,27 +231,40 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         return DynamicResult(integrator, np.array(done), history, integ.q.copy(), integ.v.copy(),
                              stats, wall, completed, message, states, units)
 
+    def record_block(block):
+        # the sensors with measure_block once for the block, the others sample by sample in record
+        by_block = [getattr(sensor, "measure_block", None) for sensor in sensors]
+        values = [None if fn is None else {k: np.asarray(x).tolist() for k, x in fn(system, block).items()}
+                  for fn in by_block]
+        e = block.e  # the monitor's coordinates, shared with the sensors
+        for j, t in enumerate(block.t.tolist()):
+            rotation_monitor.observe(e[j], t, stacklevel=4)  # the warning names simulate's caller
+            record(t, block.q[j], block.v[j], [None if v is None else {k: x[j] for k, x in v.items()} for v in values])
+        if bar is not None:
+            bar.update(len(block))
+
     t0 = time.perf_counter()
     try:
         check_state(system, integ.q, 0.0)
         rotation_monitor(integ.q, 0.0)
         record(0.0, integ.q, integ.v)
-        for t in times[1:]:
-            integ.advance(t)
-            stats = integ.stats
-            if stats["steps"] + stats["rejected_steps"] > step_limit:
-                raise StepFailure(f"{integrator}: more than step_limit = {step_limit} steps by t = {t:.6g} s; "
-                                  "raise step_limit (CLI: --max-steps) or use a larger step")
-            if not (np.all(np.isfinite(integ.q)) and np.all(np.isfinite(integ.v))):
-                raise StepFailure(f"{integrator}: non-finite state at t = {t:.6g} s")
-            if np.max(np.abs(integ.q)) > limit:
-                raise StepFailure(f"{integrator}: solution blew up at t = {t:.6g} s "
-                                  f"(a coordinate exceeds {limit:g})")
-            check_state(system, integ.q, t)
-            rotation_monitor(integ.q, t)
-            record(t, integ.q, integ.v)
-            if bar is not None:
-                bar.update(1)
+        if getattr(integ, "blockable", False):
+            _advance_blocks(integ, system, times[1:], limit, step_limit, integrator, record_block)
+        else:
+            for t in times[1:]:
+                integ.advance(t)
+                stats = integ.stats
+                if stats["steps"] + stats["rejected_steps"] > step_limit:
+                    raise StepFailure(_too_many_steps(integrator, step_limit, t))
+                if not (np.all(np.isfinite(integ.q)) and np.all(np.isfinite(integ.v))):
+                    raise StepFailure(f"{integrator}: non-finite state at t = {t:.6g} s")
+                if np.max(np.abs(integ.q)) > limit:
+                    raise StepFailure(_blew_up(integrator, t, limit))
+                check_state(system, integ.q, t)
+                rotation_monitor(integ.q, t)
+                record(t, integ.q, integ.v)
+                if bar is not None:
+                    bar.update(1)
     except StepFailure as exc:
         wall = time.perf_counter() - t0
         raise IntegrationError(str(exc), result(False, str(exc), wall)) from None
@@ -253,6 +272,44 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         if bar is not None:
             bar.close()
     return result(True, "", time.perf_counter() - t0)
+
+
+def _advance_blocks(integ, system, times, limit: float, step_limit: int, integrator: str, record_block) -> None:
+    """Advance through ``times`` in blocks of samples, each one compiled call, and record each block.
+
+    Blocks grow from 4 samples (doubling while one takes under 50 ms, up to
+    512), so that a progress bar and the callbacks still follow the run.
+    The checks of the sample-by-sample loop run inside the compiled call,
+    at every step (finite state, rotation singularity) and every sample
+    (step limit, blow-up); the samples before a failure are recorded first.
+    """
+    n, i, size = integ.q.size, 0, 4
+    times = np.asarray(times, dtype=float)
+    while i < times.size:
+        ts = times[i:i + size]
+        Q, V = np.empty((ts.size, n)), np.empty((ts.size, n))
+        start = time.perf_counter()
+        k, failure = integ.advance_block(ts, Q, V, limit, step_limit)
+        if k:
+            record_block(SampleBlock(system, ts[:k], Q[:k], V[:k]))
+        if failure == "step_limit":
+            raise StepFailure(_too_many_steps(integrator, step_limit, ts[k]))
+        if failure == "blowup":
+            raise StepFailure(_blew_up(integrator, ts[k], limit))
+        if failure is not None:
+            raise failure
+        i += k
+        if time.perf_counter() - start < 0.05:
+            size = min(2 * size, 512)
+
+
+def _too_many_steps(integrator: str, step_limit: int, t: float) -> str:
+    return (f"{integrator}: more than step_limit = {step_limit} steps by t = {t:.6g} s; "
+            "raise step_limit (CLI: --max-steps) or use a larger step")
+
+
+def _blew_up(integrator: str, t: float, limit: float) -> str:
+    return f"{integrator}: solution blew up at t = {t:.6g} s (a coordinate exceeds {limit:g})"
 
 
 def _check_count_estimate(count: float, what: str, limit: int) -> None:

@@ -242,7 +242,35 @@ class GeneralizedAlpha:
 
     def _advance_compiled(self, t_target: float) -> None:
         """:meth:`advance` in one compiled call (steady loads; motions, if any, compiled too)."""
-        from .genalpha_compiled import NONFINITE, SINGULAR, TOO_SMALL, advance_steps
+        from .genalpha_compiled import advance_steps
+        failure = self._failure(self._run_compiled(advance_steps, float(t_target)))
+        if failure is not None:
+            raise failure
+
+    @property
+    def blockable(self) -> bool:
+        """Whether :meth:`advance_block` can run a block of output samples in one compiled call."""
+        return self._compiled is not None and self._compiled.multistep
+
+    def advance_block(self, times, Q: np.ndarray, V: np.ndarray, limit: float, step_limit: int):
+        """Step to every time of ``times`` in turn (:attr:`blockable` only), the state there into rows of Q, V.
+
+        The same steps as :meth:`advance` to each time, with the checks
+        :func:`~skfem_crbf.solvers.dynamic.simulate` makes at each sample,
+        in one compiled call (:func:`~skfem_crbf.solvers.genalpha_compiled.advance_samples`).
+        Returns ``(k, failure)``: rows ``0..k-1`` are done; ``failure`` is
+        None if all are, ``'step_limit'`` (more than ``step_limit`` steps),
+        ``'blowup'`` (a coordinate beyond ``limit`` at ``times[k]``; the
+        state is that sample's) or the :class:`StepFailure` of a step.
+        """
+        from .genalpha_compiled import BLOWUP, STEP_LIMIT, advance_samples
+        targets = np.ascontiguousarray(times, dtype=float)
+        k, code = self._run_compiled(advance_samples, targets, extra=(float(limit), int(step_limit), Q, V))
+        reason = {STEP_LIMIT: "step_limit", BLOWUP: "blowup"}.get(code)
+        return int(k), (reason if reason is not None else self._failure(code))
+
+    def _run_compiled(self, kernel, target, extra=()):
+        """Call ``kernel`` (advance_steps or advance_samples) on this state and take its state and counters back."""
         c, s = self._compiled, self.system
         state = np.array([self.q, self.v, self.a, self.qdd])
         p, pd = s.full(self.q, self.v, self.t)  # driven entries: set at every step's time by the motions' arrays
@@ -251,23 +279,32 @@ class GeneralizedAlpha:
         counts = np.array([self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
                            s.force_evaluations, s.tangent_evaluations], dtype=np.int64)
         c.flags[0] = int(self._rebuild)
-        code = advance_steps(c.data, c.free, state, p, pd, pdd, c.force(0.0), c.scales(0.0), clock, float(t_target),
-                             np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
-                             self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.motion)
+        out = kernel(c.data, c.free, state, p, pd, pdd, c.force(0.0), c.scales(0.0), clock, target,
+                     np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
+                     self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.motion, *extra)
         self.q, self.v, self.a, self.qdd = (x.copy() for x in state)
-        self.t, self.h = float(clock[0]), float(clock[1])
+        self.t, self.h, self._clock = float(clock[0]), float(clock[1]), clock
         (self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
          s.force_evaluations, s.tangent_evaluations) = (int(x) for x in counts)
         self._rebuild = c.rebuild
+        return out
+
+    def _failure(self, code):
+        """The :class:`StepFailure` of a compiled return code (None for CONVERGED), as the NumPy path raises it."""
+        from .genalpha_compiled import NONFINITE, SINGULAR, TOO_SMALL
         if code == NONFINITE:
-            raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + clock[4]:.6g} s "
-                              "from a finite state (NaN or inf in the model data or loads)")
+            return StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + self._clock[4]:.6g} s "
+                               "from a finite state (NaN or inf in the model data or loads)")
         if code == SINGULAR:
-            check_state(s, self.q, self.t)  # raises with the node and the remedy
+            try:
+                check_state(self.system, self.q, self.t)  # raises with the node and the remedy
+            except StepFailure as exc:
+                return exc
             raise AssertionError("compiled and NumPy singularity checks disagree")  # pragma: no cover
         if code == TOO_SMALL:
-            raise StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
-                              f"even with step {2.0 * self.h:.3g} s (smallest allowed {self.h_min:.3g} s)")
+            return StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
+                               f"even with step {2.0 * self.h:.3g} s (smallest allowed {self.h_min:.3g} s)")
+        return None
 
     def _compiled_step(self, h: float) -> bool:
         from .genalpha_compiled import CONVERGED, NONFINITE

@@ -24,8 +24,9 @@ from ..kinematics.rotations_numba import singularity_of_kind
 from ..model.motion_numba import drive, motion_arrays
 from ..model.step_kernels import system_residual
 
-#: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL)
-CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL = 0, 1, 2, 3, 4
+#: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL; :func:`advance_samples`:
+#: BLOWUP, STEP_LIMIT)
+CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL, BLOWUP, STEP_LIMIT = 0, 1, 2, 3, 4, 5, 6
 
 
 @njit(cache=True)
@@ -196,6 +197,36 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
             if clock[1] < clock[3]:
                 return TOO_SMALL
     return CONVERGED
+
+
+@njit(cache=True)
+def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tols, counts, coef, max_iter,
+                    rebuild_rate, abT, piv, Lc, flags, lu_h, motion, limit, step_limit, Q, V):
+    """:func:`advance_steps` to every time of ``targets`` in turn; the state there into rows of ``Q``, ``V``.
+
+    One call for a block of output samples, with the checks ``simulate``
+    makes at each sample in this order: more than ``step_limit`` steps
+    (accepted and rejected) so far (STEP_LIMIT), a coordinate beyond
+    ``limit`` (BLOWUP); the state is finite and away from its rotation
+    singularities after every step (:func:`advance_steps`).  Returns
+    ``(k, code)``: rows ``0..k-1`` are done; ``code`` is CONVERGED if all
+    are, else the failure at target ``k`` (the state is where it stopped).
+    """
+    for k in range(targets.size):
+        code = advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, targets[k], tols, counts, coef,
+                             max_iter, rebuild_rate, abT, piv, Lc, flags, lu_h, motion)
+        if code != CONVERGED:
+            return k, code
+        if counts[0] + counts[1] > step_limit:
+            return k, STEP_LIMIT
+        big = 0.0
+        for i in range(state.shape[1]):
+            big = max(big, abs(state[0, i]))
+        if big > limit:
+            return k, BLOWUP
+        Q[k] = state[0]
+        V[k] = state[1]
+    return targets.size, CONVERGED
 
 
 def compile_notice(dispatcher=None, what: str = "the time step", takes: str = "about a minute") -> str | None:

@@ -54,7 +54,14 @@ class ElementRotationMonitor:
         self._topology = _topology(system)
 
     def __call__(self, q: np.ndarray, t: float) -> None:
-        ang = _turns(self.system.ancf(q, t), *self._topology)
+        self.observe(self.system.ancf(q, t), t, stacklevel=3)
+
+    def observe(self, e: np.ndarray, t: float, stacklevel: int = 2) -> None:
+        """Watch the state with ANCF coordinates ``e`` (of the whole mesh) at time t.
+
+        ``stacklevel`` as :func:`warnings.warn`'s, counted from the caller.
+        """
+        ang = _turns(e, *self._topology)
         el = int(np.argmax(ang))
         worst = float(ang[el])
         if worst > self.worst[0]:
@@ -64,7 +71,7 @@ class ElementRotationMonitor:
             warnings.warn(f"element {el} turns its cross-section by {worst:.1f} degrees between its nodes "
                           f"at t = {t:.4g} s, more than {self.limit_deg:g}: the interpolated section vectors "
                           "lose accuracy, refine the mesh (the run's worst element is in its stats)",
-                          RuntimeWarning, stacklevel=3)
+                          RuntimeWarning, stacklevel=stacklevel + 1)
 
     def summary(self) -> dict:
         """``max_element_rotation_deg``, the element and the time where it occurred."""
