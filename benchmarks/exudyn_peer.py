@@ -57,7 +57,7 @@ from skfem_crbf.forces.integration import INTEGRATIONS
 from .kernels import common_arguments, emit, number_table, warm_up_jit, write_json
 from .peer_analysis import (FLOOR_GAIN, KINDS, MODELS, TARGETS, THRESHOLDS, add_errors, equal_accuracy, label,
                             own_yardstick, ratio_cell, ratio_rows, scale_times, screen, step_streams, sweeps,
-                            winner_text)
+                            winner_text, with_setup)
 from .peer_scenes import (DT_OUT, RHO_INF, SHEAR_FACTOR, T_END, TOLERANCES, advisor_picks, exudyn,
                           exudyn_cantilever, exudyn_pendulum, modelling_check, our_reference, ours_cantilever,
                           ours_pendulum, tolerance_check)
@@ -234,9 +234,13 @@ def cantilever_scene(args):
                            "rel. error of u_y", dynamic=False)
     table = equal_accuracy(runs, picks)
     emit_equal_accuracy("cantilever", "large cantilever", scale_times(table, 1e3), "ms")
+    # issue 15's acceptance times our set-up too: the same comparison with each code's set-up added
+    setup_table = equal_accuracy(with_setup(runs))
+    emit_equal_accuracy("cantilever_setup", "large cantilever, set-up included", scale_times(setup_table, 1e3), "ms")
     return {"load_N": LARGE_LOAD, "references": references, "total_time_s": time.perf_counter() - t0,
             "reference_elements": {"ours": ref_ours, "exudyn": ref_exu}, "runs": [strip(r) for r in runs],
-            "equal_accuracy": records, "configurations": table, "advisor": picks}
+            "equal_accuracy": records, "configurations": table, "configurations_setup": setup_table,
+            "advisor": picks}
 
 
 def main(argv=None):

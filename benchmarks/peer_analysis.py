@@ -285,7 +285,14 @@ def sweeps(order, first: dict, solve, timed: int, first_timed: bool) -> list[dic
         r = dict(first[j])
         times = [x["time_s"] for x in samples[j]]
         r.update(time_s=float(np.min(times)), time_median_s=float(np.median(times)), repeats=len(times))
+        if all("setup_s" in x for x in samples[j]):  # the set-up, timed with every solve: its best too
+            r["setup_s"] = float(np.min([x["setup_s"] for x in samples[j]]))
         runs.append(r)
     return runs
+
+
+def with_setup(runs) -> list[dict]:
+    """Copies of the runs that carry a set-up time (``setup_s``), timed with it: ``time_s`` = set-up + solve."""
+    return [{**r, "time_s": r["time_s"] + r["setup_s"]} for r in runs if "setup_s" in r]
 
 

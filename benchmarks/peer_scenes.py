@@ -165,6 +165,7 @@ def exudyn_cantilever(kind, n, load, linear_solver="sparse") -> dict:
     import exudyn.itemInterface as ii
     from skfem_crbf.scenes.paper import CANTILEVER
     c = CANTILEVER
+    t_build = time.perf_counter()  # the set-up: the system, its items and Assemble (ours: setup_time_s)
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     nodes, _ = exudyn_beam(mbs, kind, n, c["length"], section(c["E"], c["nu"], 0.0, c["width"], c["height"]))
@@ -187,6 +188,7 @@ def exudyn_cantilever(kind, n, load, linear_solver="sparse") -> dict:
     wall = time.perf_counter() - t0
     u = mbs.GetNodeOutput(nodes[-1], exu.OutputVariableType.Displacement)
     return {"code": "exudyn", "element": kind, "model": None, "elements": n, "time_s": wall, "completed": bool(ok),
+            "setup_s": t0 - t_build,
             "tip": [float(v) for v in u], **solver_stats(mbs.sys["staticSolver"])}
 
 

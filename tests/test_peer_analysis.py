@@ -110,3 +110,31 @@ def test_finer_step_starts_where_the_coarser_one_came_below_the_largest_threshol
     order, _ = screen(streams, solve, lambda r: errors[(r["h"], r["elements"])])
     # the 5 ms stream never runs the 2-element mesh, which is above 1 % at 10 ms
     assert [(j[3], j[2]) for j in order] == [(10e-3, 2), (10e-3, 4), (10e-3, 8), (5e-3, 4), (5e-3, 8)]
+
+
+def test_setup_included_comparison_chooses_again_on_the_total_time():
+    # solve only: ours A (1.0 s) beats B (2.0 s) and takes 1.0 / 1.5 of ge3d; with the set-up added
+    # A costs 1 + 5 = 6 s and B 2 + 1 = 3 s, so B wins and takes 3 / (1.5 + 0.5) = 1.5x
+    runs = [run("exudyn", "ge3d", 8, 1.5, 0.005), ours("ancf24", 10, 1.0, 0.004), ours("ancf24", 5, 2.0, 0.006),
+            run("exudyn", "cable3d", 4, 0.1, 0.004)]  # no set-up time: left out of the set-up comparison
+    for r, setup in zip(runs, (0.5, 5.0, 1.0, None)):
+        if setup is not None:
+            r["setup_s"] = setup
+    solve_only = equal_accuracy(runs, thresholds=(1e-2,))[0]
+    assert solve_only["best"]["time_s"] == 1.0 and solve_only["best_ratios"]["ge3d"] == pytest.approx(1.0 / 1.5)
+    total = equal_accuracy(_mod.with_setup(runs), thresholds=(1e-2,))[0]
+    assert total["best"]["job"][2] == 5 and total["best"]["time_s"] == 3.0
+    assert total["best_ratios"]["ge3d"] == pytest.approx(1.5)
+    assert total["exudyn"]["cable3d"] is None
+    assert runs[1]["time_s"] == 1.0  # the runs themselves are not changed
+
+
+def test_sweeps_keep_the_best_setup_time_of_the_timed_solves():
+    timings = iter([(0.3, 0.02), (0.2, 0.05), (0.4, 0.01)])
+
+    def solve(job):
+        t, s = next(timings)
+        return {**ours("ancf24", 5, t, 0.01), "setup_s": s}
+    job = ("ours", "ancf24", 5, None, "gcm", "full")
+    r, = _mod.sweeps([job], {job: solve(job)}, solve, 3, True)
+    assert r["time_s"] == 0.2 and r["setup_s"] == 0.01 and r["repeats"] == 3

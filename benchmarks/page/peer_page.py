@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.kernels import report_section
-from benchmarks.peer_analysis import KINDS, scale_times, winner_text
+from benchmarks.peer_analysis import KINDS, TARGETS, scale_times, winner_text
 from skfem_crbf.studies.pages.common import fill_file, page_main, sci
 
 HERE = Path(__file__).resolve().parent
@@ -293,7 +293,22 @@ def meaning(d: dict) -> str:
     text.append("* **Timing.**  Ours is timed without the model set-up and Exudyn without `mbs.Assemble`.  Issue "
                 "15's cantilever acceptance counts our set-up too; it is left out here for both codes"
                 + (" (the cantilever winners: " + "; ".join(setup) + ")" if setup else "") + ".")
+    with_setup = [_setup_sentence(rec) for rec in d["scenes"].get("cantilever", {}).get("configurations_setup", [])]
+    if with_setup:
+        text.append("* **Set-up included** (the cantilever, each code's set-up added to its solve: ours the model and "
+                    "its Gram form, Exudyn the system, its items and `mbs.Assemble`; the cheapest run below the "
+                    "threshold chosen again on that time): " + "; ".join(with_setup) + ".")
     return "\n".join(text)
+
+
+def _setup_sentence(rec: dict) -> str:
+    b, peer = rec["best"], rec["exudyn"].get("ge3d")
+    if b is None or peer is None:
+        return f"{_pct(rec['threshold'])}: no pair below it"
+    ratio = b["time_s"] / peer["time_s"]
+    return (f"{_pct(rec['threshold'])}: ours `{b['label']}` {1e3 * b['time_s']:.3g} ms, `ge3d` "
+            f"n={peer['job'][2]} {1e3 * peer['time_s']:.3g} ms, {ratio:.2f}x "
+            f"(target {TARGETS['ge3d']:g}x: {'met' if ratio <= TARGETS['ge3d'] else '**not met**'})")
 
 
 # ------------------------------------------------------------------- charts
