@@ -30,12 +30,12 @@ target for the step: at most 1.1).
 Run from the repository root::
 
     python -m benchmarks.setup_and_scale [--json FILE] [--quick] [--elements 25 100 400 1600 10000]
+
+and ``python -m benchmarks.page.scale_page FILE`` writes docs/scale.md from the JSON file.
 """
 from __future__ import annotations
 
-import argparse
 import gc
-import json
 import time
 import tracemalloc
 
@@ -43,7 +43,7 @@ import numpy as np
 
 from skfem_crbf.output.tables import markdown_table
 
-from .kernels import machine_info
+from .kernels import common_arguments, emit as emit_section, write_json
 
 SETUP_ELEMENTS = ("ancf24", "crbf18", "linbeam18")
 SETUP_MESH = 40
@@ -126,9 +126,8 @@ def _model_bytes(model) -> float:
     return size
 
 
-def emit(title: str, header, rows, align: str) -> None:
-    print(f"\n### {title}\n")
-    print(markdown_table(header, rows, align))
+def emit(section: str, title: str, header, rows, align: str) -> None:
+    emit_section(section, f"\n### {title}\n\n" + markdown_table(header, rows, align))
 
 
 def slope(x, y) -> float:
@@ -136,9 +135,7 @@ def slope(x, y) -> float:
 
 
 def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--json", default=None)
-    ap.add_argument("--quick", action="store_true")
+    ap = common_arguments(__doc__.splitlines()[0])
     ap.add_argument("--elements", type=int, nargs="+", default=list(SCALE_MESHES))
     ap.add_argument("--element", default="ancf24", help="element of the scale part")
     ap.add_argument("--scene", default="cable", choices=("cable", "thin"), help="pendulum of the scale part")
@@ -153,7 +150,7 @@ def main(argv=None) -> dict:
 
     setup = {el: setup_times(el, SETUP_MESH, args.repeats) for el in SETUP_ELEMENTS}
     rows = [[el, f"{s['first_ms']:.1f}", f"{s['best_ms']:.2f}"] for el, s in setup.items()]
-    emit(f"Set-up of pendulum_system(element, {SETUP_MESH}, 'thin') (ms)",
+    emit("setup", f"Set-up of pendulum_system(element, {SETUP_MESH}, 'thin') (ms)",
          ["element", "first call", f"best of {args.repeats}"], rows, "lrr")
 
     scale = []
@@ -172,7 +169,7 @@ def main(argv=None) -> dict:
              f"{1e6 * r['step_s'] / r['elements']:.2f}", f"{r['newton_per_step']:.2f}",
              f"{1e3 * r['iteration_s']:.3f}", f"{r['model_B_per_el']:.0f}",
              f"{r['system_B_per_el']:.0f}", f"{r['run_peak_B_per_el']:.0f}"] for r in scale]
-    emit(f"Pendulum ({args.scene}) {args.element}, genalpha h = {STEP_H:g} s, {args.steps} steps "
+    emit("scale", f"Pendulum ({args.scene}) {args.element}, genalpha h = {STEP_H:g} s, {args.steps} steps "
          "(memory: tracemalloc, bytes per element)",
          ["elements", "set-up (s)", "step (ms)", "step per element (us)", "Newton its/step",
           "iteration (ms)", "model B/el", "model+system B/el", "run peak B/el"], rows, "rrrrrrrrr")
@@ -180,15 +177,14 @@ def main(argv=None) -> dict:
               "step_s": slope(ns, [r["step_s"] for r in scale]),
               "iteration_s": slope(ns, [r["iteration_s"] for r in scale]),
               "system_B": slope(ns, [r["system_B_per_el"] * r["elements"] for r in scale])}
-    emit("Log-log slopes, first to last mesh", ["quantity", "slope", "target"],
+    emit("slopes", "Log-log slopes, first to last mesh", ["quantity", "slope", "target"],
          [["set-up time", f"{slopes['setup_s']:.3f}", ""],
           ["time per step", f"{slopes['step_s']:.3f}", f"<= {SLOPE_TARGET}"],
           ["time per Newton iteration", f"{slopes['iteration_s']:.3f}", ""],
           ["model+system memory", f"{slopes['system_B']:.3f}", ""]], "lrr")
-    out = {"setup_40": setup, "scale": scale, "slopes": slopes}
-    if args.json:  # no git state here: the lead's tree is shared
-        with open(args.json, "w") as f:
-            json.dump({"machine": machine_info(), **out}, f, indent=1)
+    out = {"setup_40": setup, "scale": scale, "slopes": slopes, "element": args.element, "scene": args.scene,
+           "steps": args.steps, "h": STEP_H, "slope_target": SLOPE_TARGET, "setup_mesh": SETUP_MESH}
+    write_json(args.json, out)
     return out
 
 
