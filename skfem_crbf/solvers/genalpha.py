@@ -291,9 +291,10 @@ class GeneralizedAlpha:
 
     def _failure(self, code):
         """The :class:`StepFailure` of a compiled return code (None for CONVERGED), as the NumPy path raises it."""
-        from .genalpha_compiled import NONFINITE, SINGULAR, TOO_SMALL
+        from .genalpha_compiled import CONVERGED, NONFINITE, SINGULAR, TOO_SMALL
         if code == NONFINITE:
-            return StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + self._clock[4]:.6g} s "
+            t = self.t + self._clock[4]
+            return StepFailure(f"generalized-alpha: non-finite generalized forces at t = {t:.6g} s "
                                "from a finite state (NaN or inf in the model data or loads)")
         if code == SINGULAR:
             try:
@@ -304,6 +305,8 @@ class GeneralizedAlpha:
         if code == TOO_SMALL:
             return StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
                                f"even with step {2.0 * self.h:.3g} s (smallest allowed {self.h_min:.3g} s)")
+        if code != CONVERGED:  # pragma: no cover - a code the compiled loop does not return
+            raise AssertionError(f"unexpected return code {code} of the compiled step")
         return None
 
     def _compiled_step(self, h: float) -> bool:
