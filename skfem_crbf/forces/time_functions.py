@@ -13,10 +13,18 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numba import njit
 
+#: kinds of compiled time functions, the first entry of their ``compiled_record()`` (see :func:`evaluate`)
+CONSTANT, SPIN_UP, RAMP, TABLE = 0, 1, 2, 3
+
 
 @runtime_checkable
 class TimeFunction(Protocol):
-    """The protocol: ``f(t)``, ``d1(t)``, ``d2(t)`` (value, first and second derivative)."""
+    """The protocol: ``f(t)``, ``d1(t)``, ``d2(t)`` (value, first and second derivative).
+
+    A function may also have ``compiled_record() -> (kind, *numbers)`` (a
+    kind of :func:`evaluate`); loads it scales and motions it drives then
+    run inside the compiled time step's loop.
+    """
 
     def __call__(self, t: float) -> float:
         """The value at t."""
@@ -43,6 +51,9 @@ class Constant:
     def d2(self, t):
         return 0.0
 
+    def compiled_record(self) -> tuple:
+        return CONSTANT, self.c
+
 
 class Ramp:
     """0 before ``t0``, linear to ``value`` at ``t1``, constant after."""
@@ -60,6 +71,9 @@ class Ramp:
 
     def d2(self, t):
         return 0.0
+
+    def compiled_record(self) -> tuple:
+        return RAMP, self.t0, self.t1, self.value
 
 
 class PiecewiseLinear:
@@ -82,6 +96,9 @@ class PiecewiseLinear:
 
     def d2(self, t):
         return 0.0
+
+    def compiled_record(self) -> tuple:
+        return (TABLE, self.times.size, *self.times.tolist(), *self.values.tolist())
 
 
 class SpinUp:
@@ -107,8 +124,7 @@ class SpinUp:
         return spin_up_angle(self.T, self.omega, float(t))[2]
 
     def compiled_record(self) -> tuple:
-        """``(kind, T, omega)`` for the compiled step (:mod:`skfem_crbf.model.motion_numba`, kind 1)."""
-        return 1.0, self.T, self.omega
+        return SPIN_UP, self.T, self.omega
 
 
 @njit(cache=True)
@@ -118,3 +134,30 @@ def spin_up_angle(T, w, t):
         return (w / T * (0.5 * t * t + (T / (2 * np.pi)) ** 2 * (np.cos(2 * np.pi * t / T) - 1.0)),
                 w / T * (t - T / (2 * np.pi) * np.sin(2 * np.pi * t / T)), w / T * (1.0 - np.cos(2 * np.pi * t / T)))
     return w * (t - 0.5 * T), w, 0.0
+
+
+def pack_records(records) -> tuple[np.ndarray, np.ndarray]:
+    """``(offsets, numbers)``: the records one after another in ``numbers``, record i from ``offsets[i]``."""
+    sizes = [len(r) for r in records]
+    offsets = np.cumsum([0] + sizes).astype(np.int64)
+    numbers = np.array([x for r in records for x in r], dtype=float)
+    return offsets, numbers
+
+
+@njit(cache=True)
+def evaluate(numbers, start, t):
+    """``(f, f', f'')`` at t of the record at ``numbers[start]`` (:func:`pack_records`), as the classes compute them."""
+    kind = int(numbers[start])
+    if kind == CONSTANT:
+        return numbers[start + 1], 0.0, 0.0
+    if kind == SPIN_UP:
+        return spin_up_angle(numbers[start + 1], numbers[start + 2], t)
+    if kind == RAMP:
+        t0, t1, value = numbers[start + 1], numbers[start + 2], numbers[start + 3]
+        x = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+        return value * x, (value / (t1 - t0) if t0 < t < t1 else 0.0), 0.0
+    n = int(numbers[start + 1])  # TABLE
+    xs, ys = numbers[start + 2:start + 2 + n], numbers[start + 2 + n:start + 2 + 2 * n]
+    k = np.searchsorted(xs, t, side="right") - 1
+    d1 = 0.0 if k < 0 or k >= n - 1 else (ys[k + 1] - ys[k]) / (xs[k + 1] - xs[k])
+    return np.interp(t, xs, ys), d1, 0.0

@@ -15,7 +15,7 @@ import numpy as np
 from ..forces.time_functions import TimeFunction
 from ..kinematics.geometry import finite_vector
 from ..kinematics.rotations import rotation_about, skew
-from .step_data import compiled_by
+from .step_data import time_record
 
 
 class Motion(Protocol):
@@ -103,15 +103,14 @@ class RigidRotation:
         """``(angle record, K, K^2, X, shift, pick)`` for the compiled step, or None.
 
         Only ANCF nodes (their reduced coordinates are the turned vectors) and
-        an angle with a compiled form (``SpinUp``) qualify, with ``state``
+        an angle with a compiled form (every time function of the package) qualify, with ``state``
         not overridden; :mod:`skfem_crbf.model.motion_numba` evaluates them.
         """
-        kind = type(self.angle)
         # a subclass that changes the angle's formulas but inherits the record would be driven by its parent's
-        if not self._ancf_only or getattr(kind, "compiled_record", None) is None or \
-                not compiled_by(kind, "compiled_record", ("__call__", "d1", "d2")):
+        angle = time_record(self.angle)
+        if not self._ancf_only or angle is None:
             return None
-        return self.angle.compiled_record(), self.K, self._K2, self._X, self._shift, self._pick
+        return angle, self.K, self._K2, self._X, self._shift, self._pick
 
     def state(self, t: float):
         e, ed, edd = self._ancf(t)

@@ -4,8 +4,9 @@ With them a driven scene (a beam on a hub) runs whole output intervals in
 one compiled call, as a scene without motions does, instead of returning to
 Python at every step for the motion's state.  A motion takes part through
 ``compiled_record()`` (:meth:`~skfem_crbf.model.motion.RigidRotation.compiled_record`:
-ANCF nodes turned about a fixed axis) with an angle that has one
-(:meth:`~skfem_crbf.forces.time_functions.SpinUp.compiled_record`); any other
+ANCF nodes turned about a fixed axis) with an angle that has one (every
+time function of :mod:`skfem_crbf.forces.time_functions`, evaluated by its
+compiled :func:`~skfem_crbf.forces.time_functions.evaluate`); any other
 motion keeps the step-by-step path.  The formulas are those of
 ``RigidRotation._ancf``: ``e = R(theta) X + shift``, ``e' = theta' K (e - shift)``,
 ``e'' = (theta'' K + theta'^2 K^2)(e - shift)``.
@@ -15,18 +16,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..forces.time_functions import spin_up_angle
+from ..forces.time_functions import evaluate, pack_records
 from .step_data import compiled_by
-
-#: kinds of compiled angle functions (``compiled_record()[0]``)
-SPIN_UP = 1
 
 
 def motion_arrays(system):
     """The motions of ``system`` as arrays for :func:`drive`, or None if one has no compiled form.
 
-    Returns ``(angle, K, K2, X, shift, row_off, pick, dofs, pick_off)``: per
-    motion its angle record (kind, T, omega), axis matrices ``K`` and ``K^2``;
+    Returns ``(angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off)``:
+    the motions' angle records (:func:`~skfem_crbf.forces.time_functions.pack_records`,
+    motion ``m``'s at ``angles[angle_off[m]]``); per motion its axis matrices ``K`` and ``K^2``;
     the rows of every motion's nodal vectors ``X`` (relative to the axis) and
     ``shift``, the motion ``m``'s rows at ``row_off[m]:row_off[m + 1]``; the
     driven entries ``pick`` (flat positions in the motion's rows) and the
@@ -43,23 +42,23 @@ def motion_arrays(system):
         recs.append((rec, np.asarray(dofs, dtype=np.int64)))
     f = lambda parts, shape: (np.ascontiguousarray(np.concatenate(parts), dtype=float) if parts  # noqa: E731
                               else np.zeros(shape))
-    angle = f([np.asarray(r[0], dtype=float)[None] for r, _ in recs], (0, 3))
+    angle_off, angles = pack_records([r[0] for r, _ in recs])
     K, K2 = f([r[1][None] for r, _ in recs], (0, 3, 3)), f([r[2][None] for r, _ in recs], (0, 3, 3))
     X, shift = f([r[3] for r, _ in recs], (0, 3)), f([r[4] for r, _ in recs], (0, 3))
     row_off = np.cumsum([0] + [r[3].shape[0] for r, _ in recs]).astype(np.int64)
     pick = np.concatenate([r[5] for r, _ in recs]).astype(np.int64) if recs else np.zeros(0, dtype=np.int64)
     dofs = np.concatenate([d for _, d in recs]) if recs else np.zeros(0, dtype=np.int64)
     pick_off = np.cumsum([0] + [d.size for _, d in recs]).astype(np.int64)
-    return angle, K, K2, X, shift, row_off, pick, dofs, pick_off
+    return angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off
 
 
 @njit(cache=True)
-def drive(angle, K, K2, X, shift, row_off, pick, dofs, pick_off, t, p, pd, pdd):
+def drive(angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off, t, p, pd, pdd):
     """Set the driven entries of ``p, pd, pdd`` (all reduced coordinates) to the motions' values at t."""
     R = np.empty((3, 3))
     Y = np.empty(3)
-    for m in range(angle.shape[0]):
-        th, w, a = spin_up_angle(angle[m, 1], angle[m, 2], t)  # kind 1, the only one
+    for m in range(angle_off.size - 1):
+        th, w, a = evaluate(angles, angle_off[m], t)
         s, c1 = np.sin(th), 1.0 - np.cos(th)
         for i in range(3):
             for j in range(3):

@@ -176,3 +176,12 @@ def model_data(model, red, loads, M_el: np.ndarray) -> StepData:
         nl_follow=np.array([r[4] for r in records], dtype=np.bool_),
         C=np.ascontiguousarray(C), s_ser=np.ascontiguousarray(s_ser), u_ser=np.ascontiguousarray(u_ser),
         w_ser=np.ascontiguousarray(w_ser))
+
+
+def time_record(fn) -> tuple | None:
+    """``fn.compiled_record()`` (a time function's, :func:`skfem_crbf.forces.time_functions.evaluate`) if its
+    class gives it with its formulas, else None: ``fn`` is then evaluated in Python."""
+    if getattr(type(fn), "compiled_record", None) is None or \
+            not compiled_by(type(fn), "compiled_record", ("__call__", "d1", "d2")):
+        return None
+    return tuple(float(x) for x in fn.compiled_record())

@@ -241,7 +241,7 @@ class GeneralizedAlpha:
         return False
 
     def _advance_compiled(self, t_target: float) -> None:
-        """:meth:`advance` in one compiled call (steady loads; motions, if any, compiled too)."""
+        """:meth:`advance` in one compiled call (motions and time-scaled loads, if any, compiled too)."""
         from .genalpha_compiled import advance_steps
         failure = self._failure(self._run_compiled(advance_steps, float(t_target)))
         if failure is not None:
@@ -281,7 +281,7 @@ class GeneralizedAlpha:
         c.flags[0] = int(self._rebuild)
         out = kernel(c.data, c.free, state, p, pd, pdd, c.force(0.0), c.scales(0.0), clock, target,
                      np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
-                     self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.motion, *extra)
+                     self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.motion, c.timed, *extra)
         self.q, self.v, self.a, self.qdd = (x.copy() for x in state)
         self.t, self.h, self._clock = float(clock[0]), float(clock[1]), clock
         (self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,

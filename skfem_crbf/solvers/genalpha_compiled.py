@@ -21,6 +21,7 @@ from numba import njit
 from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve
 from ..model.step_data import split_loads, step_data
 from ..kinematics.rotations_numba import singularity_of_kind
+from ..model.load_time_numba import load_time_arrays, loads_at
 from ..model.motion_numba import drive, motion_arrays
 from ..model.step_kernels import system_residual
 
@@ -147,12 +148,15 @@ def _needs_check(d, q, p, free):
 
 @njit(cache=True)
 def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols, counts, coef, max_iter, rebuild_rate,
-                  abT, piv, Lc, flags, lu_h, motion):
+                  abT, piv, Lc, flags, lu_h, motion, timed):
     """Steps to ``t_target`` with a constant force, as ``GeneralizedAlpha.advance`` does.
 
     ``motion`` holds the prescribed motions' arrays
     (:func:`~skfem_crbf.model.motion_numba.motion_arrays`, empty without
     motions): their driven coordinates are set at each step's new time.
+    ``timed`` those of the time-scaled loads
+    (:func:`~skfem_crbf.model.load_time_numba.load_time_arrays`, no time
+    functions for steady loads): ``F`` and ``nl_scale`` are set there too.
 
     ``state`` rows q, q', a, q'' (updated in place), ``clock`` = (t, h,
     h_nominal, h_min, the step size tried last on NONFINITE), ``tols`` = (tol, floor, TOL_STEP), ``counts`` =
@@ -163,12 +167,15 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     h_min).
     """
     out = np.empty_like(state)
-    m_angle, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off = motion
+    m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off = motion
+    t_F, t_part, t_node, t_fn, t_numbers = timed
     while t_target - clock[0] > 1e-9 * clock[2]:
         h = min(clock[1], t_target - clock[0])
         tol = max(tols[0] * min(1.0, (h / tols[2]) ** 2), tols[1])
-        if m_angle.shape[0]:
-            drive(m_angle, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, clock[0] + h, p, pd, pdd)
+        if m_aoff.size > 1:
+            drive(m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, clock[0] + h, p, pd, pdd)
+        if t_fn.size:
+            loads_at(t_F, t_part, t_node, t_fn, t_numbers, clock[0] + h, F, nl_scale)
         code, its, nres, ntan, nfac = newton_step(d, free, state[0], state[1], state[2], state[3], p, pd, pdd, F,
                                                   nl_scale, h, coef, tol, max_iter, rebuild_rate, abT, piv, Lc, flags,
                                                   lu_h, out)
@@ -201,7 +208,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
 
 @njit(cache=True)
 def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tols, counts, coef, max_iter,
-                    rebuild_rate, abT, piv, Lc, flags, lu_h, motion, limit, step_limit, Q, V):
+                    rebuild_rate, abT, piv, Lc, flags, lu_h, motion, timed, limit, step_limit, Q, V):
     """:func:`advance_steps` to every time of ``targets`` in turn; the state there into rows of ``Q``, ``V``.
 
     One call for a block of output samples, with the checks ``simulate``
@@ -214,7 +221,7 @@ def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tol
     """
     for k in range(targets.size):
         code = advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, targets[k], tols, counts, coef,
-                             max_iter, rebuild_rate, abT, piv, Lc, flags, lu_h, motion)
+                             max_iter, rebuild_rate, abT, piv, Lc, flags, lu_h, motion, timed)
         if code != CONVERGED:
             return k, code
         if counts[0] + counts[1] > step_limit:
@@ -273,8 +280,12 @@ class CompiledStep:
             self._F_steady = self.force(0.0)
         #: the motions' arrays (empty without motions; None if one has no compiled form)
         self.motion = motion_arrays(system)
-        #: steady loads and compiled motions: whole intervals run in one call (:func:`advance_steps`)
-        self.multistep = self.motion is not None and bool(system.loads.steady)
+        #: the time-scaled loads' arrays (None if a time function or a load's force has no compiled form)
+        timed = load_time_arrays(self._dead, self._node, self._e0)
+        #: compiled motions and loads (steady, or scaled by compiled time functions): whole intervals run in
+        #: one call (:func:`advance_steps`)
+        self.multistep = self.motion is not None and timed is not None
+        self.timed = timed if timed is not None else load_time_arrays([], [], self._e0)
 
     def attempt(self, q, v, a, qdd, t1, h, tol, max_iter, rebuild_rate, rebuild):
         """``(code, iterations, (q, v, a, qdd) or None)`` of one step attempt to time t1."""
