@@ -83,3 +83,48 @@ def test_buckled_branch_is_stable_and_out_of_plane():
     assert np.linalg.norm(np.delete(R, m.clamp(0))) <= 1e-9 * LARGE_LOAD
     # below the critical load there is nothing to follow: the primary branch is returned
     assert solve_cantilever("ancf24", 10, SMALL_LOAD, "ecm", branch="buckled")["branch"] == "primary"
+
+
+def _band(A, b):
+    n = A.shape[0]
+    ab = np.zeros((3 * b + 1, n))
+    for d in range(-b, b + 1):
+        j = np.arange(max(0, d), min(n, n + d))
+        ab[2 * b - d, j] = A[j - d, j]
+    return ab
+
+
+def _eig_counts(A):
+    w = np.linalg.eigvalsh(A)
+    tiny = np.abs(w) <= 1e-12 * np.abs(A).max()
+    return int(((w < 0) & ~tiny).sum()), int(tiny.sum())
+
+
+@pytest.mark.parametrize("A", [
+    [[0.0, 1.0], [1.0, 0.0]],                      # a zero first pivot of an indefinite matrix: 1 negative, 0 zero
+    [[1.0, 1.0, 0.0], [1.0, 1.0, 1.0], [0.0, 1.0, 1.0]],  # a zero middle pivot: eigenvalues 1 +- sqrt 2, 1
+    [[1.0, 1.0], [1.0, 1.0]],                      # singular, semidefinite: one zero
+])
+def test_band_inertia_through_zero_pivots(A):
+    A = np.array(A)
+    b = A.shape[0] - 1
+    assert band_inertia(_band(A, b), b, b) == _eig_counts(A)
+
+
+def test_band_inertia_of_a_free_beam_has_the_six_rigid_motions():
+    # the tangent of an unsupported beam at the reference: semidefinite with exactly six zero eigenvalues,
+    # whose round-off pivots made the pivot-free LDL^T count spurious negative ones
+    m = BeamModel(straight_beam(1.0, 6, 0.05, 0.03), "ancf24", Material(2e8, 0.3), "ecm")
+    _, K = m.reduced_residual(m.p0, np.zeros(m.e0.size))
+    K = K.toarray()
+    b = int(max(abs(i - j) for i, j in zip(*np.nonzero(K))))
+    assert _eig_counts(K) == (0, 6)
+    assert band_inertia(_band(K, b), b, b) == (0, 6)
+    # shifted down by a small amount the six become negative and nothing else moves
+    assert band_inertia(_band(K - 1e-6 * np.abs(K).max() * np.eye(K.shape[0]), b), b, b) == (6, 0)
+
+
+def test_band_inertia_refuses_a_tangent_that_is_not_finite():
+    A = np.array([[1.0, np.nan], [np.nan, 1.0]])
+    with pytest.raises(ValueError, match="not finite"):
+        band_inertia(_band(A, 1), 1, 1)

@@ -14,8 +14,8 @@ from numba import njit
 
 
 @njit(cache=True)
-def _ldl_band(ab, kl, ku):
-    """Negative and zero pivots of the symmetric part of a gbtrf-stored band matrix, pivot-free LDL^T."""
+def _ldl_band(ab, kl, ku, shift=0.0):
+    """Negative and zero pivots of the symmetric part of a gbtrf-stored band matrix plus ``shift`` I, pivot-free LDL^T."""
     n = ab.shape[1]
     b = max(kl, ku)
     # symmetric part in lower band storage: L[d, j] = A_sym[j + d, j]
@@ -28,6 +28,7 @@ def _ldl_band(ab, kl, ku):
             lo = ab[kl + ku + i - j, j] if i - j <= kl else 0.0  # A[i, j]
             up = ab[kl + ku + j - i, i] if i - j <= ku else 0.0  # A[j, i]
             L[d, j] = 0.5 * (lo + up)
+        L[0, j] += shift
     D = np.zeros(n)
     scale = 0.0
     for j in range(n):
@@ -60,9 +61,24 @@ def _ldl_band(ab, kl, ku):
 
 
 def band_inertia(ab: np.ndarray, kl: int, ku: int) -> tuple[int, int]:
-    """``(negative, zero)`` eigenvalue counts of the symmetric part of a band matrix."""
-    neg, zero, _ = _ldl_band(np.ascontiguousarray(ab, dtype=float), int(kl), int(ku))
-    return int(neg), int(zero)
+    """``(negative, zero)`` eigenvalue counts of the symmetric part of a band matrix.
+
+    Zero means below ``1e-12`` times the largest entry in size.
+    The counts come from two factorisations, of the matrix shifted by
+    plus and minus that bound (the negative pivots of ``K + s I`` count the
+    eigenvalues below -s, those of ``K - s I`` the ones below s): a
+    pivot-free LDL^T of a (nearly) singular matrix meets a (nearly) zero
+    pivot and, dividing by it, miscounts the pivots after it, while the
+    shifted matrices have no eigenvalue near zero.
+    """
+    ab = np.ascontiguousarray(ab, dtype=float)
+    s = 1e-12 * float(np.max(np.abs(ab), initial=0.0))
+    if not np.isfinite(s):
+        raise ValueError("stability: the tangent has entries that are not finite")
+    if s == 0.0:
+        return 0, int(ab.shape[1])  # the zero matrix
+    below = _ldl_band(ab, int(kl), int(ku), s)[0]
+    return int(below), int(_ldl_band(ab, int(kl), int(ku), -s)[0] - below)
 
 
 def dense_inertia(K: np.ndarray) -> tuple[int, int]:

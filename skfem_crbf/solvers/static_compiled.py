@@ -97,7 +97,7 @@ def _cholesky_inertia(abT, kl, ku, Lc):
         scale = max(scale, abs(abT[j, kl + ku]))
     zero = 0
     for j in range(abT.shape[0]):
-        if Lc[j, 0] * Lc[j, 0] <= 1e-14 * scale:  # the LDL^T pivot, as stability._ldl_band counts it
+        if Lc[j, 0] * Lc[j, 0] <= 1e-14 * scale:  # a nearly zero LDL^T pivot: band_inertia recounts
             zero += 1
     return True, zero
 
@@ -152,6 +152,7 @@ class CompiledNewton:
         d = self.data
         if self.symmetric:
             ok, zero = _cholesky_inertia(self.abT, d.kl, d.ku, self.Lc)
-            if ok:
-                return 0, int(zero)
+            if ok and zero == 0:
+                return 0, 0
+        # a nearly singular or indefinite tangent: the shifted factorisations count it
         return band_inertia(np.ascontiguousarray(self.abT.T), d.kl, d.ku)
