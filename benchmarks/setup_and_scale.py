@@ -85,10 +85,8 @@ def step_time(system, steps: int, runs: int) -> tuple:
 
 def clear_caches() -> None:
     """Empty the set-up caches, so that a model's shared arrays count in its memory."""
-    from skfem_crbf.forces import gram, quadrature
-    from skfem_crbf.model import assembly, linalg
-    for module in (quadrature, gram, assembly, linalg):
-        getattr(module, "clear_caches", getattr(module, "clear_cache", lambda: None))()
+    from skfem_crbf.model.caches import clear_setup_caches
+    clear_setup_caches()
 
 
 def memory(element: str, n: int, steps: int, scene: str) -> dict:

@@ -13,21 +13,18 @@ from skfem_crbf.forces import gram
 from skfem_crbf.forces.integration import energy_rules
 from skfem_crbf.forces.kernels import body_force, consistent_mass
 from skfem_crbf.forces.material import ecm_split
-from skfem_crbf.forces.quadrature import (IntegrationRule, build_rule, centerline_rule, clear_caches,
-                                          element_classes, section_rule, translation_coefficients)
+from skfem_crbf.forces.quadrature import (IntegrationRule, build_rule, centerline_rule, element_classes,
+                                          section_rule, translation_coefficients)
 from skfem_crbf.forces.section import section_mass_scale
-from skfem_crbf.model import assembly, linalg
 from skfem_crbf.model.assembly import Assembler, assembler
+from skfem_crbf.model.caches import clear_setup_caches
 from skfem_crbf.model.system import BeamSystem
 
 STEEL = Material(2.07e11, 0.3, 7800.0)
 
 
 def _clear():
-    clear_caches()
-    gram.clear_cache()
-    assembly.clear_cache()
-    linalg.clear_cache()
+    clear_setup_caches()
 
 
 def _reference_rules(m):
@@ -189,3 +186,132 @@ def test_shared_sparsity_pattern_cannot_be_changed_in_place():
     b = BeamModel(straight_beam(2.0, 4, 0.2, 0.1), "ancf24", Material(2e6, 0.3, 500.0))
     Mb = b.mass_matrix().toarray()
     np.testing.assert_allclose(Mb, Mb.T, rtol=0, atol=0)  # the pattern is intact: still symmetric
+
+
+def _system_arrays(s) -> dict:
+    """Every array a system's set-up produces (model, layout, reduced map, mass factors, loads, step data)."""
+    from skfem_crbf.model.step_data import compiled_support, step_data
+    m, lay, red = s.model, s.model.layout, s.reduced
+    out = {"e0": m.e0, "p0": m.p0, "element_dofs": m.element_dofs, "gather": m._gather, "pairs": m.pairs,
+           "pair_dofs": m.pair_dofs, "padded": lay.padded_dofs, "n_p": np.array(lay.n_p),
+           "node_dofs": np.concatenate([lay.node_dofs(k) for k in range(lay.nnodes)]),
+           "M_el": s.M_el, "M.data": s.M.data, "M.indices": s.M.indices, "M.indptr": s.M.indptr,
+           "free": s.free, "fixed": s.fixed, "p_ref": s.p_ref,
+           "F": s.external_force(m.e0, 0.0), "free_nodes": red._free_nodes, "slots": red._slots,
+           "owner": red.owner_element, "owner_slot": red.owner_slot, "band_idx": s.assembler._band_idx,
+           "mat_idx": s.assembler._mat_idx, "H": m.form.H, "form_cls": m.form.cls}
+    for i, (group, A0) in enumerate(zip(lay.groups, lay.frames)):
+        out.update({f"group{i}.{k}": a for k, a in zip(("nodes", "pidx", "eidx"), group[1:])})
+        out[f"frames{i}"] = np.array(None) if A0 is None else A0
+    for i, r in enumerate(m.rules):
+        out.update({f"rule{i}.{k}": getattr(r, k) for k in ("N", "g", "w", "D", "cls")})
+    if s.identity:
+        out["lu"], out["piv"] = s._mass_lu.lu, s._mass_lu.piv
+    if compiled_support(s) is None:
+        out.update({f"step.{k}": np.asarray(v) for k, v in step_data(s)._asdict().items()})
+    return out
+
+
+def _same_bits(a: dict, b: dict):
+    assert a.keys() == b.keys()
+    for k in a:
+        x, y = np.asarray(a[k]), np.asarray(b[k])
+        assert x.dtype == y.dtype and x.shape == y.shape, k
+        assert x.dtype == object or x.tobytes() == y.tobytes(), k  # bytes: -0.0 differs from 0.0
+
+
+def _free_body_system(element):
+    from skfem_crbf import Joint, free_body, gravity
+    m = BeamModel(straight_beam(1.0, 2, 0.05, 0.05), element, Material(2e6, 0.3, 500.0), "ecm",
+                  free_bodies=[free_body((1.0, 0.0, 0.0), 1.5, np.diag([0.4, 0.7, 1.0]), offset=(0.1, -0.2, 0.05),
+                                         rotation="euler_xyz")], joints=[Joint("spherical", 2, 3)])
+    return BeamSystem(m, m.clamp(0), loads=[gravity(m, (0, -9.81, 0)), m.free_bodies[0].gravity(m.n_e, (0, -9.81, 0))])
+
+
+def _tilted_system(element):
+    from skfem_crbf import gravity
+    m = BeamModel(straight_beam(2.0, 5, 0.5, 0.1, direction=(1, -2, 0.5), normal=(0, 0, 1)), element,
+                  Material(2.07e11, 0.3, 7800.0), "ecm", integration="selective")
+    return BeamSystem(m, m.clamp(lambda x: np.isclose(x[0], 0.0)), loads=gravity(m, (0, 0, -9.81)))
+
+
+SYSTEMS = {
+    **{f"pendulum-{el}": (lambda el=el: __import__("skfem_crbf.scenes.paper", fromlist=["x"]).pendulum_system(el, 12))
+       for el in ("ancf24", "crbf18", "linbeam18", "crbf12")},
+    **{f"tilted-{el}": (lambda el=el: _tilted_system(el)) for el in ("crbf18", "crbf14")},
+    **{f"free-body-{el}": (lambda el=el: _free_body_system(el)) for el in ("ancf24", "crbf12")},
+}
+
+
+@pytest.mark.parametrize("name", sorted(SYSTEMS))
+def test_a_system_from_warm_caches_equals_a_cold_one_and_owns_what_it_may_change(name):
+    build = SYSTEMS[name]
+    _clear()
+    cold = _system_arrays(build())  # every cache empty: computed, nothing looked up
+    warm_system = build()
+    warm = _system_arrays(warm_system)
+    _same_bits(cold, warm)
+    # a model's own arrays may change without reaching another model; the shared ones cannot change
+    m, red = warm_system.model, warm_system.reduced
+    own = [m.e0, m.p0, m.pairs, m.pair_dofs, m.layout.padded_dofs, red._free_nodes, red.owner_element,
+           red.owner_slot, warm_system.free, warm_system.p_ref, warm_system.external_force(m.e0, 0.0)] + \
+        [A0 for A0 in m.layout.frames if A0 is not None]
+    for a in own + ([warm_system.M_el] if warm_system.bodies else []):  # with bodies: the system's own masses
+        a[...] = 7
+    for a in (m.element_mass(), red._slots, m.rules[0].cls, red._owner[0][0]):
+        with pytest.raises(ValueError):
+            a.flat[0] = 7
+    _same_bits(cold, _system_arrays(build()))
+
+
+def test_layout_numbers_tied_coordinates_after_their_partners():
+    # three LINBEAM18 nodes (9 coordinates each), node 1's position tied to node 0's, node 2's to node 1's
+    # (a chain), and node 2's r_y to node 0's: the untied ones are numbered in order, node by node
+    from skfem_crbf.kinematics.layout import NodalLayout
+    from skfem_crbf.kinematics.maps import identity_map
+    m = identity_map("linbeam18")
+    lay = NodalLayout([m, m, m], [(0, 1, [0, 1, 2], [0, 1, 2]), (2, 1, [0, 1, 2], [0, 1, 2]),
+                                  (0, 2, [3, 4, 5], [3, 4, 5])])
+    assert lay.node_dofs(0).tolist() == list(range(9))
+    assert lay.node_dofs(1).tolist() == [0, 1, 2] + list(range(9, 15))
+    assert lay.node_dofs(2).tolist() == [0, 1, 2, 3, 4, 5, 15, 16, 17]
+    assert lay.n_p == 18 and not lay.is_identity
+    np.testing.assert_array_equal(lay.padded_dofs, [lay.node_dofs(k) for k in range(3)])
+    with pytest.raises(ValueError, match="tied twice"):
+        NodalLayout([m, m, m], [(0, 2, [0], [0]), (1, 2, [0], [0])])
+    with pytest.raises(ValueError, match="coordinate 9 of node 1"):
+        NodalLayout([m, m], [(0, 1, [0], [9])])
+
+
+def _variant(element="crbf18", rho=7200.0, rotary=None, rotation=None, g=(0.0, -9.81, 0.0), clamp=False,
+             width=0.02, direction=(1.0, 0.0, 0.0), frame="reference"):
+    from skfem_crbf import gravity
+    beam = straight_beam(1.0, 12, width, 0.02, direction=direction)
+    m = BeamModel(beam, element, Material(2e7, 0.3, rho), "gcm", rotation=rotation, rotary_inertia=rotary,
+                  rotation_frame=frame)
+    return BeamSystem(m, m.clamp(0) if clamp else m.spherical_joint(0), loads=gravity(m, g))
+
+
+VARIANTS = {"base": {}, "density": {"rho": 7300.0}, "rotary inertia": {"rotary": (1e-6, 2e-6)},
+            "rotation vector": {"rotation": "rotation_vector"}, "gravity along z": {"g": (0.0, 0.0, -9.81)},
+            "clamp": {"clamp": True}, "wider": {"width": 0.03}, "tilted": {"direction": (1.0, 1.0, 0.0)},
+            "tilted, global frame": {"direction": (1.0, 1.0, 0.0), "frame": "global"},
+            "ancf24": {"element": "ancf24"}, "ancf24 denser": {"element": "ancf24", "rho": 7300.0},
+            "linbeam18": {"element": "linbeam18"}, "crbf12": {"element": "crbf12"}}
+
+
+def test_models_that_differ_in_one_input_take_nothing_from_each_others_cache_entries():
+    # each variant built with empty caches, then all in a row with the caches filling: a key that left out
+    # an input (density, rotary inertia, rotations, gravity, supports, section, direction, rotation frame,
+    # element) would
+    # hand a later variant an earlier one's numbers
+    cold = {}
+    for name, kw in VARIANTS.items():
+        _clear()
+        cold[name] = _system_arrays(_variant(**kw))
+    _clear()
+    for _ in range(2):
+        for name, kw in VARIANTS.items():
+            _same_bits(cold[name], _system_arrays(_variant(**kw)))
+    assert not np.array_equal(cold["base"]["M_el"], cold["density"]["M_el"])  # the variants do differ
+    assert not np.array_equal(cold["base"]["p0"], cold["tilted"]["p0"])

@@ -64,11 +64,10 @@ class Material:
 
     def D(self) -> np.ndarray:
         """Elasticity matrix in Voigt notation with engineering shear (Eq. A.1)."""
-        D = np.zeros((6, 6))
-        D[:3, :3] = self.lam
-        D[[0, 1, 2], [0, 1, 2]] += 2 * self.mu
-        D[[3, 4, 5], [3, 4, 5]] = self.mu
-        return D
+        lam, mu = self.lam, self.mu
+        d = lam + 2 * mu  # as lam plus the 2 mu added on the diagonal
+        return np.array([[d, lam, lam, 0.0, 0.0, 0.0], [lam, d, lam, 0.0, 0.0, 0.0], [lam, lam, d, 0.0, 0.0, 0.0],
+                         [0.0, 0.0, 0.0, mu, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, mu, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0, mu]])
 
 
 def ecm_split(material: Material, k2: float = 5 / 6, k3: float = 5 / 6):

@@ -18,12 +18,12 @@ cantilever they change the tip value by up to about 7e-4 relative, see
 """
 from __future__ import annotations
 
-from collections import OrderedDict
 from functools import lru_cache
 
 import numpy as np
 
 from ..kinematics.checks import check_count
+from ..kinematics.lru import LRUCache  # noqa: F401 - the set-up caches' class, used here and by gram
 
 DEFAULT_AXIAL_POINTS = {"ancf24": 5, "linbeam18": 3}
 DEFAULT_SECTION_POINTS = (3, 3)
@@ -241,58 +241,49 @@ def element_classes(E0: np.ndarray, t: np.ndarray, lengths: np.ndarray):
     (numbered in order of first appearance), the first element of each
     class and the key rows (ncls, 3 nsh + 1) of the classes.
     """
+    E0, t = np.ascontiguousarray(E0, dtype=float), np.ascontiguousarray(t, dtype=float)
+    lengths = np.ascontiguousarray(lengths, dtype=float)
+    ck = None if E0.nbytes > CLASS_CACHE_BYTES else \
+        (E0.shape, E0.tobytes(), t.tobytes(), lengths.shape, lengths.tobytes())  # the bytes of every input
+    out = _CLASS_CACHE.get(ck)
+    if out is None:
+        out = _CLASS_CACHE.put(ck, _element_classes(E0, t, lengths))
+    return out
+
+
+def _element_classes(E0, t, lengths):
     nel = E0.shape[0]
     key = np.ascontiguousarray(np.concatenate([relative_to_first_node(E0, t).reshape(nel, -1),
-                                               np.asarray(lengths, dtype=float).reshape(nel, 1)], axis=1))
-    rows = key.view(np.dtype((np.void, key.shape[1] * key.itemsize))).ravel()  # compares bytes: -0.0 != 0.0
-    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    order = np.argsort(first)
-    rank = np.empty(order.size, dtype=np.int64)
-    rank[order] = np.arange(order.size)
-    return rank[inverse.ravel()], first[order], key[first[order]]
-
-
-class LRUCache:
-    """At most ``size`` entries; the least recently used goes first (the set-up caches of the models).
-
-    A key of None is never stored (the caller's way to say "do not cache").
-    """
-
-    def __init__(self, size: int):
-        self.size = size
-        self._entries: OrderedDict = OrderedDict()
-
-    def get(self, key):
-        """The entry of ``key`` (None if absent), marked as just used."""
-        if key is None or key not in self._entries:
-            return None
-        self._entries.move_to_end(key)
-        return self._entries[key]
-
-    def put(self, key, value):
-        """Store ``value`` under ``key``; returns ``value``."""
-        if key is not None:
-            self._entries[key] = value
-            while len(self._entries) > self.size:
-                self._entries.popitem(last=False)
-        return value
-
-    def clear(self) -> None:
-        self._entries.clear()
-
-    def __len__(self) -> int:
-        return len(self._entries)
+                                               lengths.reshape(nel, 1)], axis=1))
+    bits = key.view(np.int64)
+    if nel and (bits == bits[0]).all():  # a uniform mesh: one class, what the sort below finds too
+        out = np.zeros(nel, dtype=np.int64), np.zeros(1, dtype=np.int64), key[[0]]
+    else:
+        rows = key.view(np.dtype((np.void, key.shape[1] * key.itemsize))).ravel()  # compares bytes: -0.0 != 0.0
+        _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+        order = np.argsort(first)
+        rank = np.empty(order.size, dtype=np.int64)
+        rank[order] = np.arange(order.size)
+        out = rank[inverse.ravel()], first[order], key[first[order]]
+    for a in out:
+        a.flags.writeable = False  # shared by the models of one geometry
+    return out
 
 
 #: rules of recently built element classes, shared by models of equal geometry
 _RULE_CACHE = LRUCache(64)
+#: element classes (:func:`element_classes`) of recently seen reference geometries
+_CLASS_CACHE = LRUCache(32)
+#: larger meshes are classified afresh (their key would hold the reference coordinates)
+CLASS_CACHE_BYTES = 2 ** 18
 #: meshes with more classes than this are not cached (non-uniform meshes: little to share, much to keep)
 CACHE_MAX_CLASSES = 64
 
 
 def clear_caches() -> None:
-    """Forget every cached rule (for tests and memory)."""
+    """Forget every cached rule and element classification (for tests and memory)."""
     _RULE_CACHE.clear()
+    _CLASS_CACHE.clear()
 
 
 def class_rule(axial, mesh, elem_cls, E0: np.ndarray, classes, section, D: np.ndarray) -> IntegrationRule:

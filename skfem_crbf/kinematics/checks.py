@@ -7,6 +7,7 @@ index array) so callers use what was checked.
 """
 from __future__ import annotations
 
+import math
 import numbers
 from pathlib import Path
 
@@ -37,7 +38,7 @@ def check_real(value, name: str, low: float | None = None, high: float | None = 
     if not _is_real(value):
         raise ValueError(f"{name} must be a number, got {value!r}")
     v = float(value)
-    if not np.isfinite(v):
+    if not math.isfinite(v):  # v is a Python float: math's test, without NumPy's scalar dispatch
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     if low is not None and (v < low or (low_open and v == low)):
         raise ValueError(f"{name} must be {'>' if low_open else '>='} {low:g}, got {value!r}")
@@ -53,7 +54,7 @@ def check_positive(value, name: str, high: float | None = None) -> float:
 
 def check_count(value, name: str, minimum: int = 1, maximum: int | None = None) -> int:
     """``value`` as an int >= ``minimum`` (integral floats such as 4.0 are accepted, 2.5 and True are not)."""
-    if not _is_real(value) or not np.isfinite(float(value)) or int(value) != value:
+    if not _is_real(value) or not math.isfinite(float(value)) or int(value) != value:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     n = int(value)
     if n < minimum:
@@ -86,7 +87,10 @@ def check_dofs(fixed, n: int, name: str = "fixed") -> np.ndarray:
         bad = int(bad) if abs(bad) < 1e15 else f"{bad:g}"
         raise ValueError(f"{name}: DOF index {bad} is out of range; the model has {n} reduced "
                          f"coordinates (indices 0 to {n - 1})")
-    return np.unique(a.astype(np.int64))
+    a = a.astype(np.int64)
+    if a.size == 1 or (a[1:] > a[:-1]).all():  # sorted, no repeats (the usual joint or clamp): unique already
+        return a
+    return np.unique(a)
 
 
 def check_vector(x, n: int, name: str) -> np.ndarray:

@@ -10,7 +10,9 @@ names of its nodal coordinates: ``r -> X``, ``r_x -> t``, ``r_y -> d2``,
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from skfem import MeshLine1
@@ -27,6 +29,8 @@ MAX_OFFSET = 1e6
 
 def finite_vector(v, name: str) -> np.ndarray:
     """``v`` as a float 3-vector, or a ValueError naming ``name``."""
+    if type(v) is tuple and len(v) == 3 and all(type(x) is float and math.isfinite(x) for x in v):
+        return np.array(v)  # the common case (the defaults), as below without its checks
     try:
         a = np.asarray(v, dtype=float)
     except (TypeError, ValueError):
@@ -61,7 +65,7 @@ def _check_positive(value, name):
 
 
 def _check_offset(point, size, name):
-    if np.max(np.abs(point)) > MAX_OFFSET * size:
+    if np.abs(point).max() > MAX_OFFSET * size:
         raise ValueError(f"{name} {point.tolist()} lies more than {MAX_OFFSET:g} beam lengths from the "
                          "origin: the displacements would be below the round-off of the coordinates; "
                          "move the origin of the coordinates near the beam")
@@ -129,7 +133,16 @@ class Beam:
         return np.stack([table[name] for name in dofnames], axis=1)
 
 
-def _frame(direction, normal):
+def _frame(direction, normal) -> np.ndarray:
+    """Columns ``[t, d2, d3]`` of a straight beam (read-only: shared by the beams of equal axes)."""
+    return _frame_of(np.ascontiguousarray(direction, dtype=float).tobytes(),
+                     np.ascontiguousarray(normal, dtype=float).tobytes())
+
+
+@lru_cache(maxsize=64)
+def _frame_of(direction: bytes, normal: bytes) -> np.ndarray:
+    # keyed by the bytes (-0.0 is not 0.0); a ValueError is raised again on every call, never cached
+    direction, normal = np.frombuffer(direction), np.frombuffer(normal)
     t = _unit(direction, "beam direction")
     # the plain formula where the norm is representable, as before (no change in the last digit)
     n = normal if 1e-150 < _norm(normal) < 1e150 else _unit(normal, "cross-section axis 'normal'")
@@ -137,7 +150,9 @@ def _frame(direction, normal):
     if np.linalg.norm(d2) < 1e-12 * np.linalg.norm(n):
         raise ValueError("cross-section axis 'normal' must not be parallel to the beam direction")
     d2 /= np.linalg.norm(d2)
-    return np.column_stack([t, d2, np.cross(t, d2)])
+    A = np.column_stack([t, d2, np.cross(t, d2)])
+    A.flags.writeable = False
+    return A
 
 
 def straight_beam(length: float, n_elements: int, width: float, height: float,
@@ -162,7 +177,7 @@ def straight_beam(length: float, n_elements: int, width: float, height: float,
     origin = finite_vector(origin, "origin")
     direction = finite_vector(direction, "direction")
     normal = finite_vector(normal, "normal")
-    if not np.any(direction):
+    if not direction.any():
         raise ValueError("beam direction must be non-zero")
     _check_offset(origin, length, "origin")
     if nodes is None:
@@ -177,7 +192,7 @@ def straight_beam(length: float, n_elements: int, width: float, height: float,
             raise ValueError("nodes must increase strictly from 0 to the beam length")
         _check_elements(s.size - 1)
     A = _frame(direction, normal)
-    X = origin + np.outer(s, A[:, 0])
+    X = origin + s[:, None] * A[None, :, 0]  # np.outer's products
     return Beam(MeshLine1.init_tensor(s), X, np.repeat(A[None], s.size, axis=0),
                 float(width), float(height))
 

@@ -13,6 +13,9 @@ import scipy.sparse as sp
 from numba import njit
 
 
+_EY, _EZ = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+
+
 class NodalLayout:
     """Per-node maps of a mesh.
 
@@ -38,54 +41,80 @@ class NodalLayout:
 
     def __init__(self, maps, ties=()):
         maps = list(maps)
-        parents = {m.parent for m in maps}
+        first = maps[0] if maps else None
+        # one map object on every node (the common case): one group, without a loop over the nodes
+        same = bool(maps) and maps.count(first) == len(maps)  # NodalMap has no __eq__: counts identity
+        parents = {first.parent} if same else {m.parent for m in maps}
         if len(parents) != 1:
             raise ValueError(f"all nodal maps of a mesh must share one parent basis, got {sorted(parents)}")
         self.maps = maps
         self.parent = parents.pop()
-        self.ne = maps[0].ne
+        self.ne = first.ne
         self.nnodes = len(maps)
-        sizes = np.array([m.size for m in maps])
         self.ties = list(ties)
-        self._dof_table = _number_dofs(sizes, self.ties)
-        self.n_p = int(max(d.max(initial=-1) for d in self._dof_table) + 1)
         self.n_e = self.ne * self.nnodes
+        self._b_pattern = None  # the rows and columns of the sparse B, built on first use (:meth:`evaluate`)
+        if same and not self.ties:
+            self._number_uniform(first)
+        else:
+            self._number_groups(maps)
         # with ties p is no longer e, even where every map is the identity
-        self.is_identity = all(m.is_identity for m in maps) and not self.ties
-        self.groups = []
+        self.is_identity = all(g[0].is_identity for g in self.groups) and not self.ties
+        # one map on every node (no mixing, no ties): node-level arrays are plain reshapes
+        self._uniform = len(self.groups) == 1 and not self.ties
+        self.frames = [None] * len(self.groups)  # per group: reference frames A0, None = identity
+
+    def _number_uniform(self, m) -> None:
+        """The numbering of one map on every node, no ties: node k's coordinates are ``k s ... (k + 1) s - 1``.
+
+        The arrays :meth:`_number_groups` gives in that case, as ranges.
+        """
+        nn, s, ne = self.nnodes, m.size, self.ne
+        self._dof_flat = np.arange(nn * s, dtype=np.int64)
+        self._dof_start = list(range(0, nn * s + 1, s))
+        self.n_p = nn * s
+        self.groups = [(m, np.arange(nn, dtype=np.int64), np.arange(nn * s, dtype=np.int64).reshape(nn, s),
+                        np.arange(nn * ne, dtype=np.int64).reshape(nn, ne))]
+        self.s_max = s
+        self.padded_dofs = np.arange(nn * s, dtype=np.int64).reshape(nn, s)
+
+    def _number_groups(self, maps) -> None:
+        """Reduced indices node by node (ties share), the map groups (nodes, p and e indices) and the padding."""
+        sizes = np.array([m.size for m in maps])
+        # reduced indices of every node's coordinates, node by node: node k's are flat[start[k]:start[k + 1]]
+        self._dof_flat, self._dof_start = _number_dofs(sizes, self.ties)
+        self.n_p = int(self._dof_flat.max(initial=-1) + 1)
         by_key = {}
         for k, m in enumerate(maps):
             by_key.setdefault(id(m), (m, []))[1].append(k)
+        self.groups = []
+        start = np.asarray(self._dof_start[:-1], dtype=np.int64)
         for m, nodes in by_key.values():
-            nodes = np.array(nodes)
-            pidx = np.array([self._dof_table[k] for k in nodes])
+            nodes = np.asarray(nodes, dtype=np.int64)
+            pidx = self._dof_flat[start[nodes][:, None] + np.arange(m.size)]
             eidx = nodes[:, None] * self.ne + np.arange(self.ne)
             self.groups.append((m, nodes, pidx, eidx))
-        rows = np.concatenate([np.broadcast_to(ei[:, :, None], (len(n), self.ne, m.size)).ravel()
-                               for m, n, pi, ei in self.groups])
-        cols = np.concatenate([np.broadcast_to(pi[:, None, :], (len(n), self.ne, m.size)).ravel()
-                               for m, n, pi, ei in self.groups])
-        self._b_rows, self._b_cols = rows, cols
         # Node-level arrays padded to the largest map, so that element-level
         # products (B_el^T K_el B_el) run as one batched matmul even on meshes
         # that mix maps; padded columns carry the DOF index -1 and are dropped.
         self.s_max = int(sizes.max())
         self.padded_dofs = np.full((self.nnodes, self.s_max), -1, dtype=np.int64)
-        for k in range(self.nnodes):
-            self.padded_dofs[k, :sizes[k]] = self.node_dofs(k)
-        # one map on every node (no mixing, no ties): node-level arrays are plain reshapes
-        self._uniform = len(self.groups) == 1 and not self.ties
-        self.frames = [None] * len(self.groups)  # per group: reference frames A0, None = identity
+        for m, nodes, pidx, eidx in self.groups:
+            self.padded_dofs[nodes, :m.size] = pidx
 
     def set_reference(self, e0: np.ndarray) -> None:
         """Take each CRBF node's section frame in ``e0`` as its rotation reference A0."""
         for i, (m, nodes, pidx, eidx) in enumerate(self.groups):
             if m.rotation is None:
                 continue
-            vec = {kind: e0[eidx][:, 3 * k:3 * k + 3] for k, kind in enumerate(m.kinds)}
-            a2, a3 = vec["r_y"], vec["r_z"]
+            E = e0[eidx]
+            a2, a3 = (E[:, 3 * m.kinds.index(kind):3 * m.kinds.index(kind) + 3] for kind in ("r_y", "r_z"))
+            # the unit matrix multiplies exactly, but skipping it keeps X-axis beams as cheap as before;
+            # A0 = [a2 x a3, a2, a3] equals it exactly where a2 and a3 do (then a2 x a3 is e_x)
+            if (a2 == _EY).all() and (a3 == _EZ).all():
+                self.frames[i] = None
+                continue
             A0 = np.stack([np.cross(a2, a3), a2, a3], axis=2)
-            # the unit matrix multiplies exactly, but skipping it keeps X-axis beams as cheap as before
             self.frames[i] = None if np.array_equal(A0, np.broadcast_to(np.eye(3), A0.shape)) else A0
 
     def node_map(self, node: int):
@@ -120,13 +149,20 @@ class NodalLayout:
 
     def node_dofs(self, node: int) -> np.ndarray:
         """Reduced DOF indices of one node (in the order of its map's names)."""
-        return self._dof_table[node].copy()
+        node = int(node)  # a negative index counts from the end, as on a list of the nodes
+        start = self._dof_start
+        k = node + self.nnodes if node < 0 else node
+        if not 0 <= k < self.nnodes:
+            raise IndexError(f"node {node} is not in the mesh of {self.nnodes} nodes")
+        return self._dof_flat[start[k]:start[k + 1]].copy()
 
     def names(self, node: int):
         return self.maps[node].names
 
     def from_ancf(self, e: np.ndarray) -> np.ndarray:
         """Reduced coordinates of an ANCF vector (e.g. p0 from e0)."""
+        if self._uniform:  # p and e node by node in one group: the index arrays are plain reshapes
+            return self.maps[0].from_ancf(e.reshape(self.nnodes, self.ne), self.frames[0]).ravel()
         p = np.zeros(self.n_p)
         for (m, nodes, pidx, eidx), A0 in zip(self.groups, self.frames):
             p[pidx] = m.from_ancf(e[eidx], A0)
@@ -145,8 +181,12 @@ class NodalLayout:
             ek, Bk, _ = m.evaluate(p[pidx], second=False, A0=A0)
             e[eidx] = ek
             data.append(Bk.ravel())
-        B = sp.csr_matrix((np.concatenate(data), (self._b_rows, self._b_cols)),
-                          shape=(self.n_e, self.n_p))
+        if self._b_pattern is None:  # the row and column of every entry of B, group by group
+            shapes = [(len(n), self.ne, m.size) for m, n, pi, ei in self.groups]
+            rows = [np.broadcast_to(ei[:, :, None], sh).ravel() for (m, n, pi, ei), sh in zip(self.groups, shapes)]
+            cols = [np.broadcast_to(pi[:, None, :], sh).ravel() for (m, n, pi, ei), sh in zip(self.groups, shapes)]
+            self._b_pattern = (np.concatenate(rows), np.concatenate(cols))
+        B = sp.csr_matrix((np.concatenate(data), self._b_pattern), shape=(self.n_e, self.n_p))
         return e, B
 
     def evaluate_nodes(self, p: np.ndarray, second: bool = True):
@@ -199,28 +239,38 @@ class NodalLayout:
         return hessian_quadratic(Hn, np.ascontiguousarray(self.padded(pdot))).ravel()
 
 
-def _number_dofs(sizes, ties) -> list:
-    """Reduced indices of every node's coordinates, node by node, tied ones sharing their partner's."""
+def _number_dofs(sizes, ties):
+    """Reduced indices of every node's coordinates, node by node, tied ones sharing their partner's.
+
+    Returns ``(flat, start)``: the indices of all nodes' coordinates one
+    after another and the list of each node's first position (``nnodes + 1``
+    Python ints).  Untied coordinates are numbered in that order; a tied one
+    takes its partner's index (the partner is on a lower node, numbered first).
+    """
+    sizes = np.asarray(sizes, dtype=np.int64)
+    start = [0] + np.cumsum(sizes).tolist()
+    if not ties:
+        return np.arange(start[-1], dtype=np.int64), start
+    nnodes = len(sizes)
     partner = {}
     for a, b, slots_a, slots_b in ties:
-        if not 0 <= a < len(sizes) or not 0 <= b < len(sizes) or a == b:
+        if not 0 <= a < nnodes or not 0 <= b < nnodes or a == b:
             raise ValueError(f"a joint ties two different nodes of the mesh, got {a} and {b}")
         for i, j in zip(slots_a, slots_b):
+            if not (0 <= i < sizes[a] and 0 <= j < sizes[b]):
+                raise ValueError(f"a joint ties coordinate {i} of node {a} to coordinate {j} of node {b}; "
+                                 f"the nodes have {sizes[a]} and {sizes[b]}")
             lo, hi = ((a, i), (b, j)) if a < b else ((b, j), (a, i))
             if hi in partner:
                 raise ValueError(f"coordinate {hi[1]} of node {hi[0]} is tied twice")
             partner[hi] = lo
-    table, n = [], 0
-    for k, size in enumerate(sizes):
-        idx = np.empty(size, dtype=np.int64)
-        for j in range(size):
-            if (k, j) in partner:
-                a, i = partner[(k, j)]
-                idx[j] = table[a][i]  # the lower node is numbered first
-            else:
-                idx[j], n = n, n + 1
-        table.append(idx)
-    return table
+    pos = {start[k] + j: start[a] + i for (k, j), (a, i) in partner.items()}  # flat positions
+    tied = np.zeros(start[-1], dtype=bool)
+    tied[list(pos)] = True
+    flat = np.cumsum(~tied) - 1  # the untied coordinates numbered in order
+    for hi in sorted(pos):  # lower positions first: a partner's own partner is resolved before
+        flat[hi] = flat[pos[hi]]
+    return flat.astype(np.int64), start
 
 
 @njit(cache=True)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .lru import LRUCache
 from .rotations import get_rotation
 
 PARENT_KINDS = {"ancf24": ("r", "r_x", "r_y", "r_z"), "linbeam18": ("r", "r_y", "r_z")}
@@ -70,6 +71,12 @@ class NodalMap:
                                for how, arg in self.sources], dtype=np.int64)
         self._th = self.slices["theta"].start if "theta" in self.slices else -1
         self._al = self.slices["alpha"].start if "alpha" in self.slices else -1
+        # what from_ancf and evaluate depend on (the key of the references' cache)
+        self._signature = (type(self), name, parent, self.sources,
+                           tuple((b, sl.start, sl.stop) for b, sl in self.slices.items()),
+                           None if self.rotation is None else (type(self.rotation), self.rotation.name))
+        # p is e block by block in the parent's order: from_ancf is a copy
+        self._plain = self.is_identity and [arg for _, arg in self.sources] == list(self.kinds)
         if self.rotation is not None and self.rotation.size != 3:  # pragma: no cover - both have 3
             raise ValueError("nodal maps need three rotation parameters")
 
@@ -121,6 +128,19 @@ class NodalMap:
         """
         e0 = np.atleast_2d(e0)
         m = e0.shape[0]
+        if self._plain:  # the same numbers as the general path below, without evaluating the map
+            P = np.array(e0, dtype=float)
+            if verify and not np.all(np.isfinite(P)):
+                raise ValueError(f"{self.name}: these ANCF nodal coordinates cannot be represented "
+                                 "(they contain NaN or inf)")
+            return P
+        key = None
+        if verify and e0.nbytes <= REFERENCE_CACHE_BYTES:  # a model's reference: models are built again and again
+            key = (self._signature, e0.shape, e0.dtype.str, e0.tobytes(),
+                   None if A0 is None else (A0.shape, A0.dtype.str, A0.tobytes()))
+            P = _REFERENCES.get(key)
+            if P is not None:
+                return P.copy()
         vec = {kind: e0[:, 3 * k:3 * k + 3] for k, kind in enumerate(self.kinds)}
         P = np.zeros((m, self.size))
         if self.rotation is not None:
@@ -142,10 +162,23 @@ class NodalMap:
             raise ValueError(f"{self.name}: these ANCF nodal coordinates cannot be represented "
                              f"(mismatch {err:.2e}); CRBF nodes need orthonormal r_y, r_z "
                              "(and r_x along r_y x r_z for CRBF14)")
+        if key is not None:
+            stored = P.copy()
+            stored.flags.writeable = False
+            _REFERENCES.put(key, stored)
         return P
 
 
 _NO_ROTATION = (np.zeros((1, 3, 3)), np.zeros((1, 3, 3, 3)), np.zeros((1, 3, 3, 3, 3)))
+#: verified reduced coordinates of recently seen references (:meth:`NodalMap.from_ancf`), by map and bytes
+_REFERENCES = LRUCache(32)
+#: larger references are converted afresh (the key holds their coordinates)
+REFERENCE_CACHE_BYTES = 2 ** 18
+
+
+def clear_cache() -> None:
+    """Forget every cached reference (for tests and memory)."""
+    _REFERENCES.clear()
 
 
 @njit(cache=True)

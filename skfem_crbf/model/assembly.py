@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..forces.quadrature import LRUCache
+from ..kinematics.lru import LRUCache
 
 #: scatters of recently seen DOF tables: models of one topology share one
 _CACHE = LRUCache(32)
@@ -25,7 +25,11 @@ def assembler(dofs: np.ndarray, n: int) -> "Assembler":
     """
     dofs = np.ascontiguousarray(dofs, dtype=np.int64)
     key = (dofs.shape, dofs.tobytes(), int(n))
-    return _CACHE.get(key) or _CACHE.put(key, Assembler(dofs, n))
+    out = _CACHE.get(key)
+    if out is None:
+        out = _CACHE.put(key, Assembler(dofs, n))
+        out.key = key  # what its index arrays depend on (for caches of what it assembles)
+    return out
 
 
 #: skfem DOF numberings of recently seen (parent, topology) pairs
@@ -110,6 +114,7 @@ class Assembler:
     """
 
     def __init__(self, dofs: np.ndarray, n: int):
+        self.key = None  # set by :func:`assembler`
         dofs = np.asarray(dofs, dtype=np.int64)
         n = int(n)  # a Python int: n * n overflows int32 beyond 46341 DOFs (3862 ANCF24 elements)
         self.n, self.nd = n, dofs.shape[1]

@@ -18,6 +18,7 @@ from ..kinematics.geometry import Beam
 from ..forces import gram
 from ..forces.kernels import internal_forces, strain_energy, consistent_mass, body_force
 from ..kinematics.layout import NodalLayout
+from ..kinematics.lru import LRUCache
 from ..elements.registry import element_spec
 from ..forces.integration import INTEGRATIONS, energy_rules, selective_correction
 from ..kinematics.checks import check_positive
@@ -30,6 +31,21 @@ from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, a
 from ..kinematics.joints import check_joints, joint_ties
 from .free_bodies import FreeBodyNodes
 from .selection import select_dofs, select_nodes
+
+
+#: element masses of recently built models (read-only, shared by models of equal rule, classes and density)
+_MASS_CACHE = LRUCache(8)
+#: gravity forces of recently built models (read-only; each model gets a copy)
+_GRAVITY_CACHE = LRUCache(16)
+#: larger mass arrays and gravity forces are computed afresh (an entry would hold as much memory as the model)
+MASS_CACHE_BYTES = 2 ** 21
+GRAVITY_CACHE_BYTES = 2 ** 18
+
+
+def clear_cache() -> None:
+    """Forget every cached element mass and gravity force (for tests and memory)."""
+    _MASS_CACHE.clear()
+    _GRAVITY_CACHE.clear()
 
 
 class BeamModel:
@@ -155,17 +171,17 @@ class BeamModel:
         self._gather = np.ascontiguousarray(self.element_dofs.reshape(nd // 3, 3, nel).transpose(2, 1, 0))
         E0 = self.element_coordinates(self.e0)
 
-        self.rules = self._build_rules(E0, axial_points, self.quadrature["section"], centerline_points)
+        translation = translation_coefficients(self.elem)
+        self.rules = self._build_rules(E0, translation, axial_points, self.quadrature["section"], centerline_points)
         self.volume_rule, self.kernel = self.rules[0], kernel
-        self.form = gram.gram_form(self.rules, E0, translation_coefficients(self.elem), self.correction) \
-            if kernel == "gram" else None
+        self.form = gram.gram_form(self.rules, E0, translation, self.correction) if kernel == "gram" else None
         self._assembler = assembler(self.element_dofs.T, self.n_e)  # shared per topology
         # element nodes (2, nel') and ANCF DOFs (nel', 2 ne) of the elements, then the free bodies' pseudo-elements
         self.pairs, self.pair_dofs = fb.pairs(beam.mesh.t, self.layout.ne)
         self.free_bodies = fb.bodies(self.pair_dofs, self.nelements)
-        self._mass = self._mass_el = self._reduced = None
+        self._mass = self._mass_el = self._mass_key = self._reduced = None
 
-    def _build_rules(self, E0, axial_points, section_points, centerline_points):
+    def _build_rules(self, E0, translation, axial_points, section_points, centerline_points):
         """Integration rules of the elastic energy (:func:`~skfem_crbf.forces.integration.energy_rules`).
 
         GCM: the volume with D (Eq. 25); ECM: the volume with D0 and the
@@ -180,7 +196,7 @@ class BeamModel:
         mesh = beam.mesh
         # one rule per class of equal elements (bit-identical geometry), shared across models
         lengths = mesh.p[0, mesh.t[1]] - mesh.p[0, mesh.t[0]]
-        classes = element_classes(E0, translation_coefficients(self.elem), lengths)
+        classes = element_classes(E0, translation, lengths)
         self.correction = selective_correction(self.parent, self.elem.dofnames, parts, self.integration,
                                                sections["volume"], lengths, E0)
         return [class_rule(axial, mesh, elem_cls, E0, classes, sections[section], D)
@@ -255,11 +271,18 @@ class BeamModel:
     def element_mass(self) -> np.ndarray:
         """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set (cached)."""
         if self._mass_el is None:
-            scale = section_mass_scale(self.elem, self.beam.width, self.beam.height, self.material.rho,
-                                       self.rotary_inertia)
+            rho = self.material.rho
+            scale = section_mass_scale(self.elem, self.beam.width, self.beam.height, rho, self.rotary_inertia)
             rule = self.volume_rule  # computed per class of equal elements
-            self._mass_el = rule.expand(consistent_mass(rule.classes(), self.material.rho, scale))
-            self._mass_el.flags.writeable = False
+            # the masses follow from the class rule (its key), the element classes, rho and the scale
+            key = None if rule.key is None else \
+                (rule.key, rule.cls.tobytes(), np.float64(rho).tobytes(), None if scale is None else scale.tobytes())
+            M = _MASS_CACHE.get(key)
+            if M is None:
+                M = rule.expand(consistent_mass(rule.classes(), rho, scale))
+                M.flags.writeable = False  # shared by the models of one key
+                _MASS_CACHE.put(key if M.nbytes <= MASS_CACHE_BYTES else None, M)
+            self._mass_el, self._mass_key = M, key
         return self._mass_el
 
     def mass_matrix(self) -> sp.csr_matrix:
@@ -270,8 +293,16 @@ class BeamModel:
 
     def gravity_force(self, g) -> np.ndarray:
         """Generalized ANCF force of gravity ``g`` (3,) in m/s^2."""
-        rule = self.volume_rule
-        return self._assemble_vector(rule.expand(body_force(rule.classes(), self.material.rho * np.asarray(g, float))))
+        rule, b = self.volume_rule, self.material.rho * np.asarray(g, float)
+        # the force follows from the class rule, the classes, rho g and the scatter: a copy of a cached one
+        key = None if rule.key is None or self._assembler.key is None or self.n_e * 8 > GRAVITY_CACHE_BYTES else \
+            ("gravity", rule.key, rule.cls.tobytes(), b.shape, b.tobytes(), self._assembler.key)
+        f = _GRAVITY_CACHE.get(key)
+        if f is None:
+            f = self._assemble_vector(rule.expand(body_force(rule.classes(), b)))
+            f.flags.writeable = False
+            _GRAVITY_CACHE.put(key, f)
+        return f.copy()
 
     def to_ancf(self, p: np.ndarray) -> np.ndarray:
         """ANCF nodal coordinates e = f(p)."""

@@ -139,6 +139,10 @@ class FreeBodyNodes:
                 raise ValueError(f"free_bodies: {b!r} is not a free body (make one with free_body)")
         self.specs, self.parent = bodies, parent
         nb = len(bodies)
+        if not nb:  # the usual model: what the lines below give for no body
+            self.nodes = self.helpers = np.zeros(0, dtype=np.int64)
+            self.n_named, self.maps, self.ties, self.e0 = nnodes, [], [], np.zeros(0)
+            return
         self.nodes = nnodes + np.arange(nb)
         helper = parent != "ancf24"
         self.helpers = nnodes + nb + np.arange(nb) if helper else self.nodes
@@ -158,12 +162,15 @@ class FreeBodyNodes:
     def pairs(self, t: np.ndarray, ne: int):
         """``(pairs, dofs)``: the nodes (2, nel + nb) and ANCF DOFs (nel + nb, 2 ne) of the mesh's elements
         followed by the bodies' pseudo-elements."""
-        pairs = np.concatenate([t, np.stack([self.nodes, self.helpers]).astype(t.dtype)], axis=1)
-        return pairs, np.concatenate([pairs[0][:, None] * ne + np.arange(ne), pairs[1][:, None] * ne + np.arange(ne)],
-                                     axis=1)
+        pairs = np.concatenate([t, np.stack([self.nodes, self.helpers]).astype(t.dtype)], axis=1) \
+            if self.specs else np.array(t, order="C")
+        # [node 0's ne DOFs, node 1's] of every pair
+        return pairs, (pairs.T[:, :, None] * ne + np.arange(ne)).reshape(pairs.shape[1], 2 * ne)
 
     def bodies(self, pair_dofs: np.ndarray, nel: int) -> list:
         """The bodies as :class:`~skfem_crbf.model.bodies.NodeBody` on their pseudo-elements ``nel + i``."""
+        if not self.specs:
+            return []
         nk = pair_dofs.shape[1] // 6  # nodal vectors per node
         C = np.zeros((4, 2 * nk))
         if self.parent == "ancf24":  # one node: (r, a1, a2, a3)

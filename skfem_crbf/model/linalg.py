@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 from scipy.linalg import lapack
 
-from ..forces.quadrature import LRUCache
+from ..kinematics.lru import LRUCache
 
 
 class SingularMatrixError(np.linalg.LinAlgError):
@@ -60,6 +60,23 @@ def factor_once(ab: np.ndarray, kl: int, ku: int) -> BandedLU:
     """
     key = (ab.shape, int(kl), int(ku), ab.tobytes()) if ab.nbytes <= FACTOR_CACHE_BYTES else None
     return _FACTORS.get(key) or _FACTORS.put(key, BandedLU(ab, kl, ku))
+
+
+def factor_keyed(key, band, kl: int, ku: int) -> BandedLU:
+    """:func:`factor_once` of the band matrix ``band()``, found by ``key`` without building the band.
+
+    ``key`` is a hashable that determines every entry of the matrix (e.g.
+    the cache keys of a model's element masses and of the scatter that
+    assembles them; None: no key, the band is built and looked up by its
+    entries).  A hit costs neither the assembly nor the hash of the entries.
+    """
+    lu = _FACTORS.get(key)
+    if lu is None:
+        ab = band()
+        lu = factor_once(ab, kl, ku)
+        if ab.nbytes <= FACTOR_CACHE_BYTES:
+            _FACTORS.put(key, lu)
+    return lu
 
 
 def clear_cache() -> None:

@@ -18,6 +18,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .assembly import assembler
+from ..kinematics.lru import LRUCache
 
 
 class ReducedMap:
@@ -39,26 +40,20 @@ class ReducedMap:
         n_p = layout.n_p
         self.free = np.arange(n_p) if free is None else np.asarray(free, dtype=np.int64)
         self.n = self.free.size
-        index = np.full(n_p, -1, dtype=np.int64)
-        index[self.free] = np.arange(self.n)
         t = model.pairs  # the elements' nodes, then the free bodies' pseudo-elements (mass only)
         self.n_elastic = model.nelements
-        if not np.array_equal(model.element_dofs.T, model.pair_dofs[:self.n_elastic]):  # pragma: no cover
-            raise RuntimeError("element DOFs are not node blocks; the element-level mapping needs them")
         self._t = t
-        self._free_nodes = np.where(layout.padded_dofs >= 0, np.append(index, -1)[layout.padded_dofs], -1)
-        self._slots = np.where(self._free_nodes >= 0, self._free_nodes, self.n)
-        kept = self._free_nodes[self._free_nodes >= 0]
-        self._shared = bool(kept.size) and np.bincount(kept).max() > 1  # tied nodes (joints) share coordinates
-        self.assembler = assembler(np.concatenate([self._free_nodes[t[0]], self._free_nodes[t[1]]], axis=1),
-                                   self.n)
-        # Node-level blocks go to each node's first element, slot 0 or 1 of its node pair.
-        owner = np.empty(layout.nnodes, dtype=np.int64)
-        slot = np.empty(layout.nnodes, dtype=np.int64)
-        owner[t[1]], slot[t[1]] = np.arange(t.shape[1]), 1
-        owner[t[0]], slot[t[0]] = np.arange(t.shape[1]), 0
-        self._owner = [(np.nonzero(slot == s)[0], owner[slot == s]) for s in (0, 1)]
-        self.owner_element, self.owner_slot = owner, slot
+        # the index arrays follow from the numbering, the kept coordinates and the element pairs alone
+        padded = layout.padded_dofs
+        key = None if padded.nbytes > INDEX_CACHE_BYTES else \
+            (model.parent, n_p, self.n_elastic, padded.shape, padded.tobytes(), self.free.tobytes(),
+             t.shape, t.dtype.str, t.tobytes())
+        idx = _INDEX_CACHE.get(key)
+        if idx is None:
+            idx = _INDEX_CACHE.put(key, _index_arrays(model, self.free, n_p))
+        free_nodes, self._slots, self._shared, self.assembler, owner, slot, self._owner = idx
+        # own copies of what the compiled step's data take as they are (shared arrays are read-only)
+        self._free_nodes, self.owner_element, self.owner_slot = free_nodes.copy(), owner.copy(), slot.copy()
 
     def kinematics(self, p: np.ndarray, second: bool = True):
         """``e = f(p)``, node-level padded ``B`` and ``d2e/dp2`` (None, None for ANCF meshes)."""
@@ -133,6 +128,47 @@ class ReducedMap:
 
     def band(self, S: np.ndarray) -> np.ndarray:
         return self.assembler.band(S)
+
+
+#: index arrays of recently seen (numbering, kept coordinates, element pairs), shared by their maps
+_INDEX_CACHE = LRUCache(32)
+#: larger meshes are indexed afresh (an entry holds a few times the numbering's bytes)
+INDEX_CACHE_BYTES = 2 ** 18
+
+
+def clear_cache() -> None:
+    """Forget every cached index set (for tests and memory)."""
+    _INDEX_CACHE.clear()
+
+
+def _index_arrays(model, free: np.ndarray, n_p: int) -> tuple:
+    """``(free_nodes, slots, shared, assembler, owner, slot, owner_lists)`` of :class:`ReducedMap` (read-only).
+
+    ``free_nodes`` (nnodes, s_max): the kept index of every node slot (-1:
+    dropped); ``slots``: the same with the dropped ones at ``n``; ``shared``:
+    whether tied nodes share kept coordinates; the scatter on the kept
+    coordinates; the element and slot (0, 1) that owns each node's
+    node-level blocks, and per slot the ``(nodes, elements)`` it owns.
+    """
+    layout, t, n = model.layout, model.pairs, free.size
+    if not np.array_equal(model.element_dofs.T, model.pair_dofs[:model.nelements]):  # pragma: no cover
+        raise RuntimeError("element DOFs are not node blocks; the element-level mapping needs them")
+    index = np.full(n_p, -1, dtype=np.int64)
+    index[free] = np.arange(n)
+    free_nodes = np.where(layout.padded_dofs >= 0, np.append(index, -1)[layout.padded_dofs], -1)
+    slots = np.where(free_nodes >= 0, free_nodes, n)
+    kept = free_nodes[free_nodes >= 0]
+    shared = bool(kept.size) and np.bincount(kept).max() > 1  # tied nodes (joints) share coordinates
+    scatter = assembler(np.concatenate([free_nodes[t[0]], free_nodes[t[1]]], axis=1), n)
+    # Node-level blocks go to each node's first element, slot 0 or 1 of its node pair.
+    owner = np.empty(layout.nnodes, dtype=np.int64)
+    slot = np.empty(layout.nnodes, dtype=np.int64)
+    owner[t[1]], slot[t[1]] = np.arange(t.shape[1]), 1
+    owner[t[0]], slot[t[0]] = np.arange(t.shape[1]), 0
+    lists = tuple((np.nonzero(slot == s)[0], owner[slot == s]) for s in (0, 1))
+    for a in (free_nodes, slots, owner, slot) + lists[0] + lists[1]:
+        a.flags.writeable = False
+    return free_nodes, slots, shared, scatter, owner, slot, lists
 
 
 def split_node_local(K: sp.spmatrix, ne: int):

@@ -27,7 +27,7 @@ from ..kinematics.checks import check_dofs
 from .assembly import assembler
 from .bodies import body_mass_blocks
 from .reduced import ReducedMap, node_blocks_of
-from .linalg import BandedLU, CSRProduct, element_quadratic, factor_once
+from .linalg import BandedLU, CSRProduct, element_quadratic, factor_keyed
 
 
 #: the columns of :meth:`BeamSystem.energies` and their unit
@@ -105,8 +105,14 @@ class BeamSystem:
         self._M = self._M_free_product = None
         self._mass_lu = None
         if self.identity:
-            self._mass_lu = factor_once(self.assembler.band(self.M_el), self.assembler.kl, self.assembler.ku)
-        self.length = float(np.ptp(model.beam.mesh.p[0]))
+            a = self.assembler
+            # the model's element masses (their cache key) on this scatter determine the band: the factors
+            # of a system seen before are found without assembling and hashing it
+            mass_key = getattr(model, "_mass_key", None)
+            key = None if self.bodies or mass_key is None or a.key is None else ("mass", mass_key, a.key)
+            self._mass_lu = factor_keyed(key, lambda: a.band(self.M_el), a.kl, a.ku)
+        s = model.beam.mesh.p[0]
+        self.length = float(s.max() - s.min())  # np.ptp's arithmetic without its dispatch
         self.reset_counters()
         self._has_rotations = any(m.rotation is not None for m, *_ in layout.groups)
 
