@@ -137,12 +137,12 @@ def main(argv=None) -> dict:
     ap.add_argument("--elements", type=int, nargs="+", default=list(SCALE_MESHES))
     ap.add_argument("--element", default="ancf24", help="element of the scale part")
     ap.add_argument("--scene", default="cable", choices=("cable", "thin"), help="pendulum of the scale part")
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=30, help="timed set-up calls after the first (best of)")
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--runs", type=int, default=3)
     args = ap.parse_args(argv)
     if args.quick:
-        args.repeats, args.runs, args.elements = 2, 1, [25, 100, 400]
+        args.repeats, args.runs, args.elements = 10, 1, [25, 100, 400]
     from skfem_crbf.solvers.dynamic import simulate
     simulate(build(args.element, 5), 3 * STEP_H, dt_out=3 * STEP_H, h=STEP_H)  # numba compiles here
 
