@@ -2,7 +2,8 @@
 
 An equilibrium is stable where the tangent on the free coordinates is
 positive definite.  Its inertia (the number of negative eigenvalues) comes
-from a pivot-free LDL^T of the band (Sylvester's law of inertia), as
+from pivot-free LDL^T factorisations of the band, shifted by plus and minus
+a small multiple of its largest entry (Sylvester's law of inertia), as
 commercial codes report "negative pivots" at every converged increment; it
 costs O(n b^2), far less than one Newton iteration.  For a non-symmetric
 tangent (follower loads) the symmetric part is used.
