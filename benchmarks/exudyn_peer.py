@@ -237,10 +237,23 @@ def cantilever_scene(args):
     # issue 15's acceptance times our set-up too: the same comparison with each code's set-up added
     setup_table = equal_accuracy(with_setup(runs))
     emit_equal_accuracy("cantilever_setup", "large cantilever, set-up included", scale_times(setup_table, 1e3), "ms")
+    for rec in setup_table:  # the sweeps repeat a job in one process: our set-up there hits warm caches
+        b = rec["best"]
+        rec["cold_setup_s"] = b and cold_setup(lambda: solve(tuple(b["job"])), args.repeats)
     return {"load_N": LARGE_LOAD, "references": references, "total_time_s": time.perf_counter() - t0,
             "reference_elements": {"ours": ref_ours, "exudyn": ref_exu}, "runs": [strip(r) for r in runs],
             "equal_accuracy": records, "configurations": table, "configurations_setup": setup_table,
             "advisor": picks}
+
+
+def cold_setup(solve_job, repeats: int) -> float:
+    """Best set-up time of ours over ``repeats`` solves, each after emptying every set-up cache (a first model)."""
+    from skfem_crbf.model.caches import clear_setup_caches
+    best = float("inf")
+    for _ in range(repeats):
+        clear_setup_caches()
+        best = min(best, solve_job()["setup_s"])
+    return best
 
 
 def main(argv=None):

@@ -102,3 +102,28 @@ def test_a_failure_inside_a_block_keeps_the_samples_before_it(monkeypatch, build
     assert abs(t_last - 0.63) < 0.011 if message == "blew up" else 0.1 < t_last < 0.95
     _same(blk, one)
     assert len(calls_b) == len(calls_1) == blk.result.times.size
+
+
+class _TipInMillimetres(NodePosition):
+    """A user's sensor that changes measure only: it must not be measured by NodePosition.measure_block."""
+
+    unit = "mm"
+
+    def measure(self, system, q, v, t):
+        return {k: 1e3 * x for k, x in super().measure(system, q, v, t).items()}
+
+
+def test_a_sensor_subclass_that_changes_measure_is_asked_sample_by_sample(monkeypatch):
+    def build():
+        s = pendulum_system("ancf24", 4, "thin")
+        return s, [_TipInMillimetres(4, "tip"), Energy()]
+    (blk, _), (one, _) = _both(monkeypatch, build, 0.2, 0.01, h=5e-3)
+    _same(blk, one)
+    # the tip of the 1 m pendulum, in millimetres: it starts at x = 1000 mm and falls (y < 0)
+    assert blk.history["tip_x"][0] == pytest.approx(1000.0) and blk.history["tip_y"][-1] < -10.0
+
+
+def test_a_step_limit_beyond_int64_is_no_limit():
+    s = pendulum_system("ancf24", 4, "thin")
+    r = simulate(s, 0.05, 0.01, h=5e-3, sensors=[], rotation_warning=False, step_limit=10**20)
+    assert r.completed and r.stats["steps"] == 10

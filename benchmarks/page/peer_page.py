@@ -293,22 +293,36 @@ def meaning(d: dict) -> str:
     text.append("* **Timing.**  Ours is timed without the model set-up and Exudyn without `mbs.Assemble`.  Issue "
                 "15's cantilever acceptance counts our set-up too; it is left out here for both codes"
                 + (" (the cantilever winners: " + "; ".join(setup) + ")" if setup else "") + ".")
-    with_setup = [_setup_sentence(rec) for rec in d["scenes"].get("cantilever", {}).get("configurations_setup", [])]
+    cant = d["scenes"].get("cantilever", {})
+    with_setup = [_setup_sentence(rec, cant["runs"]) for rec in cant.get("configurations_setup", [])]
     if with_setup:
         text.append("* **Set-up included** (the cantilever, each code's set-up added to its solve: ours the model and "
                     "its Gram form, Exudyn the system, its items and `mbs.Assemble`; the cheapest run below the "
-                    "threshold chosen again on that time): " + "; ".join(with_setup) + ".")
+                    "threshold chosen again on that time). The sweeps repeat every job in one process, so our "
+                    "set-up there finds its caches warm (a model of the same geometry was built before), as in a "
+                    "parameter study; Exudyn builds everything again. With cold caches (every set-up cache "
+                    "emptied before each solve: the first model of a process, numba already loaded) the same "
+                    "run's set-up is given too: " + "; ".join(with_setup) + ".")
     return "\n".join(text)
 
 
-def _setup_sentence(rec: dict) -> str:
+def _setup_sentence(rec: dict, runs: list) -> str:
     b, peer = rec["best"], rec["exudyn"].get("ge3d")
     if b is None or peer is None:
         return f"{_pct(rec['threshold'])}: no pair below it"
     ratio = b["time_s"] / peer["time_s"]
-    return (f"{_pct(rec['threshold'])}: ours `{b['label']}` {1e3 * b['time_s']:.3g} ms, `ge3d` "
-            f"n={peer['job'][2]} {1e3 * peer['time_s']:.3g} ms, {ratio:.2f}x "
-            f"(target {TARGETS['ge3d']:g}x: {'met' if ratio <= TARGETS['ge3d'] else '**not met**'})")
+    met = lambda x: "met" if x <= TARGETS["ge3d"] else "**not met**"  # noqa: E731
+    text = (f"{_pct(rec['threshold'])}: ours `{b['label']}` {1e3 * b['time_s']:.3g} ms, `ge3d` "
+            f"n={peer['job'][2]} {1e3 * peer['time_s']:.3g} ms, {ratio:.2f}x (target {TARGETS['ge3d']:g}x: "
+            f"{met(ratio)})")
+    cold = rec.get("cold_setup_s")
+    run = next((r for r in runs if [r["code"], r["element"], r["elements"], r.get("h"), r.get("model"),
+                                    r.get("integration")] == b["job"]), None)
+    if cold is not None and run is not None:
+        total = run["time_s"] + cold
+        text += (f", cold: {1e3 * cold:.3g} ms of set-up, {1e3 * total:.3g} ms in all, "
+                 f"{total / peer['time_s']:.2f}x ({met(total / peer['time_s'])})")
+    return text
 
 
 # ------------------------------------------------------------------- charts

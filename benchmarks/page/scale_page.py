@@ -46,7 +46,7 @@ def build(source: Path) -> str:
     load = m.get("load_average_at_start", m.get("load_average", [float("nan")]))
     scene = {"cable": "cable pendulum (the thin pendulum's material and section, 1 cm elements: 10,000 "
                       "elements are a 100 m cable, every mesh has the same element shape)",
-             "thin": "the paper's 1.2 m thin pendulum (ever shorter elements)"}[d["scene"]]
+             "thin": "the paper's 1 m thin pendulum (ever shorter elements)"}[d["scene"]]
     return fill_file(HERE / "scale_template.md", {
         "COMMAND": f"`{d['command']}`",
         "MACHINE": f"{m['cpu']}, {m['cores']} cores, load average {load[0]:.2f} at the start",

@@ -20,6 +20,7 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from ..kinematics.checks import check_count, check_positive
+from ..model.step_data import compiled_by
 from ..model.system import ENERGY_COLUMNS
 from .adams import Adams
 from .errors import IntegrationError, StepFailure
@@ -233,7 +234,7 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
 
     def record_block(block):
         # the sensors with measure_block once for the block, the others sample by sample in record
-        by_block = [getattr(sensor, "measure_block", None) for sensor in sensors]
+        by_block = [_block_method(sensor) for sensor in sensors]
         values = [None if fn is None else {k: np.asarray(x).tolist() for k, x in fn(system, block).items()}
                   for fn in by_block]
         e = block.e  # the monitor's coordinates, shared with the sensors
@@ -278,7 +279,8 @@ def _advance_blocks(integ, system, times, limit: float, step_limit: int, integra
     """Advance through ``times`` in blocks of samples, each one compiled call, and record each block.
 
     Blocks grow from 4 samples (doubling while one takes under 50 ms, up to
-    512), so that a progress bar and the callbacks still follow the run.
+    512, halving when one takes over 0.2 s), so that a progress bar and the
+    callbacks still follow the run.
     The checks of the sample-by-sample loop run inside the compiled call,
     at every step (finite state, rotation singularity) and every sample
     (step limit, blow-up); the samples before a failure are recorded first.
@@ -299,8 +301,23 @@ def _advance_blocks(integ, system, times, limit: float, step_limit: int, integra
         if failure is not None:
             raise failure
         i += k
-        if time.perf_counter() - start < 0.05:
+        took = time.perf_counter() - start
+        if took < 0.05:
             size = min(2 * size, 512)
+        elif took > 0.2:  # the run got slower (step cuts): keep the progress bar and callbacks following it
+            size = max(size // 2, 1)
+
+
+def _block_method(sensor):
+    """The sensor's ``measure_block``, if the class that gives it also gives its ``measure``, else None.
+
+    A subclass that changes ``measure`` but inherits ``measure_block``
+    would be measured by its parent's formula on the block path.
+    """
+    if getattr(type(sensor), "measure_block", None) is None or \
+            not compiled_by(type(sensor), "measure_block", ("measure",)):
+        return None
+    return sensor.measure_block
 
 
 def _too_many_steps(integrator: str, step_limit: int, t: float) -> str:

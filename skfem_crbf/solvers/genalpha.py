@@ -265,7 +265,9 @@ class GeneralizedAlpha:
         """
         from .genalpha_compiled import BLOWUP, STEP_LIMIT, advance_samples
         targets = np.ascontiguousarray(times, dtype=float)
-        k, code = self._run_compiled(advance_samples, targets, extra=(float(limit), int(step_limit), Q, V))
+        # the compiled loop counts in int64: a larger limit is no limit
+        cap = min(int(step_limit), int(np.iinfo(np.int64).max))
+        k, code = self._run_compiled(advance_samples, targets, extra=(float(limit), cap, Q, V))
         reason = {STEP_LIMIT: "step_limit", BLOWUP: "blowup"}.get(code)
         return int(k), (reason if reason is not None else self._failure(code))
 
