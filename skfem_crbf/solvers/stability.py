@@ -16,7 +16,7 @@ from numba import njit
 
 @njit(cache=True)
 def _ldl_band(ab, kl, ku, shift=0.0):
-    """Negative and zero pivots of the symmetric part of a gbtrf-stored band matrix plus ``shift`` I, pivot-free LDL^T."""
+    """Negative and zero pivots of (the symmetric part of a gbtrf-stored band matrix) + ``shift`` I, by LDL^T."""
     n = ab.shape[1]
     b = max(kl, ku)
     # symmetric part in lower band storage: L[d, j] = A_sym[j + d, j]
