@@ -262,7 +262,7 @@ def profile(spec: str, top: int = 12) -> dict:
     """cProfile one run ``ELEMENT:N:PRESET:H_MS`` (2 s, generalized-alpha); print the functions by own time.
 
     The run takes the NumPy reference path (``compiled=False``): the
-    compiled step is one call per output interval, which a profile cannot
+    compiled step is one call per block of output intervals, which a profile cannot
     split; docs/compiled_step.md times the two paths against each other.
     """
     import cProfile
