@@ -15,19 +15,40 @@ from skfem_crbf.output.sensors import Energy, NodePosition
 from skfem_crbf.solvers import genalpha_compiled
 from skfem_crbf.solvers.genalpha_compiled import CompiledStep
 
-FUNCTIONS = [Constant(-2.5), Ramp(0.1, 0.4, 3.0), PiecewiseLinear([0.0, 0.25, 0.5, 0.6], [0.0, 1.0, -0.5, 2.0]),
-             SpinUp(0.4, 6.0)]
+def _table(xs, ys):
+    def ref(t):  # numpy's interpolation and the slope of the segment that holds t
+        k = np.searchsorted(xs, t, side="right") - 1
+        slope = 0.0 if k < 0 or k >= len(xs) - 1 else (ys[k + 1] - ys[k]) / (xs[k + 1] - xs[k])
+        return np.interp(t, xs, ys), slope, 0.0
+    return PiecewiseLinear(xs, ys), ref
+
+
+def _spin_up(T, w):
+    def ref(t):  # Simo & Vu-Quoc (1986, Part II), written out
+        if t > T:
+            return w * (t - T / 2), w, 0.0
+        c = 2 * np.pi / T
+        return (w / T * (t * t / 2 + (np.cos(c * t) - 1) / c**2), w / T * (t - np.sin(c * t) / c),
+                w / T * (1 - np.cos(c * t)))
+    return SpinUp(T, w), ref
+
+
+CASES = [(Constant(-2.5), lambda t: (-2.5, 0.0, 0.0)),
+         (Ramp(0.1, 0.4, 3.0), lambda t: (3.0 * min(max((t - 0.1) / 0.3, 0.0), 1.0),
+                                           3.0 / 0.3 if 0.1 < t < 0.4 else 0.0, 0.0)),
+         _table([0.0, 0.25, 0.5, 0.6], [0.0, 1.0, -0.5, 2.0]), _spin_up(0.4, 6.0)]
 # inside, on and outside every breakpoint
 TIMES = [-0.1, 0.0, 0.05, 0.1, 0.2, 0.25, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.9]
 
 
-@pytest.mark.parametrize("fn", FUNCTIONS, ids=lambda f: type(f).__name__)
-def test_compiled_values_are_the_classes(fn):
+@pytest.mark.parametrize("fn, ref", CASES, ids=lambda x: type(x).__name__)
+def test_time_functions_against_their_formulas(fn, ref):
+    # the classes (Python) and the compiled evaluate of their packed record (the compiled step)
     off, numbers = pack_records([fn.compiled_record()])
     for t in TIMES:
-        got = evaluate(numbers, off[0], t)
-        want = (fn(t), fn.d1(t), fn.d2(t))
-        np.testing.assert_allclose(got, want, rtol=1e-15, atol=1e-15)
+        want = ref(t)
+        np.testing.assert_allclose((fn(t), fn.d1(t), fn.d2(t)), want, rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(evaluate(numbers, off[0], t), want, rtol=1e-14, atol=1e-14)
 
 
 def _beam(n=4):

@@ -36,47 +36,51 @@ class TimeFunction(Protocol):
         """The second derivative at t."""
 
 
-class Constant:
+class _FromRecord:
+    """Value and derivatives of a function from its record through :func:`evaluate`.
+
+    One formula per function for Python and the compiled time step (which
+    evaluates the same record); ``compiled_record`` lives here beside the
+    three, so that a subclass that changes one of them has no record of
+    its own and stays in Python.
+    """
+
+    def _set(self, *record) -> None:
+        self._record = tuple(float(x) for x in record)
+        self._numbers = np.array(self._record)
+
+    def __call__(self, t):
+        return evaluate(self._numbers, 0, float(t))[0]
+
+    def d1(self, t):
+        return evaluate(self._numbers, 0, float(t))[1]
+
+    def d2(self, t):
+        return evaluate(self._numbers, 0, float(t))[2]
+
+    def compiled_record(self) -> tuple:
+        return self._record
+
+
+class Constant(_FromRecord):
     """``f(t) = c``."""
 
     def __init__(self, c: float = 1.0):
         self.c = float(c)
-
-    def __call__(self, t):
-        return self.c
-
-    def d1(self, t):
-        return 0.0
-
-    def d2(self, t):
-        return 0.0
-
-    def compiled_record(self) -> tuple:
-        return CONSTANT, self.c
+        self._set(CONSTANT, self.c)
 
 
-class Ramp:
+class Ramp(_FromRecord):
     """0 before ``t0``, linear to ``value`` at ``t1``, constant after."""
 
     def __init__(self, t0: float, t1: float, value: float = 1.0):
         if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
             raise ValueError(f"a ramp needs finite t0 < t1, got {t0!r}, {t1!r}")
         self.t0, self.t1, self.value = float(t0), float(t1), float(value)
-
-    def __call__(self, t):
-        return self.value * float(np.clip((t - self.t0) / (self.t1 - self.t0), 0.0, 1.0))
-
-    def d1(self, t):
-        return self.value / (self.t1 - self.t0) if self.t0 < t < self.t1 else 0.0
-
-    def d2(self, t):
-        return 0.0
-
-    def compiled_record(self) -> tuple:
-        return RAMP, self.t0, self.t1, self.value
+        self._set(RAMP, self.t0, self.t1, self.value)
 
 
-class PiecewiseLinear:
+class PiecewiseLinear(_FromRecord):
     """Linear interpolation of a table ``(times, values)``, constant outside it."""
 
     def __init__(self, times, values):
@@ -84,24 +88,10 @@ class PiecewiseLinear:
         if self.times.ndim != 1 or self.times.shape != self.values.shape or self.times.size < 2 \
                 or not np.all(np.diff(self.times) > 0) or not np.all(np.isfinite(self.values)):
             raise ValueError("a piecewise-linear table needs increasing finite times and as many finite values")
-
-    def __call__(self, t):
-        return float(np.interp(t, self.times, self.values))
-
-    def d1(self, t):
-        k = np.searchsorted(self.times, t, side="right") - 1
-        if k < 0 or k >= self.times.size - 1:
-            return 0.0
-        return float((self.values[k + 1] - self.values[k]) / (self.times[k + 1] - self.times[k]))
-
-    def d2(self, t):
-        return 0.0
-
-    def compiled_record(self) -> tuple:
-        return (TABLE, self.times.size, *self.times.tolist(), *self.values.tolist())
+        self._set(TABLE, self.times.size, *self.times.tolist(), *self.values.tolist())
 
 
-class SpinUp:
+class SpinUp(_FromRecord):
     """The smooth spin-up angle of Simo & Vu-Quoc (1986, Part II).
 
     ``theta = (w/T) (t^2/2 + (T/2pi)^2 (cos(2 pi t/T) - 1))`` for t <= T and
@@ -113,18 +103,7 @@ class SpinUp:
         if not (np.isfinite(T) and T > 0 and np.isfinite(omega)):
             raise ValueError(f"spin-up needs T > 0 and a finite omega, got {T!r}, {omega!r}")
         self.T, self.omega = float(T), float(omega)
-
-    def __call__(self, t):
-        return spin_up_angle(self.T, self.omega, float(t))[0]
-
-    def d1(self, t):
-        return spin_up_angle(self.T, self.omega, float(t))[1]
-
-    def d2(self, t):
-        return spin_up_angle(self.T, self.omega, float(t))[2]
-
-    def compiled_record(self) -> tuple:
-        return SPIN_UP, self.T, self.omega
+        self._set(SPIN_UP, self.T, self.omega)
 
 
 @njit(cache=True)
