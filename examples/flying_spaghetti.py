@@ -106,15 +106,16 @@ def spaghetti_system(element: str = "ancf24", elements: int = 8, profile: str = 
 
 def flying_spaghetti(element: str = "ancf24", elements: int = 8, h: float = 0.01, profile: str = "hat",
                      t_end: float = 15.0, integration: str = "full", rho_inf: float = 1.0,
-                     dt_out: float = 0.01, progress: bool = False, compiled: bool | None = None):
+                     dt_out: float = 0.01, progress: bool = False, compiled: bool | None = None, **options):
     """Run the flying spaghetti; returns ``(system, result)`` (a :class:`~skfem_crbf.solvers.dynamic.DynamicResult`).
 
-    ``compiled``: the integrator's compiled step (None: where the scene allows it).
+    ``compiled``: the integrator's compiled step (None: where the scene allows it); ``options`` go to the
+    integrator (for example ``turn_matrix=False``).
     """
     system = spaghetti_system(element, elements, profile, integration)
     sensors = [NodePosition(0, "a"), NodePosition(elements, "b"), Energy(), Momentum()]
     result = simulate(system, t_end, dt_out, sensors=sensors, h=h, rho_inf=rho_inf, progress=progress,
-                      rotation_warning=False, compiled=compiled)
+                      rotation_warning=False, compiled=compiled, **options)
     return system, result
 
 

@@ -35,10 +35,11 @@ L, T_SPIN = 10.0, 15.0
 
 def spin_up(element: str = "ancf24", elements: int = 8, h: float = 1e-3, omega: float = 4.0,
             t_end: float = 30.0, dt_out: float = 0.01, progress: bool = False, integration: str = "full",
-            compiled: bool | None = None):
+            compiled: bool | None = None, **options):
     """Run the spin-up; returns the :class:`~skfem_crbf.solvers.dynamic.DynamicResult`.
 
-    ``compiled``: the integrator's compiled step (None: where the scene allows it).
+    ``compiled``: the integrator's compiled step (None: where the scene allows it); ``options`` go to the
+    integrator (for example ``turn_matrix=False``).
     """
     rotation = {"rotation": "euler_xyz"} if ELEMENTS[element].has_rotation else {}
     m = beam_model_from_section(SECTION, L, elements, element, "ecm", integration=integration, **rotation)
@@ -48,7 +49,7 @@ def spin_up(element: str = "ancf24", elements: int = 8, h: float = 1e-3, omega: 
     system = BeamSystem(m, motions=[hub])
     tip = RotatingFrameDisplacement(elements, angle, (0.0, 0.0, 1.0), name="tip")
     return simulate(system, t_end, dt_out, sensors=[tip], h=h, rho_inf=0.9, progress=progress,
-                    rotation_warning=False, compiled=compiled)
+                    rotation_warning=False, compiled=compiled, **options)
 
 
 def main(argv=None) -> dict:

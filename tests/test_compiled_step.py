@@ -15,7 +15,8 @@ from skfem_crbf.forces.loads import nodal_moment, point_load, scaled
 from skfem_crbf.forces.time_functions import SpinUp
 from skfem_crbf.kinematics.geometry import arc_beam, join_beams, straight_beam
 from skfem_crbf.kinematics.joints import Joint
-from skfem_crbf.model.band_lu import band_cholesky, band_lu, band_solve, band_storage, cholesky_solve
+from skfem_crbf.model.band_lu import (band_cholesky, band_lu, band_solve, band_storage, cholesky_solve,
+                                     cholesky_storage)
 from skfem_crbf.model.bodies import tip_body
 from skfem_crbf.model.linalg import band_to_dense
 from skfem_crbf.model.motion import RigidRotation
@@ -66,15 +67,19 @@ def test_band_lu_reports_a_singular_matrix():
     assert band_lu(band_storage(ab), 2, 2, np.empty(10, dtype=np.int64)) == lapack.dgbtrf(ab, 2, 2)[2]
 
 
-def test_band_cholesky_solves_and_refuses_indefinite():
+@pytest.mark.parametrize("n, kl", [(50, 6), (5, 6), (7, 6)])
+def test_band_cholesky_solves_and_refuses_indefinite(n, kl):
+    # n <= kl: a one-element mesh, whose band is wider than the matrix
     rng = np.random.default_rng(3)
-    A, ab = _band(rng, 50, 6, 6, symmetric=True)
-    L = np.zeros((50, 7))
-    assert band_cholesky(band_storage(ab), 6, 6, L)
-    b = rng.standard_normal(50)
+    A, ab = _band(rng, n, kl, kl, symmetric=True)
+    L = cholesky_storage(n, kl)
+    assert band_cholesky(band_storage(ab), kl, kl, L)
+    b = rng.standard_normal(n)
     x = b.copy()
     cholesky_solve(L, x)
     assert np.abs(A @ x - b).max() <= 1e-12
+    if n < 50:
+        return
     _, ab = _band(rng, 50, 6, 6, symmetric=True)
     ab[12, 20] = -1.0  # a negative diagonal entry: not positive definite
     assert not band_cholesky(band_storage(ab), 6, 6, L)

@@ -131,20 +131,25 @@ def test_newton_error_shrinks_with_the_step(monkeypatch):
     from skfem_crbf.output.sensors import RotatingFrameDisplacement
     section = BeamSection(EA=2.8e7, GA=1e7, EIy=1.4e4, EIz=1.4e4, GJ=1.4e4, rhoA=1.2, rhoIy=6e-4, rhoIz=6e-4)
 
-    def tip(h, tol):
+    def tip(h, tol, turn):
         m = beam_model_from_section(section, 10.0, 4, "ancf24", "ecm")
         a = SpinUp(3.0, 4.0)
         s = BeamSystem(m, motions=[RigidRotation(m, 0, (0, 0, 1), a, names=["r", "section"])])
         return simulate(s, 2.0, 0.01, sensors=[RotatingFrameDisplacement(4, a, (0, 0, 1), name="tip")], h=h,
-                        tol=tol, rotation_warning=False).history["tip_y"]
+                        tol=tol, rotation_warning=False, turn_matrix=turn).history["tip_y"]
 
-    def newton_error(h):
-        a, b = tip(h, 1e-9), tip(h, 1e-14)
+    def newton_error(h, turn=False):
+        a, b = tip(h, 1e-9, turn), tip(h, 1e-14, turn)
         return np.sqrt(np.mean((a - b) ** 2) / np.mean(b ** 2))
+    # the plain kept matrix, refactorised every few steps on this hub (its Newton iterations then overshoot)
     coarse, fine = newton_error(2e-3), newton_error(5e-4)
-    assert fine < 0.2 * coarse  # measured 1.7e-7 and 1.1e-8
+    assert fine < 0.2 * coarse  # measured 1.5e-7 and 1.1e-8
+    # the matrix turned with the nodes, kept for the whole run: it converges linearly, so its iterate sits
+    # nearer the tolerance, 1e-9 L per step (10 nm on the 10 m beam, 1e3 steps at 2 ms); the tightening holds
+    turned_coarse, turned_fine = newton_error(2e-3, True), newton_error(5e-4, True)
+    assert turned_coarse < 1e-5 and turned_fine < 0.2 * turned_coarse  # measured 2.5e-6 and 1.2e-8
     monkeypatch.setattr(genalpha, "TOL_STEP", 1e-12)  # the former test: tol L at every step
-    assert newton_error(5e-4) > 0.4 * coarse  # measured 1.05e-7
+    assert newton_error(5e-4) > 0.4 * coarse  # measured 3.2e-7
 
 
 def test_newton_test_keeps_its_round_off_floor():

@@ -16,9 +16,14 @@ CASES = [{"preset": "thick", "element": el, "elements": n, "t_end": 0.2, "dt_out
          for el, n in (("ancf24", 2), ("linbeam18", 3), ("crbf12", 2), ("ancf24", 3))]
 
 
+#: two quick cases, then two that take a second or more: the kill after two files lands during the third
+#: (with four quick ones a fast machine finished the sweep between two polls)
+KILL_CASES = CASES[:2] + [{**c, "elements": 8, "t_end": 1.0} for c in CASES[2:]]
+
+
 def test_killed_sweep_restarts_with_only_the_missing_cases(tmp_path):
     cases_file = tmp_path / "cases.json"
-    cases_file.write_text(json.dumps(CASES))
+    cases_file.write_text(json.dumps(KILL_CASES))
     out = tmp_path / "sweep"
     proc = subprocess.Popen([sys.executable, "-m", "skfem_crbf.cli", "sweep", "--cases", str(cases_file),
                              "--out", str(out), "--timed"], stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
@@ -30,14 +35,14 @@ def test_killed_sweep_restarts_with_only_the_missing_cases(tmp_path):
     proc.wait()
     # a half-written (.tmp.npz) file of the killed case never counts as finished
     done = {p.name: p.stat().st_mtime_ns for p in out.glob("*.npz") if not p.name.endswith(".tmp.npz")}
-    assert 1 <= len(done) < len(CASES), "kill the sweep half-way"
-    missing = pending(CASES, out)
-    assert len(missing) == len(CASES) - len(done)
-    results = run_sweep(CASES, out, workers=1, progress=False)
+    assert 1 <= len(done) < len(KILL_CASES), "kill the sweep half-way"
+    missing = pending(KILL_CASES, out)
+    assert len(missing) == len(KILL_CASES) - len(done)
+    results = run_sweep(KILL_CASES, out, workers=1, progress=False)
     assert all(r["completed"] for r in results)
     for name, mtime in done.items():  # finished cases were not rerun
         assert (out / name).stat().st_mtime_ns == mtime
-    assert {f"{case_key(c)}.npz" for c in CASES} <= {p.name for p in out.glob("*.npz")}
+    assert {f"{case_key(c)}.npz" for c in KILL_CASES} <= {p.name for p in out.glob("*.npz")}
 
 
 def test_dask_local_cluster_gives_the_local_results(tmp_path):

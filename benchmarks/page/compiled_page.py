@@ -51,6 +51,8 @@ def build(source: Path) -> str:
         "MACHINE": f"{m['cpu']}, {m['cores']} cores, load average {_load(m['load_average_at_start'])} at the start",
         "COMMIT": str(d["git"]["commit"])[:7] + (" with uncommitted changes" if d["git"]["dirty"] else ""),
         "TABLE": report_section(d, "compiled"),
+        "TURNED": report_section(d, "turned"),
+        "RADII": report_section(d, "radii"),
         "SAME": _same_text(cases, same, worst),
         "RANGE": f"{min(x):.1f}-{max(x):.1f}",
         "FAC_PER_STEP": f"{thin['counts']['factorizations'][1] / thin['counts']['steps'][1]:.2f}",

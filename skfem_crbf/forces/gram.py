@@ -252,28 +252,40 @@ def strain_energy(E: np.ndarray, form: GramForm) -> np.ndarray:
     """
     if E.shape != form.E0.shape:
         raise ValueError(f"nodal matrices of shape {E.shape} do not fit the form's {form.E0.shape}")
-    U = np.empty(E.shape[0])
-    _energy(np.ascontiguousarray(E, dtype=float), form.E0, form.H, form.cls, form.pairs,
-            form.translation, U)
+    return strain_energies(np.asarray(E)[None], form)[0]
+
+
+def strain_energies(E: np.ndarray, form: GramForm) -> np.ndarray:
+    """:func:`strain_energy` of k meshes' nodal matrices E (k, nel, 3, nsh), (k, nel): a block of samples.
+
+    The same compiled loop for one mesh or many, so that a sample's energy
+    does not depend on the block it is measured in.
+    """
+    if E.shape[1:] != form.E0.shape:
+        raise ValueError(f"nodal matrices of shape {E.shape[1:]} do not fit the form's {form.E0.shape}")
+    U = np.empty(E.shape[:2])
+    _energies(np.ascontiguousarray(E, dtype=float), form.E0, form.H, form.cls, form.pairs, form.translation, U)
     return U
 
 
 @njit(cache=True, fastmath=_FAST)
-def _energy(E, E0, H, cls, pairs, t, U):
-    nsh = E.shape[2]
+def _energies(Ek, E0, H, cls, pairs, t, U):
+    nsh = Ek.shape[3]
     m = pairs.shape[0]
     Es = np.empty((3, nsh))
     D = np.empty((3, nsh))
     du = np.empty(m)
     P = np.empty((nsh, nsh))
-    for e in range(E.shape[0]):
-        _stress(E, E0, e, H, cls[e], pairs, t, Es, D, du, P)
-        # P holds H du with the off-diagonal entries halved: undo that for the dot product
-        acc = 0.0
-        for i in range(m):
-            a, c = pairs[i, 0], pairs[i, 1]
-            acc += du[i] * (P[a, a] if a == c else 2.0 * P[a, c])
-        U[e] = 0.5 * acc
+    for k in range(Ek.shape[0]):
+        E = Ek[k]
+        for e in range(E.shape[0]):
+            _stress(E, E0, e, H, cls[e], pairs, t, Es, D, du, P)
+            # P holds H du with the off-diagonal entries halved: undo that for the dot product
+            acc = 0.0
+            for i in range(m):
+                a, c = pairs[i, 0], pairs[i, 1]
+                acc += du[i] * (P[a, a] if a == c else 2.0 * P[a, c])
+            U[k, e] = 0.5 * acc
 
 
 @njit(cache=True, fastmath=_FAST)

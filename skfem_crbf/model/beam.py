@@ -268,6 +268,13 @@ class BeamModel:
             return float(gram.strain_energy(E, self.form).sum())
         return float(strain_energy(E, self.rules, correction=self.correction).sum())
 
+    def strain_energies(self, e: np.ndarray) -> np.ndarray:
+        """:meth:`strain_energy` of every row of ``e`` (k, n_e), a block of output samples, (k,)."""
+        if self.form is None:
+            return np.array([self.strain_energy(x) for x in e])
+        U = gram.strain_energies(np.asarray(e, dtype=float)[:, self._gather], self.form)
+        return np.array([float(u.sum()) for u in U])  # row by row: the sums of strain_energy, to the bit
+
     def element_mass(self) -> np.ndarray:
         """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set (cached)."""
         if self._mass_el is None:

@@ -128,20 +128,32 @@ def element_quadratic(x: np.ndarray, A_el: np.ndarray, element_dofs: np.ndarray)
     energy of every output sample: element by element, compiled, a third of
     the time of the batched NumPy product and its gather at these sizes.
     """
-    return _element_quadratic(np.ascontiguousarray(x, dtype=float), A_el, np.ascontiguousarray(element_dofs))
+    return float(element_quadratics(np.asarray(x, dtype=float)[None, :], A_el, element_dofs)[0])
+
+
+def element_quadratics(X: np.ndarray, A_el: np.ndarray, element_dofs: np.ndarray) -> np.ndarray:
+    """:func:`element_quadratic` of every row of X (k, n): a block of output samples in one call.
+
+    The same compiled loop for one row or many, so that a sample's energy
+    does not depend on the block it is measured in.
+    """
+    out = np.empty(X.shape[0])
+    _element_quadratics(np.ascontiguousarray(X, dtype=float), A_el, np.ascontiguousarray(element_dofs), out)
+    return out
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})  # reassociation lets the row products vectorise
-def _element_quadratic(x, A_el, dofs):
+def _element_quadratics(X, A_el, dofs, out):
     m, nel = dofs.shape
     xe = np.empty(m)
-    acc = 0.0
-    for el in range(nel):
-        for i in range(m):
-            xe[i] = x[dofs[i, el]]
-        for i in range(m):
-            s = 0.0
-            for j in range(m):
-                s += A_el[el, i, j] * xe[j]
-            acc += xe[i] * s
-    return 0.5 * acc
+    for k in range(X.shape[0]):
+        acc = 0.0
+        for el in range(nel):
+            for i in range(m):
+                xe[i] = X[k, dofs[i, el]]
+            for i in range(m):
+                s = 0.0
+                for j in range(m):
+                    s += A_el[el, i, j] * xe[j]
+                acc += xe[i] * s
+        out[k] = 0.5 * acc

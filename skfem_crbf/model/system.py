@@ -27,7 +27,7 @@ from ..kinematics.checks import check_dofs
 from .assembly import assembler
 from .bodies import body_mass_blocks
 from .reduced import ReducedMap, node_blocks_of
-from .linalg import BandedLU, CSRProduct, element_quadratic, factor_keyed
+from .linalg import BandedLU, CSRProduct, element_quadratic, element_quadratics, factor_keyed
 
 
 #: the columns of :meth:`BeamSystem.energies` and their unit
@@ -362,6 +362,13 @@ class BeamSystem:
         T = element_quadratic(ed, self.M_el, self.model.pair_dofs.T)
         U = self.model.strain_energy(e)
         V = self.loads.potential(e, t)
+        return {"energy_kinetic": T, "energy_strain": U, "energy_potential": V, "energy_total": T + U + V}
+
+    def block_energy_terms(self, e: np.ndarray, ed: np.ndarray, t: np.ndarray) -> dict:
+        """:meth:`energy_terms` of k samples at once (rows of e, ed; times t): arrays (k,), equal to the bit."""
+        T = element_quadratics(ed, self.M_el, self.model.pair_dofs.T)
+        U = self.model.strain_energies(e)
+        V = np.array([self.loads.potential(x, tk) for x, tk in zip(e, t)], dtype=float)
         return {"energy_kinetic": T, "energy_strain": U, "energy_potential": V, "energy_total": T + U + V}
 
     def ancf(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:

@@ -33,10 +33,16 @@ from ..model.linalg import BandedLU, SingularMatrixError
 from ..model.step_data import compiled_support
 from .errors import StepFailure
 from .monitors import check_state
+from .rotated_matrix import keep_translation, node_rotations, translation_mass, turn, vector_groups
 
 
 #: step (s) below which the Newton test tightens with h^2 (see ``GeneralizedAlpha``'s ``tol``)
 TOL_STEP = 2e-3
+
+#: the kept factors serve a step whose size differs from theirs by at most this fraction: the last step of
+#: an output interval, ``t_out - t``, differs from h by round-off, and an exact comparison refactorised
+#: there (half the factorisations of the thin pendulum)
+H_SAME = 1e-9
 
 
 def genalpha_coefficients(rho_inf: float):
@@ -91,19 +97,32 @@ class GeneralizedAlpha:
         :attr:`compiled_reason` says why not), ``True`` to require it (a
         ``ValueError`` names what prevents it), ``False`` for the NumPy
         path.  Both give the same trajectories to round-off.
+    turn_matrix
+        Turn the kept iteration matrix with the nodes' rotations since it
+        was factorised (:mod:`~skfem_crbf.solvers.rotated_matrix`; ANCF24
+        and LINBEAM18 meshes): a beam that turns as a whole then keeps one
+        factorisation for many steps (the thin pendulum: 0.35 instead of
+        0.8 factorisations per step; a hub or a free flight: one for the
+        run).  Its iterations converge linearly, so a step ends nearer its
+        tolerance than with a matrix refreshed every step or two: a
+        spin-up's Newton error grew from 1.5e-7 to 2.5e-6 of the history
+        at 2 ms (``tests/test_integrators.py``; a smaller ``tol`` buys it
+        back).  ``False`` keeps the matrix as it was factorised.
     """
 
     name = "genalpha"
 
     def __init__(self, system, q0, v0, h: float = 2e-3, rho_inf: float = 0.8, tol: float = 1e-9,
                  max_iter: int = 12, h_min: float | None = None, rebuild_rate: float = 0.3,
-                 compiled: bool | None = None):
+                 compiled: bool | None = None, turn_matrix: bool = True):
         h = check_positive(h, "step size h")
         tol = check_real(tol, "Newton tolerance tol", 1e-15, 1e-2)
         max_iter = check_count(max_iter, "max_iter", 1, 1000)
         if h_min is not None and check_positive(h_min, "smallest step h_min") > h:
             raise ValueError(f"smallest step h_min must not exceed the step h = {h:g}, got {h_min!r}")
         rebuild_rate = check_real(rebuild_rate, "rebuild_rate", 0.0, 1.0, low_open=True)
+        if not isinstance(turn_matrix, (bool, np.bool_)):
+            raise ValueError(f"turn_matrix must be True or False, got {turn_matrix!r}")
         self.system = system
         self.am, self.af, self.beta, self.gamma = genalpha_coefficients(rho_inf)
         self.rho_inf = rho_inf
@@ -122,6 +141,11 @@ class GeneralizedAlpha:
         self.a = self.qdd.copy()
         self.steps = self.rejected_steps = self.newton_iterations = self.factorizations = 0
         self._lu, self._lu_h, self._rebuild = None, None, True
+        #: the nodal vectors by which the kept matrix is turned with the nodes (None: used as it is)
+        self._groups = vector_groups(system.model.layout, system.reduced) if turn_matrix else None
+        self._p_ref, self._R = None, np.zeros((system.model.layout.nnodes, 3, 3))
+        if self._groups is not None:
+            self._translation = (self._groups[3], *translation_mass(self._groups[3], system, system.free.size))
         self._good = 0
         if compiled not in (None, True, False):
             raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
@@ -131,7 +155,7 @@ class GeneralizedAlpha:
         self._compiled = None
         if self.compiled_reason is None:
             from .genalpha_compiled import CompiledStep
-            self._compiled = CompiledStep(system, (self.am, self.af, self.beta, self.gamma))
+            self._compiled = CompiledStep(system, (self.am, self.af, self.beta, self.gamma), self._groups)
 
     @property
     def compiled(self) -> bool:
@@ -190,9 +214,9 @@ class GeneralizedAlpha:
         # constant-acceleration predictor: extrapolating q'' does not help, the
         # acceleration carries the (damped) high-frequency axial content
         qdd = self.qdd.copy()
-        if self._lu_h != h:
+        if self._lu_h is None or not abs(self._lu_h - h) <= H_SAME * h:
             self._rebuild = True
-        fresh, prev, it_used = False, None, 0
+        fresh, turning, prev, it_used = False, False, None, 0
         tol = self._tolerance(h)
         for it in range(1, self.max_iter + 1):
             it_used = it
@@ -205,10 +229,15 @@ class GeneralizedAlpha:
                 if self._rebuild:
                     r, ab = s.residual(q, v, qdd, t1, tangent=True, beta_p=bp, gamma_p=gp)
                     self._lu = BandedLU(ab, s.assembler.kl, s.assembler.ku)
-                    self._lu_h, self._rebuild, fresh, prev = h, False, True, None
+                    self._lu_h, self._rebuild, fresh, prev, turning = h, False, True, None, False
                     self.factorizations += 1
+                    if self._groups is not None:
+                        self._p_ref = s.full(q, v, t1)[0]
                 else:
                     r = s.residual(q, v, qdd, t1)
+                    if it == 1 and self._groups is not None:
+                        node_rotations(self._groups[0], self._p_ref, s.full(q, v, t1)[0], self._R)
+                        turning = True
             except SingularMatrixError:
                 break
             if not np.isfinite(r).all():
@@ -216,7 +245,15 @@ class GeneralizedAlpha:
                 # gives NaN, so this is corrupted input, not a step that is too long
                 raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + h:.6g} s "
                                   "from a finite state (NaN or inf in the model data or loads)")
-            d = self._lu.solve(-r)
+            if turning:  # the kept matrix turned with the nodes: T S^-1 T^T (rotated_matrix)
+                _, free, node, _ = self._groups
+                d = -r
+                turn(free, node, self._R, d, True)
+                d = self._lu.solve(d)
+                turn(free, node, self._R, d, False)
+                keep_translation(*self._translation, r, d)
+            else:
+                d = self._lu.solve(-r)
             qdd = qdd + d
             dq = bp * float(np.max(np.abs(d)))
             if not np.isfinite(dq):
@@ -283,7 +320,7 @@ class GeneralizedAlpha:
         c.flags[0] = int(self._rebuild)
         out = kernel(c.data, c.free, state, p, pd, pdd, c.force(0.0), c.scales(0.0), clock, target,
                      np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
-                     self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.motion, c.timed, *extra)
+                     self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.turned, c.motion, c.timed, *extra)
         self.q, self.v, self.a, self.qdd = (x.copy() for x in state)
         self.t, self.h, self._clock = float(clock[0]), float(clock[1]), clock
         (self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,

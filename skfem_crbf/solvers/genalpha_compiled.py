@@ -18,16 +18,20 @@ import sys
 import numpy as np
 from numba import njit
 
-from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve
+from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve, cholesky_storage
 from ..model.step_data import split_loads, step_data
 from ..kinematics.rotations_numba import singularity_of_kind
 from ..model.load_time_numba import load_time_arrays, loads_at
 from ..model.motion_numba import drive, motion_arrays
 from ..model.step_kernels import system_residual
+from .rotated_matrix import keep_translation, no_groups, node_rotations, translation_mass, turn
 
 #: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL; :func:`advance_samples`:
 #: BLOWUP, STEP_LIMIT)
 CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL, BLOWUP, STEP_LIMIT = 0, 1, 2, 3, 4, 5, 6
+
+#: kept factors serve a step whose size differs from theirs by at most this fraction (see genalpha.H_SAME)
+H_SAME = 1e-9
 
 
 @njit(cache=True)
@@ -43,7 +47,7 @@ def all_finite(X) -> bool:
 
 @njit(cache=True)
 def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol, max_iter, rebuild_rate,
-                abT, piv, Lc, flags, lu_h, out):
+                abT, piv, Lc, flags, lu_h, turned, out):
     """One generalized-alpha step attempt of size h (see ``GeneralizedAlpha._step``).
 
     ``coef`` = (alpha_m, alpha_f, beta, gamma); ``p, pd, pdd`` hold the
@@ -63,9 +67,10 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol
     q_base = q0 + h * v0 + h * h * (0.5 - beta) * a0
     v_base = v0 + h * (1.0 - gamma) * a0
     qdd = qdd0.copy()
-    if lu_h[0] != h:
+    if not abs(lu_h[0] - h) <= H_SAME * h:  # (NaN: no factors yet)
         flags[0] = 1
-    fresh = False
+    gradients, gfree, gnode, translation, MU, Ginv, p_ref, R = turned
+    fresh = turning = False
     prev = -1.0  # no previous correction
     nres = ntan = nfac = 0
     r = np.empty(n)
@@ -92,18 +97,28 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol
                 flags[0] = 1
                 break  # a singular matrix is not counted (as BandedLU, which raises)
             nfac += 1
-            fresh, prev = True, -1.0
+            fresh, prev, turning = True, -1.0, False
+            if gfree.shape[0]:
+                p_ref[:] = p
         else:
             system_residual(d, p, pd, pdd, F, nl_scale, False, bp, gp, r, abT)
             nres += 1
+            if it == 1 and gfree.shape[0]:
+                node_rotations(gradients, p_ref, p, R)
+                turning = True
         if not all_finite(r):
             return NONFINITE, it, nres, ntan, nfac
         for i in range(n):
             d_[i] = -r[i]
+        if turning:
+            turn(gfree, gnode, R, d_, True)
         if flags[1]:
             cholesky_solve(Lc, d_)
         else:
             band_solve(abT, d.kl, d.ku, piv, d_)
+        if turning:
+            turn(gfree, gnode, R, d_, False)
+            keep_translation(translation, MU, Ginv, r, d_)
         qdd = qdd + d_
         dq = bp * np.max(np.abs(d_))
         if not np.isfinite(dq):
@@ -148,7 +163,7 @@ def _needs_check(d, q, p, free):
 
 @njit(cache=True)
 def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols, counts, coef, max_iter, rebuild_rate,
-                  abT, piv, Lc, flags, lu_h, motion, timed):
+                  abT, piv, Lc, flags, lu_h, turned, motion, timed):
     """Steps to ``t_target`` with a constant force, as ``GeneralizedAlpha.advance`` does.
 
     ``motion`` holds the prescribed motions' arrays
@@ -178,7 +193,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
             loads_at(t_F, t_part, t_node, t_fn, t_numbers, clock[0] + h, F, nl_scale)
         code, its, nres, ntan, nfac = newton_step(d, free, state[0], state[1], state[2], state[3], p, pd, pdd, F,
                                                   nl_scale, h, coef, tol, max_iter, rebuild_rate, abT, piv, Lc, flags,
-                                                  lu_h, out)
+                                                  lu_h, turned, out)
         counts[3] += nfac
         counts[5] += nres
         counts[6] += ntan
@@ -208,7 +223,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
 
 @njit(cache=True)
 def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tols, counts, coef, max_iter,
-                    rebuild_rate, abT, piv, Lc, flags, lu_h, motion, timed, limit, step_limit, Q, V):
+                    rebuild_rate, abT, piv, Lc, flags, lu_h, turned, motion, timed, limit, step_limit, Q, V):
     """:func:`advance_steps` to every time of ``targets`` in turn; the state there into rows of ``Q``, ``V``.
 
     One call for a block of output samples, with the checks ``simulate``
@@ -221,7 +236,7 @@ def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tol
     """
     for k in range(targets.size):
         code = advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, targets[k], tols, counts, coef,
-                             max_iter, rebuild_rate, abT, piv, Lc, flags, lu_h, motion, timed)
+                             max_iter, rebuild_rate, abT, piv, Lc, flags, lu_h, turned, motion, timed)
         if code != CONVERGED:
             return k, code
         if counts[0] + counts[1] > step_limit:
@@ -257,9 +272,13 @@ def compile_notice(dispatcher=None, what: str = "the time step", takes: str = "a
 
 
 class CompiledStep:
-    """The arrays and kept factors of one integrator's compiled path."""
+    """The arrays and kept factors of one integrator's compiled path.
 
-    def __init__(self, system, coefficients):
+    ``groups``: the system's :func:`~skfem_crbf.solvers.rotated_matrix.vector_groups`, by which the kept
+    matrix is turned with the nodes, or None (it is used as it was factorised).
+    """
+
+    def __init__(self, system, coefficients, groups=None):
         note = compile_notice()
         if note:
             print(note, file=sys.stderr, flush=True)
@@ -268,10 +287,18 @@ class CompiledStep:
         n, kl, ku = self.data.n, self.data.kl, self.data.ku
         self.abT = np.zeros((n, 2 * kl + ku + 1))
         self.piv = np.zeros(n, dtype=np.int64)
-        self.Lc = np.zeros((n, kl + 1))
+        self.Lc = cholesky_storage(n, kl)
         self.flags = np.array([1, 0], dtype=np.int64)
         self.lu_h = np.full(1, np.nan)
         self.coef = np.array(coefficients, dtype=float)
+        gradients, gfree, gnode, translation = groups if groups is not None else no_groups()
+        #: the kept matrix turned with the nodes (:mod:`~skfem_crbf.solvers.rotated_matrix`): the nodal vectors,
+        #: the translations with their masses, the configuration of the factors and the last fitted rotation
+        #: of every node
+        on = groups is not None
+        MU, Ginv = translation_mass(translation, system, system.free.size)
+        self.turned = (gradients, gfree, gnode, translation, MU, Ginv, np.zeros(system.model.e0.size if on else 0),
+                       np.zeros((gradients.shape[0], 3, 3)))
         self.free = np.ascontiguousarray(system.free, dtype=np.int64)
         self._e0 = system.model.e0
         self._dead, self._node, _ = split_loads(system.loads)
@@ -299,7 +326,7 @@ class CompiledStep:
         out = np.empty((4, q.size))
         code, its, nres, ntan, nfac = newton_step(self.data, self.free, q, v, a, qdd, p, pd, pdd, F, nl_scale, h,
                                                   self.coef, tol, max_iter, rebuild_rate, self.abT, self.piv,
-                                                  self.Lc, self.flags, self.lu_h, out)
+                                                  self.Lc, self.flags, self.lu_h, self.turned, out)
         s.force_evaluations += nres
         s.tangent_evaluations += ntan
         self.factorizations = nfac

@@ -60,5 +60,10 @@ class SampleBlock:
 
 def block_energies(system, block: SampleBlock) -> dict:
     """:meth:`~skfem_crbf.model.system.BeamSystem.energies` of every sample of ``block`` (arrays)."""
+    from ..model.step_data import compiled_by
+    # a system class that changes energy_terms without its own block form is asked sample by sample
+    if len(block) and hasattr(system, "block_energy_terms") and \
+            compiled_by(type(system), "block_energy_terms", ("energy_terms",)):
+        return system.block_energy_terms(block.e, block.ed, block.t)
     rows = [system.energy_terms(e, ed, t) for e, ed, t in zip(block.e, block.ed, block.t)]
     return {k: np.array([r[k] for r in rows]) for k in rows[0]} if rows else {}

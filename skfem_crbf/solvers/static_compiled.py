@@ -25,7 +25,7 @@ import sys
 import numpy as np
 from numba import njit
 
-from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve
+from ..model.band_lu import band_cholesky, band_lu, band_solve, cholesky_solve, cholesky_storage
 from ..model.reduced import ReducedMap
 from ..model.step_data import model_data, split_loads
 from ..model.step_kernels import system_residual
@@ -138,7 +138,7 @@ class CompiledNewton:
         self.abT = np.zeros((n, 2 * kl + ku + 1))
         self.abF = np.zeros_like(self.abT)
         self.piv = np.zeros(n, dtype=np.int64)
-        self.Lc = np.zeros((n, kl + 1))
+        self.Lc = cholesky_storage(n, kl)
         self.flags = np.zeros(1, dtype=np.int64)
 
     def __call__(self, p: np.ndarray, lam: float, tol_abs: float, max_iter: int) -> tuple[bool, int]:
