@@ -81,6 +81,9 @@ def test_spin_up_scene_matches_the_hub_motion():
     (lambda d: d["sensors"].append({"type": "position", "node": "tip", "name": "tip"}),
      r"two sensors write the column 'tip_x'"),
     (lambda d: d["simulation"]["options"].update(rtol=1e-3), r"scene.simulation.options: unknown key 'rtol'"),
+    (lambda d: d["simulation"]["options"].update(turn_matrix=1),
+     r"scene.simulation.options.turn_matrix: expected true or false"),
+    (lambda d: d["simulation"]["options"].update(h=True), r"scene.simulation.options.h: expected a finite number"),
     (lambda d: d["supports"][0].update(node={"s": 0.3}), r"scene.supports\[0\].node.s: no node at arc length"),
     (lambda d: d["beam"].update(rotation="euler_xyz"), r"scene.beam.rotation: element 'ancf24' has no rotation"),
     (lambda d: d.update(beam=[1, 2]), r"scene.beam: expected an object"),
@@ -91,6 +94,13 @@ def test_bad_scene_gives_a_one_line_error_naming_the_key(edit, message):
     with pytest.raises(SceneError, match=message) as info:
         load_scene(data)
     assert "\n" not in str(info.value)
+
+
+def test_switch_options_reach_the_integrator():
+    data = copy.deepcopy(_example())
+    data["simulation"]["options"].update(turn_matrix=False, compiled=False)
+    scene = load_scene(data)
+    assert scene.options["turn_matrix"] is False and scene.options["compiled"] is False
 
 
 def test_unreadable_scene_file(tmp_path):

@@ -98,3 +98,11 @@ def test_both_paths_turn_alike():
     assert {k: a.stats[k] for k in ("steps", "newton_iterations", "factorizations")} == \
         {k: b.stats[k] for k in ("steps", "newton_iterations", "factorizations")}
     assert max(np.abs(a.history[k] - b.history[k]).max() for k in a.history) <= 1e-10
+
+
+def test_sweep_cases_take_the_switch():
+    from skfem_crbf.studies.cases import normalize
+    case = {"preset": "thick", "element": "ancf24", "elements": 2, "t_end": 0.1, "dt_out": 0.02}
+    assert normalize({**case, "options": {"turn_matrix": False}})["options"] == {"turn_matrix": False}
+    with pytest.raises(ValueError, match="turn_matrix: must be true or false"):
+        normalize({**case, "options": {"turn_matrix": 1}})

@@ -8,6 +8,8 @@ mid-span (:func:`skfem_crbf.scenes.paper.paper_sensors`).
 """
 from __future__ import annotations
 
+import weakref
+
 from typing import Protocol
 
 import numpy as np
@@ -206,7 +208,7 @@ class Strain:
         return {f"{self.prefix}_{c}": "-" for c in ("xx", "xy", "xz")}
 
     def _probe(self, model):
-        return _per_model(self, model, lambda m: StrainProbe(m, self.s, self.y, self.z))
+        return _per_model(self, model, lambda m: strain_probe(m, self.s, self.y, self.z))
 
     def measure(self, system, q, v, t) -> dict[str, float]:
         eps = self._probe(system.model).strain(system.ancf(q, t))
@@ -234,6 +236,20 @@ class Energy:
 
     def measure_block(self, system, block) -> dict[str, np.ndarray]:
         return block_energies(system, block)
+
+
+#: the probes of each live model, by point: a new sensor on the same model (every run of a study builds its
+#: sensors afresh) finds its probe instead of building a scikit-fem basis again (a few milliseconds)
+_PROBES = weakref.WeakKeyDictionary()
+
+
+def strain_probe(model, s: float, y: float = 0.0, z: float = 0.0) -> "StrainProbe":
+    """The :class:`StrainProbe` of ``model`` at (s, y, z), built once per model and point."""
+    probes = _PROBES.setdefault(model, {})
+    key = (float(s), float(y), float(z))
+    if key not in probes:
+        probes[key] = StrainProbe(model, *key)
+    return probes[key]
 
 
 class StrainProbe:

@@ -61,6 +61,13 @@ def number(value, path: str, low: float | None = None, positive: bool = False) -
     return float(value)
 
 
+def switch(value, path: str) -> bool:
+    """true or false (an integrator's on/off option such as turn_matrix)."""
+    if not isinstance(value, bool):
+        raise SceneError(f"{path}: expected true or false, got {value!r}")
+    return value
+
+
 def count(value, path: str) -> int:
     """A positive integer."""
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:

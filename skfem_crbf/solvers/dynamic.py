@@ -69,6 +69,13 @@ def integrator_options(name: str) -> list[str]:
     return [p for p in params if p not in ("system", "q0", "v0")]
 
 
+def integrator_switches(name: str) -> list[str]:
+    """The options of an integrator that are on/off switches (their default is True, False or None)."""
+    params = inspect.signature(_integrator_class(name)).parameters
+    return [p for p in integrator_options(name)
+            if isinstance(params[p].default, bool) or params[p].annotation in ("bool", "bool | None")]
+
+
 def _integrator_class(name):
     try:
         return INTEGRATORS[name]
@@ -237,9 +244,9 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         by_block = [_block_method(sensor) for sensor in sensors]
         values = [None if fn is None else {k: np.asarray(x).tolist() for k, x in fn(system, block).items()}
                   for fn in by_block]
-        e = block.e  # the monitor's coordinates, shared with the sensors
+        turns = rotation_monitor.turns_of_block(block.e)  # the coordinates are shared with the sensors
         for j, t in enumerate(block.t.tolist()):
-            rotation_monitor.observe(e[j], t, stacklevel=4)  # the warning names simulate's caller
+            rotation_monitor.take(turns[j], t, stacklevel=4)  # the warning names simulate's caller
             record(t, block.q[j], block.v[j], [None if v is None else {k: x[j] for k, x in v.items()} for v in values])
         if bar is not None:
             bar.update(len(block))

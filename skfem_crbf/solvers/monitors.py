@@ -61,7 +61,21 @@ class ElementRotationMonitor:
 
         ``stacklevel`` as :func:`warnings.warn`'s, counted from the caller.
         """
-        ang = _turns(e, *self._topology)
+        self._take(_turns(e, *self._topology), t, stacklevel + 1)
+
+    def turns_of_block(self, E: np.ndarray) -> np.ndarray:
+        """Every element's angle (degrees) at each row of E (k, n_e): a block of samples in one call."""
+        nnodes, iy, iz, t0, t1 = self._topology
+        out = np.empty((E.shape[0], t0.size))
+        _block_turns(np.ascontiguousarray(E, dtype=float).reshape(E.shape[0], nnodes, -1, 3), iy, iz, t0, t1,
+                     out)
+        return out
+
+    def take(self, angles: np.ndarray, t: float, stacklevel: int = 2) -> None:
+        """:meth:`observe` with the sample's angles already computed (a row of :meth:`turns_of_block`)."""
+        self._take(angles, t, stacklevel + 1)
+
+    def _take(self, ang, t, stacklevel):
         el = int(np.argmax(ang))
         worst = float(ang[el])
         if worst > self.worst[0]:
@@ -103,6 +117,12 @@ def _turns(e, nnodes, iy, iz, t0, t1):
     out = np.empty(t0.size)
     _section_turns(np.ascontiguousarray(e, dtype=float).reshape(nnodes, -1, 3), iy, iz, t0, t1, out)
     return out
+
+
+@njit(cache=True)
+def _block_turns(Ek, iy, iz, t0, t1, out):
+    for k in range(Ek.shape[0]):
+        _section_turns(Ek[k], iy, iz, t0, t1, out[k])
 
 
 @njit(cache=True)
