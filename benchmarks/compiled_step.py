@@ -40,13 +40,13 @@ def _example(name: str):
     return mod
 
 
-def pendulum_case(element: str, n: int, h: float, t_end: float = 2.0):
+def pendulum_case(element: str, n: int, h: float, t_end: float = 2.0, preset: str = "thin"):
     from skfem_crbf.scenes.paper import run_pendulum
 
     def run(compiled: bool, **options):
-        return run_pendulum(element, n, "thin", t_end=t_end, h=h, compiled=compiled, rotation_warning=False,
+        return run_pendulum(element, n, preset, t_end=t_end, h=h, compiled=compiled, rotation_warning=False,
                             **options)[1]
-    return f"thin pendulum, {n} {element}, {1e3 * h:g} ms, {t_end:g} s", run
+    return f"{preset} pendulum, {n} {element}, {1e3 * h:g} ms, {t_end:g} s", run
 
 
 def spin_up_case(element: str, t_end: float):
@@ -172,6 +172,8 @@ def main(argv=None) -> dict:
                                    "max difference"], rows))
     turned_cases = [pendulum_case(e, 55, 5e-3) for e in ("ancf24", "linbeam18")]
     turned_cases += [pendulum_case("ancf24", 5, 5e-3), spin_up_case("ancf24", 10.0), spaghetti_case("ancf24")]
+    # where turning loses: a stiff, mass-dominated beam at a short step (see the page)
+    turned_cases += [pendulum_case("ancf24", 5, 2e-3, preset="thick"), pendulum_case("ancf24", 5, 1e-2, preset="thick")]
     turned, trows = {}, []
     for name, run in turned_cases:
         res = turned[name] = measure_turned(run, repeats)

@@ -7,6 +7,8 @@ The reference is the same run with blocks switched off (the integrator's
 both take the same steps, so histories, states, counters and the samples
 kept at a failure must agree to the bit.
 """
+import warnings
+
 import numpy as np
 import pytest
 
@@ -20,8 +22,12 @@ from skfem_crbf.solvers.dynamic import IntegrationError
 from skfem_crbf.solvers.genalpha import GeneralizedAlpha
 
 
-def _both(monkeypatch, build, *args, **kwargs):
-    """``build()``'s system run with blocks and sample by sample: (result or error, calls) for each."""
+def _both(monkeypatch, build, *args, callback=True, **kwargs):
+    """``build()``'s system run with blocks and sample by sample: (result or error, calls) for each.
+
+    ``callback=False``: no callback (blocks are then stored as columns, never as rows), and ``calls``
+    holds the warnings of the run instead.
+    """
     out = []
     for blocks in (True, False):
         with monkeypatch.context() as mp:
@@ -29,12 +35,17 @@ def _both(monkeypatch, build, *args, **kwargs):
                 mp.setattr(GeneralizedAlpha, "blockable", property(lambda self: False))
             system, sensors = build()
             calls = []
-            try:
-                res = simulate(system, *args, sensors=sensors, keep_states=True, rotation_warning=False,
-                               callback=lambda t, row, q, v: calls.append((t, dict(row), q.copy(), v.copy())),
-                               **kwargs)
-            except IntegrationError as exc:
-                res = exc
+            options = {"rotation_warning": False, **kwargs}
+            if callback:
+                options["callback"] = lambda t, row, q, v: calls.append((t, dict(row), q.copy(), v.copy()))
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    res = simulate(system, *args, sensors=sensors, keep_states=True, **options)
+                except IntegrationError as exc:
+                    res = exc
+            if not callback:
+                calls = [(str(w.message), w.category, w.filename, w.lineno) for w in caught]
             out.append((res, calls))
     return out
 
@@ -127,3 +138,31 @@ def test_a_step_limit_beyond_int64_is_no_limit():
     s = pendulum_system("ancf24", 4, "thin")
     r = simulate(s, 0.05, 0.01, h=5e-3, sensors=[], rotation_warning=False, step_limit=10**20)
     assert r.completed and r.stats["steps"] == 10
+
+
+@pytest.mark.parametrize("element, n", [("ancf24", 4), ("ancf24", 3)])
+def test_blocks_without_a_callback_record_what_samples_record(monkeypatch, element, n):
+    # without a callback a block is kept as columns; the rotation monitor takes the block at once and
+    # must warn once, at the same sample, naming this file (the caller of simulate) as the per-sample
+    # loop does; 3 or 4 elements turn a section past 30 degrees near t = 1 s (test_stability_guards)
+    (blk, warned_b), (one, warned_1) = _both(monkeypatch, _pendulum(element, n), 1.3, 0.01, h=5e-3,
+                                             callback=False, rotation_warning=True)
+    assert blk.completed and blk.times.size == 131
+    _same(blk, one)
+    assert blk.stats["max_element_rotation_deg"] > 30.0
+    hits = [w for w in warned_b if "turns its cross-section" in w[0]]
+    assert len(hits) == 1 and hits[0][2] == __file__
+    assert hits == [w for w in warned_1 if "turns its cross-section" in w[0]]
+
+
+def test_a_model_subclass_that_changes_strain_energy_is_asked_row_by_row():
+    class Doubled(BeamModel):
+        def strain_energy(self, e):
+            return 2.0 * super().strain_energy(e)
+
+    beam = straight_beam(1.0, 3, 0.05, 0.04)
+    plain, doubled = (cls(beam, "ancf24", Material(2e8, 0.3, 7800.0), "ecm") for cls in (BeamModel, Doubled))
+    E = plain.e0 + 1e-3 * np.random.default_rng(5).standard_normal((4, plain.e0.size))
+    U = plain.strain_energies(E)
+    assert U.min() > 0.0 and np.array_equal(U, [plain.strain_energy(x) for x in E])
+    assert np.array_equal(doubled.strain_energies(E), 2.0 * U)

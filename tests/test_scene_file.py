@@ -97,10 +97,20 @@ def test_bad_scene_gives_a_one_line_error_naming_the_key(edit, message):
 
 
 def test_switch_options_reach_the_integrator():
+    from skfem_crbf.solvers.dynamic import make_integrator
     data = copy.deepcopy(_example())
     data["simulation"]["options"].update(turn_matrix=False, compiled=False)
     scene = load_scene(data)
     assert scene.options["turn_matrix"] is False and scene.options["compiled"] is False
+    integ = make_integrator("genalpha", scene.system, *scene.system.initial_state(), **scene.options)
+    assert not integ.compiled and integ._groups is None  # the NumPy path, the kept matrix not turned
+    data["simulation"]["options"].update(compiled=None, turn_matrix=True)  # null: the automatic choice
+    scene = load_scene(data)
+    integ = make_integrator("genalpha", scene.system, *scene.system.initial_state(), **scene.options)
+    assert integ.compiled == (integ.compiled_reason is None)
+    with pytest.raises(SceneError, match=r"turn_matrix: expected true or false, got None"):
+        data["simulation"]["options"].update(turn_matrix=None)
+        load_scene(data)
 
 
 def test_unreadable_scene_file(tmp_path):

@@ -104,5 +104,52 @@ def test_sweep_cases_take_the_switch():
     from skfem_crbf.studies.cases import normalize
     case = {"preset": "thick", "element": "ancf24", "elements": 2, "t_end": 0.1, "dt_out": 0.02}
     assert normalize({**case, "options": {"turn_matrix": False}})["options"] == {"turn_matrix": False}
-    with pytest.raises(ValueError, match="turn_matrix: must be true or false"):
-        normalize({**case, "options": {"turn_matrix": 1}})
+    assert normalize({**case, "options": {"compiled": None}})["options"] == {"compiled": None}  # automatic
+    for bad in (1, None):
+        with pytest.raises(ValueError, match="turn_matrix: must be true or false"):
+            normalize({**case, "options": {"turn_matrix": bad}})
+
+
+def test_kept_translation_reads_the_net_force_rows_of_the_band():
+    # U S_f and (U S_f U^T)^-1 from the band storage, against the dense matrix (rows of each direction summed)
+    from skfem_crbf.solvers.rotated_matrix import kept_translation, translation_arrays
+    rng = np.random.default_rng(4)
+    n, kl, ku = 18, 4, 3
+    A = np.diag(10.0 + rng.random(n))
+    for k in range(1, kl + 1):
+        A += np.diag(rng.standard_normal(n - k), -k)
+    for k in range(1, ku + 1):
+        A += np.diag(rng.standard_normal(n - k), k)
+    abT = np.zeros((n, 2 * kl + ku + 1))
+    for i in range(n):
+        for j in range(max(0, i - kl), min(n, i + ku + 1)):
+            abT[j, kl + ku + i - j] = A[i, j]
+    translation = np.arange(n).reshape(-1, 3)[::2]  # every other node's position
+    U = np.zeros((3, n))
+    for i in range(3):
+        U[i, translation[:, i]] = 1.0
+    MU, Ginv = translation_arrays(translation, n)
+    kept_translation(abT, kl, ku, translation, MU, Ginv)
+    np.testing.assert_allclose(MU, U @ A, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(Ginv, np.linalg.inv(U @ A @ U.T), rtol=1e-13, atol=0)
+    assert translation_arrays(np.zeros((0, 3), dtype=np.int64), n)[0].shape == (0, n)
+
+
+def test_a_free_beam_on_ground_springs_keeps_one_factorisation_turned():
+    # ground springs F = -k (e - e0) have a translational stiffness: the corrected translation must be the
+    # kept matrix's (U S_f), not the mass's; with U M the turned run refactorised at every step (60 against 1)
+    import scipy.sparse as sp
+    from skfem_crbf.forces.loads import AffineLoad
+    m = pendulum_system("ancf24", 4, "thin").model
+    k = 1e6
+    s = BeamSystem(m, loads=AffineLoad(k * m.e0, -k * sp.identity(m.e0.size, format="csr")))
+    q0, v0 = s.initial_state()
+    runs = {}
+    for turn in (False, True):
+        g = GeneralizedAlpha(s, q0, v0 + 1.0, h=5e-3, turn_matrix=turn)
+        assert (g._groups is not None and g._groups[3].shape == (5, 3)) == turn  # the mesh can translate
+        g.advance(0.3)
+        runs[turn] = g
+    assert runs[True].stats["factorizations"] == runs[False].stats["factorizations"] == 1
+    assert runs[True].stats["newton_iterations"] <= runs[False].stats["newton_iterations"]
+    np.testing.assert_allclose(runs[True].q, runs[False].q, rtol=0, atol=1e-7)

@@ -25,6 +25,7 @@ from ..kinematics.checks import check_positive
 from ..forces.material import Material, MODELS, ecm_split
 from ..forces.section import check_rotary_inertia, section_mass_scale
 from .reduced import ReducedMap, node_blocks_of, split_node_local
+from .step_data import compiled_by
 from ..forces.quadrature import (DEFAULT_AXIAL_POINTS, DEFAULT_SECTION_POINTS, axial_intorder,
                                  centerline_rule, check_rule_points, class_rule, element_classes,
                                  section_rule, translation_coefficients)
@@ -270,7 +271,8 @@ class BeamModel:
 
     def strain_energies(self, e: np.ndarray) -> np.ndarray:
         """:meth:`strain_energy` of every row of ``e`` (k, n_e), a block of output samples, (k,)."""
-        if self.form is None:
+        if self.form is None or not compiled_by(type(self), "strain_energies", ("strain_energy",)):
+            # a subclass that changes strain_energy only is asked row by row
             return np.array([self.strain_energy(x) for x in e])
         U = gram.strain_energies(np.asarray(e, dtype=float)[:, self._gather], self.form)
         return np.array([float(u.sum()) for u in U])  # row by row: the sums of strain_energy, to the bit

@@ -20,7 +20,7 @@ from ..model.bodies import tip_body
 from ..model.motion import RigidRotation
 from ..model.system import BeamSystem
 from ..output import sensors as sensor_lib
-from ..solvers.dynamic import INTEGRATORS, integrator_options, integrator_switches
+from ..solvers.dynamic import INTEGRATORS, integrator_options, integrator_switches, switch_allows_none
 from .scene_beam import body_inertia, build_model, resolve_node as _node, wrap as _wrap
 from .scene_keys import SceneError, choice, get, items, number, switch, table, text, time_function, vector
 
@@ -202,7 +202,7 @@ def load_scene(source) -> Scene:
     options = table(get(sim, "options", "scene.simulation", {}), "scene.simulation.options",
                     set(integrator_options(integrator)))
     switches = integrator_switches(integrator)
-    options = {k: (switch(v, f"scene.simulation.options.{k}") if k in switches else
+    options = {k: (switch(v, f"scene.simulation.options.{k}", switch_allows_none(integrator, k)) if k in switches else
                    number(v, f"scene.simulation.options.{k}")) for k, v in options.items()}
     tips = [b for b in bodies.values() if all(b is not f for f in model.free_bodies)]
     system = _wrap(lambda: BeamSystem(model, fixed, loads=loads, motions=motions, bodies=tips), "scene")

@@ -61,10 +61,12 @@ def number(value, path: str, low: float | None = None, positive: bool = False) -
     return float(value)
 
 
-def switch(value, path: str) -> bool:
-    """true or false (an integrator's on/off option such as turn_matrix)."""
+def switch(value, path: str, none: bool = False) -> bool | None:
+    """true or false (an integrator's on/off option such as turn_matrix); null too where ``none``."""
+    if value is None and none:
+        return None
     if not isinstance(value, bool):
-        raise SceneError(f"{path}: expected true or false, got {value!r}")
+        raise SceneError(f"{path}: expected true or false{' or null' if none else ''}, got {value!r}")
     return value
 
 

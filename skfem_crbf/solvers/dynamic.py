@@ -14,18 +14,19 @@ from __future__ import annotations
 import inspect
 import sys
 import time
+import typing
 from dataclasses import dataclass, field
 from typing import Protocol, Sequence
 
 import numpy as np
 
 from ..kinematics.checks import check_count, check_positive
-from ..model.step_data import compiled_by
 from ..model.system import ENERGY_COLUMNS
 from .adams import Adams
 from .errors import IntegrationError, StepFailure
 from .genalpha import GeneralizedAlpha
 from .monitors import ElementRotationMonitor, check_state
+from .recorder import Recorder
 from .samples import SampleBlock, block_energies
 
 
@@ -70,10 +71,17 @@ def integrator_options(name: str) -> list[str]:
 
 
 def integrator_switches(name: str) -> list[str]:
-    """The options of an integrator that are on/off switches (their default is True, False or None)."""
-    params = inspect.signature(_integrator_class(name)).parameters
-    return [p for p in integrator_options(name)
-            if isinstance(params[p].default, bool) or params[p].annotation in ("bool", "bool | None")]
+    """The options of an integrator that are on/off switches (annotated ``bool`` or ``bool | None``).
+
+    None, where allowed, is the integrator's automatic choice (genalpha's ``compiled``).
+    """
+    hints = typing.get_type_hints(_integrator_class(name).__init__)
+    return [p for p in integrator_options(name) if hints.get(p) in (bool, bool | None)]
+
+
+def switch_allows_none(name: str, option: str) -> bool:
+    """Whether the switch ``option`` of integrator ``name`` takes None (its automatic choice)."""
+    return typing.get_type_hints(_integrator_class(name).__init__).get(option) == bool | None
 
 
 def _integrator_class(name):
@@ -211,43 +219,23 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
     times = [min(k * dt_out, t_end) for k in range(nout + 1)]
     if times[-1] < t_end - 1e-12:
         times.append(t_end)
-    rows, states, done = [], [], []
     limit = blowup * max(system.length, 1.0)
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=len(times) - 1, desc=f"{integrator} t", unit="sample", file=sys.stderr, leave=False)
-
-    def record(t, q, vel, measured=None):
-        # measured: per sensor, its values at this sample if a block measured them (else None)
-        row = {}
-        for j, sensor in enumerate(sensors):
-            values = None if measured is None else measured[j]
-            row.update(sensor.measure(system, q, vel, t) if values is None else values)
-        rows.append(row)
-        done.append(t)
-        if keep_states:
-            states.append(q.copy())
-        if callback is not None:
-            callback(t, row, q, vel)
+    recorder = Recorder(system, sensors, units, keep_states, callback)
+    record = recorder.sample
 
     def result(completed, message, wall):
-        history = {k: np.array([r[k] for r in rows]) for k in units}
         stats = dict(integ.stats)
         stats.update(force_evaluations=system.force_evaluations,
                      tangent_evaluations=system.tangent_evaluations, **rotation_monitor.summary())
-        return DynamicResult(integrator, np.array(done), history, integ.q.copy(), integ.v.copy(),
-                             stats, wall, completed, message, states, units)
+        return DynamicResult(integrator, np.array(recorder.times), recorder.history(), integ.q.copy(),
+                             integ.v.copy(), stats, wall, completed, message, recorder.states, units)
 
     def record_block(block):
-        # the sensors with measure_block once for the block, the others sample by sample in record
-        by_block = [_block_method(sensor) for sensor in sensors]
-        values = [None if fn is None else {k: np.asarray(x).tolist() for k, x in fn(system, block).items()}
-                  for fn in by_block]
-        turns = rotation_monitor.turns_of_block(block.e)  # the coordinates are shared with the sensors
-        for j, t in enumerate(block.t.tolist()):
-            rotation_monitor.take(turns[j], t, stacklevel=4)  # the warning names simulate's caller
-            record(t, block.q[j], block.v[j], [None if v is None else {k: x[j] for k, x in v.items()} for v in values])
+        recorder.block(block, rotation_monitor)
         if bar is not None:
             bar.update(len(block))
 
@@ -313,18 +301,6 @@ def _advance_blocks(integ, system, times, limit: float, step_limit: int, integra
             size = min(2 * size, 512)
         elif took > 0.2:  # the run got slower (step cuts): keep the progress bar and callbacks following it
             size = max(size // 2, 1)
-
-
-def _block_method(sensor):
-    """The sensor's ``measure_block``, if the class that gives it also gives its ``measure``, else None.
-
-    A subclass that changes ``measure`` but inherits ``measure_block``
-    would be measured by its parent's formula on the block path.
-    """
-    if getattr(type(sensor), "measure_block", None) is None or \
-            not compiled_by(type(sensor), "measure_block", ("measure",)):
-        return None
-    return sensor.measure_block
 
 
 def _too_many_steps(integrator: str, step_limit: int, t: float) -> str:

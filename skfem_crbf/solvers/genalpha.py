@@ -33,7 +33,7 @@ from ..model.linalg import BandedLU, SingularMatrixError
 from ..model.step_data import compiled_support
 from .errors import StepFailure
 from .monitors import check_state
-from .rotated_matrix import keep_translation, node_rotations, translation_mass, turn, vector_groups
+from .rotated_matrix import keep_translation, kept_translation, node_rotations, translation_arrays, turn, vector_groups
 
 
 #: step (s) below which the Newton test tightens with h^2 (see ``GeneralizedAlpha``'s ``tol``)
@@ -107,7 +107,9 @@ class GeneralizedAlpha:
         tolerance than with a matrix refreshed every step or two: a
         spin-up's Newton error grew from 1.5e-7 to 2.5e-6 of the history
         at 2 ms (``tests/test_integrators.py``; a smaller ``tol`` buys it
-        back).  ``False`` keeps the matrix as it was factorised.
+        back).  ``False`` keeps the matrix as it was factorised, which is
+        faster where the mass dominates the matrix (a stiff beam at a
+        short step; see ``docs/compiled_step.md``).
     """
 
     name = "genalpha"
@@ -145,7 +147,7 @@ class GeneralizedAlpha:
         self._groups = vector_groups(system.model.layout, system.reduced) if turn_matrix else None
         self._p_ref, self._R = None, np.zeros((system.model.layout.nnodes, 3, 3))
         if self._groups is not None:
-            self._translation = (self._groups[3], *translation_mass(self._groups[3], system, system.free.size))
+            self._translation = (self._groups[3], *translation_arrays(self._groups[3], system.free.size))
         self._good = 0
         if compiled not in (None, True, False):
             raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
@@ -228,6 +230,8 @@ class GeneralizedAlpha:
             try:
                 if self._rebuild:
                     r, ab = s.residual(q, v, qdd, t1, tangent=True, beta_p=bp, gamma_p=gp)
+                    if self._groups is not None and np.isfinite(ab).all():  # before dgbtrf overwrites ab
+                        kept_translation(ab.T, s.assembler.kl, s.assembler.ku, *self._translation)
                     self._lu = BandedLU(ab, s.assembler.kl, s.assembler.ku)
                     self._lu_h, self._rebuild, fresh, prev, turning = h, False, True, None, False
                     self.factorizations += 1

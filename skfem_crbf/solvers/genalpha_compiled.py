@@ -24,14 +24,13 @@ from ..kinematics.rotations_numba import singularity_of_kind
 from ..model.load_time_numba import load_time_arrays, loads_at
 from ..model.motion_numba import drive, motion_arrays
 from ..model.step_kernels import system_residual
-from .rotated_matrix import keep_translation, no_groups, node_rotations, translation_mass, turn
+from .genalpha import H_SAME
+from .rotated_matrix import (keep_translation, kept_translation, no_groups, node_rotations,
+                             translation_arrays, turn)
 
 #: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL; :func:`advance_samples`:
 #: BLOWUP, STEP_LIMIT)
 CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL, BLOWUP, STEP_LIMIT = 0, 1, 2, 3, 4, 5, 6
-
-#: kept factors serve a step whose size differs from theirs by at most this fraction (see genalpha.H_SAME)
-H_SAME = 1e-9
 
 
 @njit(cache=True)
@@ -90,6 +89,7 @@ def newton_step(d, free, q0, v0, a0, qdd0, p, pd, pdd, F, nl_scale, h, coef, tol
             ntan += 1
             if not all_finite(abT):
                 break  # as a singular matrix: halve the step
+            kept_translation(abT, d.kl, d.ku, translation, MU, Ginv)  # before band_lu overwrites abT
             lu_h[0] = h
             flags[0] = 0
             flags[1] = 1 if d.symmetric and band_cholesky(abT, d.kl, d.ku, Lc) else 0
@@ -251,6 +251,9 @@ def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tol
     return targets.size, CONVERGED
 
 
+_FOUND_CACHED: set = set()
+
+
 def compile_notice(dispatcher=None, what: str = "the time step", takes: str = "about a minute") -> str | None:
     """A line for stderr if ``dispatcher`` (default :func:`newton_step`) is about to be compiled.
 
@@ -261,10 +264,13 @@ def compile_notice(dispatcher=None, what: str = "the time step", takes: str = "a
     (numba internals).
     """
     dispatcher = newton_step if dispatcher is None else dispatcher
-    if dispatcher.signatures:
+    if dispatcher.signatures or dispatcher in _FOUND_CACHED:
         return None
     try:
         if dispatcher._cache._cache_file._load_index():
+            # a kernel called only from other kernels never gains signatures here: remember it, since
+            # reading the index again costs half a millisecond per integrator
+            _FOUND_CACHED.add(dispatcher)
             return None
     except Exception:  # pragma: no cover - another numba version: say nothing rather than guess
         return None
@@ -296,7 +302,7 @@ class CompiledStep:
         #: the translations with their masses, the configuration of the factors and the last fitted rotation
         #: of every node
         on = groups is not None
-        MU, Ginv = translation_mass(translation, system, system.free.size)
+        MU, Ginv = translation_arrays(translation, system.free.size)
         self.turned = (gradients, gfree, gnode, translation, MU, Ginv, np.zeros(system.model.e0.size if on else 0),
                        np.zeros((gradients.shape[0], 3, 3)))
         self.free = np.ascontiguousarray(system.free, dtype=np.int64)

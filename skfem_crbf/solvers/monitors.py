@@ -75,12 +75,27 @@ class ElementRotationMonitor:
         """:meth:`observe` with the sample's angles already computed (a row of :meth:`turns_of_block`)."""
         self._take(angles, t, stacklevel + 1)
 
-    def _take(self, ang, t, stacklevel):
+    def take_block(self, turns: np.ndarray, times: list, stacklevel: int = 2) -> None:
+        """:meth:`take` for every row of ``turns`` (:meth:`turns_of_block`) at ``times``, in order."""
+        worst = turns.max(axis=1) if turns.size else np.zeros(0)
+        if not np.isfinite(worst).all():  # the row-by-row rules for NaN angles
+            for row, t in zip(turns, times):
+                self._take(row, t, stacklevel + 1)
+            return
+        if worst.size:
+            j = int(np.argmax(worst))  # the first sample of the block's worst, as row by row
+            self._take(turns[j], times[j], stacklevel + 1, warn=False)
+        if self.warn and not self.warned:
+            over = np.nonzero(worst > self.limit_deg)[0]
+            if over.size:
+                self._take(turns[over[0]], times[over[0]], stacklevel + 1)
+
+    def _take(self, ang, t, stacklevel, warn=True):
         el = int(np.argmax(ang))
         worst = float(ang[el])
         if worst > self.worst[0]:
             self.worst = (worst, el, float(t))
-        if self.warn and not self.warned and worst > self.limit_deg:
+        if warn and self.warn and not self.warned and worst > self.limit_deg:
             self.warned = True
             warnings.warn(f"element {el} turns its cross-section by {worst:.1f} degrees between its nodes "
                           f"at t = {t:.4g} s, more than {self.limit_deg:g}: the interpolated section vectors "

@@ -27,20 +27,23 @@ steps after, 0.5-1.0 and 0.03 (`benchmarks/turned_matrix.py`).
 
 Per-node rotations do not keep a uniform translation of the mesh a
 translation, so the turned matrix would no longer solve the translational
-part of the residual exactly, as the plain kept matrix does (S u = M u
-for a translation u, whatever the state): a free-flying beam would
-conserve its momentum only to the Newton tolerance.  Where the mesh can
-translate (every position free), :func:`keep_translation` adds to each
-correction the translation that makes the residual's net force vanish,
-exactly as the plain matrix does (a rank-3 correction).
+part of the residual as the plain kept matrix does (exactly, for internal
+and dead forces: S u = M u for a translation u, whatever the state): a
+free-flying beam would conserve its momentum only to the Newton
+tolerance.  Where the mesh can translate (every position free),
+:func:`keep_translation` adds to each correction the uniform translation
+that gives it the plain matrix's net force, ``U S_f d = -U r`` (a rank-3
+correction; ``U S_f`` is taken from the kept matrix, :func:`kept_translation`).
 
 The turned matrix only replaces the kept one inside the modified Newton
 iterations: the residual, the convergence test and the rebuild rules are
 the same, so the converged steps satisfy the same equations to the same
 tolerance.  It applies where every free coordinate belongs to a nodal
-vector that is free as a whole (ANCF24 and LINBEAM18 meshes; fixed,
-driven or shared vectors are fine); :func:`vector_groups` returns None
-otherwise (CRBF rotation parameters do not turn linearly).
+vector that is free as a whole (ANCF24 and LINBEAM18 meshes; fixed or
+driven vectors are fine); :func:`vector_groups` returns None otherwise:
+CRBF rotation parameters do not turn linearly, and joints that tie
+coordinates of two members (a layout that is not the identity) are not
+turned either.
 """
 from __future__ import annotations
 
@@ -90,25 +93,43 @@ def vector_groups(layout, red):
             np.ascontiguousarray(translation, dtype=np.int64))
 
 
-def translation_mass(translation, system, n: int):
-    """``(M U^T)^T`` (3, n) and ``(U M U^T)^-1`` (3, 3) for the translations U of :func:`vector_groups`.
+def translation_arrays(translation, n: int):
+    """Room for ``U S_f`` (3, n) and ``(U S_f U^T)^-1`` (3, 3) (:func:`kept_translation` fills them).
 
-    ``system._M_free @ x`` is ``M x`` on the free coordinates (an ANCF mesh's
-    system).  Empty arrays where the mesh cannot translate.
+    (0, n) where the mesh cannot translate (no correction).
+    """
+    return np.zeros((3 if translation.shape[0] else 0, n)), np.zeros((3, 3))
+
+
+@njit(cache=True)
+def kept_translation(abT, kl, ku, translation, MU, Ginv) -> None:
+    """``MU = U S_f`` and ``Ginv = (U S_f U^T)^-1`` from the band of the matrix about to be factorised.
+
+    ``abT[j, kl + ku + i - j] = S_f[i, j]`` (:mod:`skfem_crbf.model.band_lu`; NumPy's LAPACK band
+    transposed).  Taken from the kept matrix itself rather than from the mass, so that the corrected
+    translation is the plain matrix's also where a load has a stiffness (a spring, a follower force):
+    ``U S_f = U M`` only for internal and dead forces.
     """
     if translation.shape[0] == 0:
-        return np.zeros((0, n)), np.zeros((3, 3))
-    mass_product = system._M_free
-    U = np.zeros((3, n))
+        return
+    n, kv = abT.shape[0], kl + ku
+    MU[:, :] = 0.0
     for i in range(3):
-        U[i, translation[:, i]] = 1.0
-    MU = np.array([mass_product @ u for u in U])
-    return np.ascontiguousarray(MU), np.linalg.inv(MU @ U.T)
+        for k in range(translation.shape[0]):
+            row = translation[k, i]
+            for j in range(max(0, row - kl), min(n, row + ku + 1)):
+                MU[i, j] += abT[j, kv + row - j]
+    G = np.zeros((3, 3))
+    for i in range(3):
+        for m in range(3):
+            for k in range(translation.shape[0]):
+                G[i, m] += MU[i, translation[k, m]]
+    Ginv[:, :] = np.linalg.inv(G)
 
 
 @njit(cache=True)
 def keep_translation(translation, MU, Ginv, r, d) -> None:
-    """d += U^T c so that the translational part of the correction is exact: ``(M U^T)^T d = -U r``."""
+    """d += U^T c so that the translational part of the correction is the kept matrix's: ``U S_f d = -U r``."""
     if translation.shape[0] == 0:
         return
     b = np.zeros(3)

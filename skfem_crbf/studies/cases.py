@@ -87,7 +87,7 @@ def _check_preset(preset):
 
 def _check_options(options, integrator):
     from ..kinematics.checks import check_real
-    from ..solvers.dynamic import integrator_options, integrator_switches
+    from ..solvers.dynamic import integrator_options, integrator_switches, switch_allows_none
     if not isinstance(options, dict):
         raise ValueError(f"options: must be an object, got {options!r}")
     known = integrator_options(integrator)
@@ -95,8 +95,8 @@ def _check_options(options, integrator):
     for key, value in options.items():
         if key not in known:
             raise ValueError(f"options: integrator {integrator!r} has no option {key!r}; it takes {', '.join(known)}")
-        if key in switches:  # an on/off option (turn_matrix, compiled)
-            if value is not None and not isinstance(value, bool):
+        if key in switches:  # an on/off option (turn_matrix; compiled, whose null is its automatic choice)
+            if not isinstance(value, bool) and not (value is None and switch_allows_none(integrator, key)):
                 raise ValueError(f"options: {key}: must be true or false, got {value!r}")
         elif value is not None:  # None: the integrator's default (e.g. h_min)
             check_real(value, f"options: {key}:")
