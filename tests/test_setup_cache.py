@@ -315,3 +315,30 @@ def test_models_that_differ_in_one_input_take_nothing_from_each_others_cache_ent
             _same_bits(cold[name], _system_arrays(_variant(**kw)))
     assert not np.array_equal(cold["base"]["M_el"], cold["density"]["M_el"])  # the variants do differ
     assert not np.array_equal(cold["base"]["p0"], cold["tilted"]["p0"])
+
+
+def test_strain_probes_are_shared_by_models_built_alike_and_by_no_others():
+    # a study builds its model and sensors again for every run; the probe (a scikit-fem basis at the
+    # point) is kept by what it is made of: equal to a probe built afresh, to the bit, for every variant
+    from skfem_crbf.output.sensors import StrainProbe, strain_probe
+
+    def strains(m, probe):
+        e = m.e0 + 0.01 * np.random.default_rng(3).standard_normal(m.e0.size)
+        return probe.strain(e)
+
+    cold = {}
+    for name, kw in VARIANTS.items():
+        _clear()
+        m = _variant(**kw).model
+        cold[name] = strains(m, StrainProbe(m, 0.55, y=0.005))
+    _clear()
+    for _ in range(2):
+        for name, kw in VARIANTS.items():
+            m = _variant(**kw).model
+            np.testing.assert_array_equal(strains(m, strain_probe(m, 0.55, y=0.005)), cold[name], err_msg=name)
+    a, b = _variant().model, _variant().model
+    assert strain_probe(a, 0.55) is strain_probe(b, 0.55)
+    assert strain_probe(a, 0.55) is not strain_probe(_variant(direction=(1.0, 1.0, 0.0)).model, 0.55)
+    assert strain_probe(a, 0.55) is not strain_probe(a, 0.55, y=0.005)
+    assert not strain_probe(a, 0.55).elements.flags.writeable
+    assert not np.array_equal(cold["base"], cold["tilted"])  # the variants do differ

@@ -21,6 +21,8 @@ cache                          key                                   value
                                scatter
 ``linalg._FACTORS``            band bytes, or mass and scatter keys  banded LU of the mass
 ``selection._slots``           a node's DOF names, the names asked   their slots (no numbers)
+``sensors._PROBE_CACHE``       element, mesh, e0, DOF table,         strain probes (read-only arrays)
+                               section size, probe point
 =============================  ====================================  ==========================================
 """
 from __future__ import annotations
@@ -28,6 +30,17 @@ from __future__ import annotations
 from ..forces import gram, quadrature
 from ..kinematics import geometry, maps
 from . import assembly, beam, linalg, reduced, selection
+
+
+#: the emptying functions of caches in the layers above (output's strain probes): they register here, since
+#: the model may not import them
+_REGISTERED: list = []
+
+
+def register_cache(clear) -> None:
+    """Have :func:`clear_setup_caches` call ``clear()`` too (a cache of a layer above the model)."""
+    if clear not in _REGISTERED:
+        _REGISTERED.append(clear)
 
 
 def clear_setup_caches() -> None:
@@ -41,3 +54,5 @@ def clear_setup_caches() -> None:
     beam.clear_cache()
     linalg.clear_cache()
     selection._slots.cache_clear()
+    for clear in _REGISTERED:
+        clear()

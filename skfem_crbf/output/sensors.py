@@ -19,6 +19,8 @@ from ..model.system import ENERGY_COLUMNS
 from ..solvers.samples import block_energies
 
 from ..forces.quadrature import build_rule
+from ..kinematics.lru import LRUCache
+from ..model.caches import register_cache
 from ..kinematics.rotations import rotation_about, skew as skew_matrix
 from .sample_kernels import probe_strain
 
@@ -241,6 +243,9 @@ class Energy:
 #: the probes of each live model, by point: a new sensor on the same model (every run of a study builds its
 #: sensors afresh) finds its probe instead of building a scikit-fem basis again (a few milliseconds)
 _PROBES = weakref.WeakKeyDictionary()
+#: probes by what they are made of, for a model built again from the same inputs (the peer runs and sweeps
+#: build one per run)
+_PROBE_CACHE = LRUCache(64)
 
 
 def strain_probe(model, s: float, y: float = 0.0, z: float = 0.0) -> "StrainProbe":
@@ -248,8 +253,23 @@ def strain_probe(model, s: float, y: float = 0.0, z: float = 0.0) -> "StrainProb
     probes = _PROBES.setdefault(model, {})
     key = (float(s), float(y), float(z))
     if key not in probes:
-        probes[key] = StrainProbe(model, *key)
+        mesh, cls = model.beam.mesh, type(model.elem)
+        content = (cls.__module__, cls.__qualname__, mesh.p.shape, mesh.p.tobytes(), mesh.t.shape,
+                   mesh.t.tobytes(), model.e0.tobytes(), model.element_dofs.shape, model.element_dofs.tobytes(),
+                   float(model.beam.width), float(model.beam.height), key)
+        probe = _PROBE_CACHE.get(content)
+        if probe is None:
+            probe = _PROBE_CACHE.put(content, StrainProbe(model, *key).share())
+        probes[key] = probe
     return probes[key]
+
+
+def clear_probe_cache() -> None:
+    """Empty the probes kept by content (:func:`skfem_crbf.model.caches.clear_setup_caches` calls it)."""
+    _PROBE_CACHE.clear()
+
+
+register_cache(clear_probe_cache)
 
 
 class StrainProbe:
@@ -291,6 +311,15 @@ class StrainProbe:
         self.s, self.y, self.z = float(s), float(y), float(z)
         self._g = np.ascontiguousarray(np.concatenate(g, axis=0))  # (k, 1, nsh, 3)
         self._element_dofs = np.ascontiguousarray(model.element_dofs[:, elems], dtype=np.int64)
+
+    def share(self) -> "StrainProbe":
+        """This probe with its public array read-only, so that models built alike can share it.
+
+        The private arrays stay writeable (nothing writes them): a read-only array is another type to
+        the compiled kernel, which would be compiled a second time.
+        """
+        self.elements.setflags(write=False)
+        return self
 
     def strain(self, e: np.ndarray) -> np.ndarray:
         """Voigt Green-Lagrange strain ``[xx, yy, zz, 2xy, 2xz, 2yz]`` of ANCF state ``e``."""
