@@ -36,6 +36,47 @@ def rollup_exact(f: float) -> np.ndarray:
     return np.array([rho * np.sin(L / rho), rho * (1 - np.cos(L / rho)), 0.0])
 
 
+def rollup_continuum(h: float, f: float, section: str = "deforming") -> np.ndarray:
+    """Tip of the roll-up of a Saint Venant-Kirchhoff beam (nu = 0) whose sections stay plane.
+
+    Euler-Bernoulli (:func:`rollup_exact`) is the thin limit; the continuum elements model a
+    Saint Venant-Kirchhoff solid, whose bending is nonlinear at O((kappa h)^2).  Under a pure end
+    moment the bent beam is a uniform arc: centreline stretch ``a``, section rotation ``k`` per unit
+    reference length, and the section's height scaled by ``s`` (its width stays, nu = 0).  A fibre at
+    height y then has the stretch ``u = a - s k y`` along the arc and no shear, so per unit length,
+    with ``I2 = h^4 / 12`` and ``I4 = h^6 / 80`` (the section's second and fourth moments),
+
+        W = E/8 [A (a^2 - 1)^2 + (6 a^2 - 2) (s k)^2 I2 + (s k)^4 I4] + E A / 8 (s^2 - 1)^2 - M k,
+
+    the Green-Lagrange strains ``(u^2 - 1) / 2`` and ``(s^2 - 1) / 2`` integrated over the section.
+    ``section="deforming"`` finds a, k and s where W is stationary: the kinematics of the elements whose
+    section vectors are free (a linear field over the section, ANCF24 and LINBEAM18, which converge to
+    it); ``"rigid"`` keeps s = 1, the rigid sections of CRBF12 and the CRBF nodes.  The tip is
+    ``(a / k) (sin kL, 1 - cos kL, 0)``.
+    """
+    from scipy.optimize import root
+    if section not in ("deforming", "rigid"):
+        raise ValueError(f"section must be 'deforming' or 'rigid', got {section!r}")
+    if not (h > 0 and f > 0):
+        raise ValueError(f"rollup_continuum needs h > 0 and f > 0, got h = {h!r}, f = {f!r}")
+    L, EI = ROLLUP["length"], ROLLUP["EI"]
+    m = f * 2 * np.pi / L * h / 12  # M / (E h^3) with E = 12 EI / h^4: the gradient in units of E h^2, E h^3
+
+    def gradient(x):  # of W in the unknowns a, K = k h and s, divided by E A, E h^3 and E h^2
+        a, K, s_ = x if section == "deforming" else (*x, 1.0)
+        B = s_ * K
+        W_B = ((6 * a * a - 2) * B / 6 + B**3 / 20) / 8
+        g = [(4 * a * (a * a - 1) + a * B * B) / 8, s_ * W_B - m]
+        return g + [K * W_B + s_ * (s_ * s_ - 1) / 2] if section == "deforming" else g
+
+    x0 = [1.0, 12 * m, 1.0][:3 if section == "deforming" else 2]
+    sol = root(gradient, x0, method="hybr", tol=1e-14)  # (it may report no progress at round-off: test W')
+    if not np.abs(gradient(sol.x)).max() <= 1e-9 * m:
+        raise RuntimeError(f"rollup_continuum: no stationary state found ({sol.message})")
+    a, k = sol.x[0], sol.x[1] / h
+    return np.array([a / k * np.sin(k * L), a / k * (1 - np.cos(k * L)), 0.0])
+
+
 def rollup(element: str, elements: int, h: float, f: float, model: str = "ecm", **model_options) -> dict:
     """Solve the roll-up; returns ``tip``, ``exact``, ``error`` (|tip - exact| / L) and the solve."""
     L, EI = ROLLUP["length"], ROLLUP["EI"]

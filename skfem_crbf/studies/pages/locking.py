@@ -160,7 +160,9 @@ def _rollup(results: dict) -> dict:
             + f". The slender beam (h = {hmin:g}) ends {number_range(slender, '.1e') if slender else 'nan'} L "
             "from it with `selective`. The ECM's Saint Venant-Kirchhoff material is also nonlinear in bending "
             "at O((kappa h)^2), kappa = 2 pi f / L (column 2). Where that term is not small against the "
-            "tolerance, Euler-Bernoulli is only an approximate reference.")
+            "tolerance, Euler-Bernoulli is only an approximate reference: [the roll-up reference page]"
+            "(rollup_reference.md) measures every element against that continuum's own plane-section answer "
+            "(`rollup_continuum`), to which each converges.")
     scene = (f"Straight beam, L = {L:g}, square section h x h, EI = {sc['EI']:g} (E = 12 EI / h^4), nu = 0, "
              f"clamped at x = 0. An end moment f 2 pi EI / L about z acts on the cross-section, and f = 1 closes "
              f"a full circle. Newton goes from the straight beam, with cut-backs. The error is |tip - tip_EB| / "
