@@ -270,36 +270,71 @@ def test_compiled_singularity_measure_equals_the_parametrisation(name):
     np.testing.assert_allclose(compiled, rot.singularity_measure(theta), rtol=0, atol=1e-14)
 
 
-def _hub_system(element):
-    rot = {} if element == "ancf24" else {"rotation": "rotation_vector"}
+def _hub_system(element, rotation="rotation_vector", axis=(0.0, 0.3, 1.0)):
+    rot = {} if element == "ancf24" else {"rotation": rotation}
     m = BeamModel(straight_beam(1.0, 4, 0.05, 0.04), element, Material(2e8, 0.3, 7800.0), "ecm", **rot)
-    hub = RigidRotation(m, 0, (0.0, 0.3, 1.0), SpinUp(0.4, 6.0), center=(0.0, 0.1, 0.0))
+    hub = RigidRotation(m, 0, axis, SpinUp(0.4, 6.0), center=(0.0, 0.1, 0.0))
     return BeamSystem(m, loads=gravity(m, (0.0, -9.81, 0.0)), motions=[hub]), hub
 
 
-def test_compiled_motion_equals_rigid_rotation_state():
+@pytest.mark.parametrize("element, rotation, axis", [
+    ("ancf24", None, (0.0, 0.3, 1.0)), ("crbf18", "rotation_vector", (0.0, 0.3, 1.0)),
+    ("crbf14", "rotation_vector", (0.2, -0.3, 1.0)), ("crbf12", "rotation_vector", (0.0, 0.3, 1.0)),
+    ("crbf18", "euler_xyz", (0.0, 0.0, 1.0)),  # a hub about z turns the last Euler angle only
+    ("crbf18", "euler_xyz", (0.0, 0.3, 1.0))])  # off the Euler lines: state() inverts the map, nothing compiled
+def test_compiled_motion_equals_rigid_rotation_state(element, rotation, axis):
     # the driven values, velocities and accelerations of the compiled motion (motion_numba.drive) are
-    # RigidRotation.state's, during the spin-up and after it
+    # RigidRotation.state's, during the spin-up and after it (4.7 rad at 0.77 s: past pi); and the driven
+    # node is the hub's rigid rotation: its ANCF coordinates R(angle) e0 (turned about the centre), their
+    # velocity e' = B p' = angle' K e and acceleration e'' = B p'' + gamma, from the nodal map itself
+    from skfem_crbf.kinematics.rotations import rotation_about, skew
     from skfem_crbf.model.motion_numba import drive, motion_arrays
-    s, hub = _hub_system("ancf24")
+    s, hub = _hub_system(element, rotation, axis)
     arrays = motion_arrays(s)
-    assert arrays is not None
+    assert (arrays is None) == (rotation == "euler_xyz" and axis[1] != 0.0)
+    m, A0 = s.model.layout.node_map(0)
+    n = np.asarray(axis) / np.linalg.norm(axis)
+    K = skew(n)
+    e0 = s.model.e0[:s.model.layout.ne].reshape(-1, 3)
+    moves = np.array([kind == "r" for kind in m.kinds])
     for t in (0.0, 0.13, 0.4, 0.77):
-        p, pd, pdd = (np.zeros(s.model.n_p) for _ in range(3))
-        drive(*arrays, t, p, pd, pdd)
-        for got, want in zip((p, pd, pdd), hub.state(t)):
-            np.testing.assert_allclose(got[hub.dofs], want, rtol=0, atol=1e-13 * max(1.0, np.abs(want).max()))
+        if arrays is not None:
+            p, pd, pdd = (np.zeros(s.model.n_p) for _ in range(3))
+            drive(*arrays, t, p, pd, pdd)
+            for got, want in zip((p, pd, pdd), hub.state(t)):
+                np.testing.assert_allclose(got[hub.dofs], want, rtol=0, atol=1e-13 * max(1.0, np.abs(want).max()))
+        if element == "ancf24":
+            continue
+        th, w, a = hub.angle(t), hub.angle.d1(t), hub.angle.d2(t)
+        X = e0.copy()
+        X[moves] -= hub.center
+        Y = X @ rotation_about(K, th).T
+        e_want = (Y + np.where(moves[:, None], hub.center, 0.0)).ravel()
+        pk, vk, ak = (x[hub.dofs] for x in hub.state(t))  # every coordinate of node 0 is driven
+        e, B, H = m.evaluate(pk[None], second=True, A0=None if A0 is None else A0[None])
+        np.testing.assert_allclose(e[0], e_want, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(B[0] @ vk, w * (Y @ K.T).ravel(), rtol=0, atol=1e-12)
+        gamma = np.einsum("amn,m,n->a", H[0], vk, vk)
+        np.testing.assert_allclose(B[0] @ ak + gamma, (Y @ (a * K + w * w * K @ K).T).ravel(), rtol=0, atol=1e-11)
+
+
+def test_a_crbf_hub_off_its_euler_line_is_driven_in_python():
+    # Euler angles turned about a tilted axis follow no line of parameters: no compiled record, and the
+    # motion inverts the map as before (the step stays compiled, the intervals do not)
+    s, hub = _hub_system("crbf18", "euler_xyz", (0.0, 0.3, 1.0))
+    from skfem_crbf.solvers.genalpha_compiled import CompiledStep
+    assert hub.compiled_record() is None and not CompiledStep(s, (0.1, 0.2, 0.3, 0.6)).multistep
 
 
 @pytest.mark.parametrize("element", ["ancf24", "crbf18"])
 def test_driven_trajectory_equals_numpy_path(element):
-    """0.6 s on a spinning hub (through and past the spin-up): ANCF nodes run whole intervals compiled,
-    CRBF nodes step by step; both take the NumPy path's steps and states."""
+    """0.6 s on a spinning hub (through and past the spin-up): ANCF nodes and CRBF nodes with rotation
+    vectors run whole intervals compiled; both take the NumPy path's steps and states."""
     s, hub = _hub_system(element)
     runs = [simulate(s, 0.6, 0.05, h=2e-3, compiled=c, rotation_warning=False,
                      sensors=[NodePosition(4, "tip")]) for c in (False, True)]
     from skfem_crbf.solvers.genalpha_compiled import CompiledStep
-    assert CompiledStep(s, (0.1, 0.2, 0.3, 0.6)).multistep == (element == "ancf24")
+    assert CompiledStep(s, (0.1, 0.2, 0.3, 0.6)).multistep
     for key in ("steps", "newton_iterations", "factorizations"):
         assert runs[1].stats[key] == runs[0].stats[key]
     for col in ("tip_x", "tip_y", "tip_z"):

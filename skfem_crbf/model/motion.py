@@ -68,7 +68,8 @@ class RigidRotation:
         if abs(angle(0.0)) > 1e-12:
             raise ValueError(f"the prescribed angle must start at 0 (the reference), got {angle(0.0)!r}")
         self.model, self.angle = model, angle
-        self.K = skew(axis / np.linalg.norm(axis))
+        self.axis = axis / np.linalg.norm(axis)
+        self.K = skew(self.axis)
         self.center = finite_vector(center, "rotation centre")
         self.nodes = model.nodes(nodes)
         layout = model.layout
@@ -90,6 +91,7 @@ class RigidRotation:
         # each node's map and frame, looked up once (state() runs every step)
         self._maps = [layout.node_map(k) for k in self.nodes]
         self._ancf_only = all(m.is_identity for m, _ in self._maps)
+        self._entries = None if self._ancf_only else self._linear_entries(model)
 
     def _ancf(self, t):
         th, w, a = float(self.angle(t)), float(self.angle.d1(t)), float(self.angle.d2(t))
@@ -99,23 +101,82 @@ class RigidRotation:
         return ((Y + self._shift).reshape(shape), (w * (Y @ K.T)).reshape(shape),
                 (Y @ (a * K + w * w * K2).T).reshape(shape))
 
-    def compiled_record(self):
-        """``(angle record, K, K^2, X, shift, pick)`` for the compiled step, or None.
+    def _linear_entries(self, model):
+        """Where every CRBF node's rotation parameters follow the angle linearly: ``(pick, lin, const)``.
 
-        Only ANCF nodes (their reduced coordinates are the turned vectors) and
-        an angle with a compiled form (every time function of the package) qualify, with ``state``
-        not overridden; :mod:`skfem_crbf.model.motion_numba` evaluates them.
+        A node turned about the axis n (in its reference frame, n = A0^T axis) has ``R(theta) =
+        R_n(angle)``; where the parametrisation gives that on a line, ``theta = angle u`` (a rotation
+        vector: u = n, for every angle; Euler angles: u = e_i where n is their i-th axis) and
+        ``theta' = angle' u``, ``theta'' = angle'' u`` exactly, without inverting the map.  Per driven
+        coordinate ``pick`` is its flat position in the turned rows (vectors: r, r_x), or -1 with the
+        value ``lin angle + const`` (rotation parameters; ``alpha``, which a rigid motion keeps).
+        None where a node does not qualify (its reference parameters are not zero, or no line of
+        parameters gives the rotation): :meth:`state` then inverts the map.
+        """
+        layout = model.layout
+        ne, entry = layout.ne, {}
+        probe = np.array([0.4, 1.9, -2.7, 5.0])
+        for i, (k, (m, A0)) in enumerate(zip(self.nodes, self._maps)):
+            dofs = layout.node_dofs(k)
+            if m.is_identity:
+                for j, d in enumerate(dofs):
+                    entry[int(d)] = (i * ne + j, 0.0, 0.0)
+                continue
+            p0 = m.from_ancf(self._e0[i][None, :], None if A0 is None else A0[None], verify=False)[0]
+            if np.abs(p0[m.slices["theta"]]).max() > 1e-14:
+                return None
+            n = self.axis if A0 is None else A0.T @ self.axis
+            turned = [rotation_about(skew(n), a) for a in probe]
+            u = next((c for c in [n, *np.eye(3), *(-np.eye(3))] if np.allclose(
+                m.rotation.derivatives(probe[:, None] * c[None, :])[0], turned, rtol=0, atol=1e-12)), None)
+            if u is None:
+                return None
+            copied = {arg: kind for (how, arg), kind in zip(m.sources, m.kinds) if how == "copy"}
+            for block, sl in m.slices.items():
+                for c, j in enumerate(range(sl.start, sl.stop)):
+                    if block == "theta":
+                        entry[int(dofs[j])] = (-1, float(u[c]), 0.0)
+                    elif block == "alpha":  # the stretch of r_x: a rigid motion keeps it
+                        entry[int(dofs[j])] = (-1, 0.0, float(p0[j]))
+                    else:  # a copied vector (r, r_x): turned as an ANCF node's
+                        entry[int(dofs[j])] = (i * ne + 3 * m.kinds.index(copied[block]) + c, 0.0, 0.0)
+        rows = [entry[int(d)] for d in self.dofs]
+        return (np.array([r[0] for r in rows], dtype=np.int64), np.array([r[1] for r in rows], dtype=float),
+                np.array([r[2] for r in rows], dtype=float))
+
+    def compiled_record(self):
+        """``(angle record, K, K^2, X, shift, pick, lin, const)`` for the compiled step, or None.
+
+        ANCF nodes (their reduced coordinates are the turned vectors) and CRBF nodes whose rotation
+        parameters follow the angle on a line (:meth:`_linear_entries`) qualify, with an angle that has
+        a compiled form (every time function of the package) and ``state`` not overridden;
+        :mod:`skfem_crbf.model.motion_numba` evaluates them.
         """
         # a subclass that changes the angle's formulas but inherits the record would be driven by its parent's
         angle = time_record(self.angle)
-        if not self._ancf_only or angle is None:
+        if angle is None:
             return None
-        return angle, self.K, self._K2, self._X, self._shift, self._pick
+        if self._ancf_only:
+            n = self._pick.size
+            return angle, self.K, self._K2, self._X, self._shift, self._pick, np.zeros(n), np.zeros(n)
+        if self._entries is None:
+            return None
+        return (angle, self.K, self._K2, self._X, self._shift, *self._entries)
 
     def state(self, t: float):
         e, ed, edd = self._ancf(t)
         if self._ancf_only:  # ANCF nodes: the reduced coordinates are the ANCF ones
             return tuple(x.reshape(-1)[self._pick] for x in (e, ed, edd))
+        if self._entries is not None:  # the compiled record's formulas (see _linear_entries)
+            pick, lin, const = self._entries
+            rows = pick >= 0
+            th, w, a = float(self.angle(t)), float(self.angle.d1(t)), float(self.angle.d2(t))
+            out = []
+            for x, scale, c in ((e, th, const), (ed, w, 0.0), (edd, a, 0.0)):
+                y = lin * scale + c
+                y[rows] = x.reshape(-1)[pick[rows]]
+                out.append(y)
+            return tuple(out)
         p, v, acc = [], [], []
         for i, (m, A0) in enumerate(self._maps):
             if m.is_identity:  # ANCF node: the reduced coordinates are the ANCF ones

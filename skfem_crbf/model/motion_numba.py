@@ -23,12 +23,13 @@ from .step_data import compiled_by
 def motion_arrays(system):
     """The motions of ``system`` as arrays for :func:`drive`, or None if one has no compiled form.
 
-    Returns ``(angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off)``:
+    Returns ``(angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off, lin, const)``:
     the motions' angle records (:func:`~skfem_crbf.forces.time_functions.pack_records`,
     motion ``m``'s at ``angles[angle_off[m]]``); per motion its axis matrices ``K`` and ``K^2``;
     the rows of every motion's nodal vectors ``X`` (relative to the axis) and
     ``shift``, the motion ``m``'s rows at ``row_off[m]:row_off[m + 1]``; the
-    driven entries ``pick`` (flat positions in the motion's rows) and the
+    driven entries ``pick`` (flat positions in the motion's rows, -1 for the value
+    ``lin angle + const`` of a CRBF node's rotation parameter or stretch) and the
     reduced coordinates ``dofs`` they set, motion ``m``'s at
     ``pick_off[m]:pick_off[m + 1]``.
     """
@@ -49,11 +50,12 @@ def motion_arrays(system):
     pick = np.concatenate([r[5] for r, _ in recs]).astype(np.int64) if recs else np.zeros(0, dtype=np.int64)
     dofs = np.concatenate([d for _, d in recs]) if recs else np.zeros(0, dtype=np.int64)
     pick_off = np.cumsum([0] + [d.size for _, d in recs]).astype(np.int64)
-    return angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off
+    lin, const = f([r[6] for r, _ in recs], (0,)), f([r[7] for r, _ in recs], (0,))
+    return angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off, lin, const
 
 
 @njit(cache=True)
-def drive(angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off, t, p, pd, pdd):
+def drive(angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off, lin, const, t, p, pd, pdd):
     """Set the driven entries of ``p, pd, pdd`` (all reduced coordinates) to the motions' values at t."""
     R = np.empty((3, 3))
     Y = np.empty(3)
@@ -64,6 +66,10 @@ def drive(angle_off, angles, K, K2, X, shift, row_off, pick, dofs, pick_off, t, 
             for j in range(3):
                 R[i, j] = (1.0 if i == j else 0.0) + s * K[m, i, j] + c1 * K2[m, i, j]
         for q in range(pick_off[m], pick_off[m + 1]):
+            if pick[q] < 0:  # a rotation parameter on its line, or a kept stretch
+                k = dofs[q]
+                p[k], pd[k], pdd[k] = lin[q] * th + const[q], lin[q] * w, lin[q] * a
+                continue
             r = row_off[m] + pick[q] // 3
             c = pick[q] % 3
             for j in range(3):  # Y = R X, the turned vector relative to the axis

@@ -182,13 +182,14 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     h_min).
     """
     out = np.empty_like(state)
-    m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off = motion
+    m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, m_lin, m_const = motion
     t_F, t_part, t_node, t_fn, t_numbers = timed
     while t_target - clock[0] > 1e-9 * clock[2]:
         h = min(clock[1], t_target - clock[0])
         tol = max(tols[0] * min(1.0, (h / tols[2]) ** 2), tols[1])
         if m_aoff.size > 1:
-            drive(m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, clock[0] + h, p, pd, pdd)
+            drive(m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, m_lin, m_const,
+                  clock[0] + h, p, pd, pdd)
         if t_fn.size:
             loads_at(t_F, t_part, t_node, t_fn, t_numbers, clock[0] + h, F, nl_scale)
         code, its, nres, ntan, nfac = newton_step(d, free, state[0], state[1], state[2], state[3], p, pd, pdd, F,
