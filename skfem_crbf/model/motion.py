@@ -122,6 +122,9 @@ class RigidRotation:
                 for j, d in enumerate(dofs):
                     entry[int(d)] = (i * ne + j, 0.0, 0.0)
                 continue
+            if m.rotation is None or set(m.slices) - {"theta", "alpha"} - {arg for how, arg in m.sources
+                                                                          if how == "copy"}:
+                return None  # a map with blocks this rule does not know: state() inverts it
             p0 = m.from_ancf(self._e0[i][None, :], None if A0 is None else A0[None], verify=False)[0]
             if np.abs(p0[m.slices["theta"]]).max() > 1e-14:
                 return None
