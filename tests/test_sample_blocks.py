@@ -166,3 +166,25 @@ def test_a_model_subclass_that_changes_strain_energy_is_asked_row_by_row():
     U = plain.strain_energies(E)
     assert U.min() > 0.0 and np.array_equal(U, [plain.strain_energy(x) for x in E])
     assert np.array_equal(doubled.strain_energies(E), 2.0 * U)
+
+
+def test_load_potentials_of_a_block_are_the_samples_potentials_to_the_bit():
+    from skfem_crbf.forces.loads import point_load, total_load
+
+    class Spring:  # a user's load with a potential of its own, depending on time
+        def force(self, e, t=0.0):
+            return -(1.0 + t) * e
+
+        def stiffness(self, e, t=0.0):
+            return None
+
+        def potential(self, e, t=0.0):
+            return 0.5 * (1.0 + t) * float(e @ e)
+
+    m = BeamModel(straight_beam(1.0, 6, 0.05, 0.04), "ancf24", Material(2e8, 0.3, 7800.0), "ecm")
+    loads = total_load([gravity(m, (0.0, -9.81, 0.0)), point_load(m, 6, (1.0, 2.0, 3.0)), Spring()])
+    E = m.e0 + np.random.default_rng(6).standard_normal((9, m.e0.size))
+    t = np.linspace(0.0, 1.0, 9)
+    V = loads.potentials(E, t)
+    assert np.array_equal(V, [loads.potential(e, tk) for e, tk in zip(E, t)])
+    assert np.ptp(V) > 0.0

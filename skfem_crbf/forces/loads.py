@@ -56,6 +56,16 @@ class LoadSum:
         """Potential energy of the conservative loads among them (gravity, dead point forces)."""
         return sum(x.potential(e, t) for x in self.loads if hasattr(x, "potential"))
 
+    def potentials(self, E: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """:meth:`potential` of every row of ``E`` (k, n_e) at the times ``t`` (k,): the same sums, to the bit."""
+        V = np.zeros(len(E))
+        for x in self.loads:
+            if type(x) is AffineLoad:  # its own per-row dot products, without the calls per sample
+                V = V + x.potentials(E)
+            elif hasattr(x, "potential"):
+                V = V + np.array([x.potential(e, tk) for e, tk in zip(E, t)], dtype=float)
+        return V
+
     def stiffness(self, e, t=0.0):
         ks = [k for k in (x.stiffness(e, t) for x in self.loads) if k is not None]
         return sum(ks[1:], ks[0]).tocsr() if ks else None
@@ -99,6 +109,11 @@ class AffineLoad:
     def potential(self, e, t=0.0) -> float:
         """Potential energy ``-F . e`` of a conservative dead load (gravity), else 0."""
         return -float(self.constant @ e) if self._potential else 0.0
+
+    def potentials(self, E: np.ndarray) -> np.ndarray:
+        """:meth:`potential` of every row of ``E`` (row by row: a matrix product would sum in another order)."""
+        c = self.constant
+        return np.array([-float(c @ e) for e in E]) if self._potential else np.zeros(len(E))
 
     def __add__(self, other):
         return LoadSum([self, other])

@@ -368,7 +368,7 @@ class BeamSystem:
         """:meth:`energy_terms` of k samples at once (rows of e, ed; times t): arrays (k,), equal to the bit."""
         T = element_quadratics(ed, self.M_el, self.model.pair_dofs.T)
         U = self.model.strain_energies(e)
-        V = np.array([self.loads.potential(x, tk) for x, tk in zip(e, t)], dtype=float)
+        V = self.loads.potentials(e, t)
         return {"energy_kinetic": T, "energy_strain": U, "energy_potential": V, "energy_total": T + U + V}
 
     def ancf(self, q: np.ndarray, t: float = 0.0) -> np.ndarray:

@@ -31,6 +31,20 @@ def probe_strain(e: np.ndarray, element_dofs: np.ndarray, g: np.ndarray) -> np.n
     return out
 
 
+def probe_strains(E: np.ndarray, element_dofs: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """:func:`probe_strain` of every row of ``E`` (k, n_e), a block of samples, in one call: (k, 6)."""
+    E = np.ascontiguousarray(E, dtype=float)
+    out = np.empty((E.shape[0], 6))
+    _probe_strain_rows(E, element_dofs, g, out)
+    return out
+
+
+@njit(cache=True)
+def _probe_strain_rows(E, dofs, g, out):
+    for r in range(E.shape[0]):  # row by row, the sample's own kernel: the same numbers to the bit
+        _probe_strain(E[r], dofs, g, out[r])
+
+
 @njit(cache=True)
 def _probe_strain(e, dofs, g, out):
     k = dofs.shape[1]

@@ -22,7 +22,7 @@ from ..forces.quadrature import build_rule
 from ..kinematics.lru import LRUCache
 from ..model.caches import register_cache
 from ..kinematics.rotations import rotation_about, skew as skew_matrix
-from .sample_kernels import probe_strain
+from .sample_kernels import probe_strain, probe_strains
 
 
 class Sensor(Protocol):
@@ -217,8 +217,7 @@ class Strain:
         return dict(zip(self.columns(), (eps[0], 0.5 * eps[3], 0.5 * eps[4])))
 
     def measure_block(self, system, block) -> dict[str, np.ndarray]:
-        probe = self._probe(system.model)
-        eps = np.array([probe.strain(e) for e in block.e]).reshape(len(block), -1)
+        eps = self._probe(system.model).strains(block.e).reshape(len(block), -1)
         return dict(zip(self.columns(), (eps[:, 0], 0.5 * eps[:, 3], 0.5 * eps[:, 4])))
 
 
@@ -324,3 +323,7 @@ class StrainProbe:
     def strain(self, e: np.ndarray) -> np.ndarray:
         """Voigt Green-Lagrange strain ``[xx, yy, zz, 2xy, 2xz, 2yz]`` of ANCF state ``e``."""
         return probe_strain(e, self._element_dofs, self._g)
+
+    def strains(self, E: np.ndarray) -> np.ndarray:
+        """:meth:`strain` of every row of ``E`` (k, n_e) in one compiled call, (k, 6)."""
+        return probe_strains(E, self._element_dofs, self._g)
