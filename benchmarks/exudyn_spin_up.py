@@ -18,11 +18,13 @@ import json
 import platform
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.kernels import write_json, write_page  # noqa: E402
 from benchmarks.peer_scenes import exudyn, exudyn_settings, on_grid  # noqa: E402
 
 L = 10.0
@@ -136,6 +138,7 @@ def chart(data: dict, ours: list, path: str) -> None:
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
@@ -157,18 +160,10 @@ def main(argv=None) -> int:
             print(f"Exudyn {n} elements: {runs[-1]['wall_time_s']:.1f} s", file=sys.stderr, flush=True)
         data = {"exudyn": runs, "exudyn_version": exudyn().__version__, "python": platform.python_version(),
                 "ours_code": mb.get("code_version", "?")}
-        if args.json:
-            with open(args.json, "w") as fh:
-                json.dump(data, fh)
-    page = render(data, mb["spin_up"])
+        write_json(args.json, data)
+    write_page(args.page, render(data, mb["spin_up"]))
     if args.page:
-        from pathlib import Path
-        with open(args.page, "w") as fh:
-            fh.write(page)
         chart(data, mb["spin_up"], str(Path(args.page).parent / "img" / "spin_up_exudyn.png"))
-        print(f"wrote {args.page}")
-    else:
-        print(page)
     return 0
 
 

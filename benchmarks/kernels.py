@@ -186,6 +186,16 @@ def write_json(path, payload: dict) -> None:
     print(f"\nwrote {path}")
 
 
+def write_page(path, page: str) -> None:
+    """Write a generated markdown ``page`` to ``path``, or print it where no path is given."""
+    if not path:
+        print(page)
+        return
+    with open(path, "w") as f:
+        f.write(page)
+    print(f"wrote {path}")
+
+
 def warm_up_jit() -> None:
     """Compile (or load from numba's cache) the force and tangent kernels once."""
     from skfem_crbf.scenes.paper import cantilever_model

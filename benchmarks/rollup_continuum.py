@@ -23,6 +23,8 @@ from datetime import date
 
 import numpy as np
 
+from benchmarks.kernels import write_json, write_page
+
 ELEMENTS = ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")
 MESHES = (16, 32, 64, 128)
 H_VALUES, F_VALUES = (1.0, 0.1, 0.01), (0.05, 0.25, 1.0)
@@ -134,16 +136,9 @@ def main(argv=None) -> int:
     p.add_argument("--from-json", help="render from an earlier --json file instead of running")
     args = p.parse_args(argv)
     data = json.load(open(args.from_json)) if args.from_json else collect()
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(data, fh)
-    page = render(data)
-    if args.page:
-        with open(args.page, "w") as fh:
-            fh.write(page)
-        print(f"wrote {args.page}")
-    else:
-        print(page)
+    if not args.from_json:
+        write_json(args.json, data)
+    write_page(args.page, render(data))
     return 0
 
 
