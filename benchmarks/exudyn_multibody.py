@@ -15,6 +15,8 @@ Ours come from the multibody sweep's JSON::
     pip install -e .[bench]                                   # Exudyn
     python -m benchmarks.multibody_sweep --json MB.json       # ours (every element, docs/multibody_results.md)
     python -m benchmarks.exudyn_multibody MB.json --json F --page docs/multibody_exudyn.md
+
+(``--exudyn-from F`` reruns only ours, with Exudyn's runs of an earlier ``--json F``.)
 """
 from __future__ import annotations
 
@@ -216,11 +218,11 @@ def _spaghetti(data: dict, mb: dict) -> list:
     own16 = dist(next(r for r in runs if r["elements"] == 16), finest)
     out += ["", f"Exudyn's own 16-element run ends {own16:.1e} m from its finest. At {top} elements ours end "
             + ", ".join(f"{k.upper()} {v:.1e} m" for k, v in sorted(at_top.items(), key=lambda kv: kv[1]))
-            + " from it. The elements whose sections deform (ANCF24, LINBEAM18) agree with the rigid-section "
-            "beam of Exudyn best; the CRBF elements, whose sections are rigid too, converge to ends about 0.02 m "
-            "away (their 32- and 64-element runs agree to 1e-3 m). With the ends moving about 0.2 m per 1 % of "
-            "rho I, that is the effect of 0.1 % of the rotary inertia, which this page does not explain: a "
-            "finding, not a tolerance.", ""]
+            + " from it. With the ends moving about 0.2 m per 1 % of rho I (examples/flying_spaghetti.py), these "
+            "distances are those of a few hundredths of a per cent in the section data. This comparison found the "
+            "CRBF elements' axial stiffness: while the section mapping gave them a Poisson ratio, their rigid "
+            "sections met 1.75 EA and their ends lay farther from Exudyn's than the deformable-section elements' "
+            "([theory](theory.md#beams-given-by-section-properties-forcessectionpy-modelsection_modelpy)).", ""]
     return out
 
 
@@ -248,11 +250,17 @@ def main(argv=None) -> int:
     ap.add_argument("multibody", help="JSON of benchmarks.multibody_sweep (our runs)")
     ap.add_argument("--json", help="keep Exudyn's runs here")
     ap.add_argument("--from-json", help="render from an earlier --json file instead of running Exudyn")
+    ap.add_argument("--exudyn-from", help="take Exudyn's runs from an earlier --json file (they do not depend on "
+                                          "our code) and run only ours")
     ap.add_argument("--page", help="write the markdown page here (and its chart in docs/img)")
     args = ap.parse_args(argv)
     mb = json.load(open(args.multibody))
     if args.from_json:
         data = json.load(open(args.from_json))
+    elif args.exudyn_from:
+        data = json.load(open(args.exudyn_from))
+        data.update(ours_code=mb.get("code_version", "?"), ours_spaghetti=ours_spaghetti())
+        write_json(args.json, data)
     else:
         data = {"spin_up": [], "spaghetti": [], "exudyn_version": exudyn().__version__,
                 "python": platform.python_version(), "ours_code": mb.get("code_version", "?")}

@@ -14,8 +14,10 @@ numerical damping) over 0-15 s.  Writes DIR/history.csv with
 off and the momenta against the impulses of the load.
 
 The section (``SECTION``, mapped by ``continuum_section``): a square of
-side sqrt(12 EI / EA) = 0.775 m with E = 1.67e4, nu = -0.583 and k = 5/6 on
-the ECM, which gives EA, GA, EIy = EIz and rho A exactly; the rotary
+side sqrt(12 EI / EA) = 0.775 m with E = 1.67e4, nu = 0 and k = 2 GA / EA = 2
+on the ECM, which gives EA, GA, EIy = EIz and rho A exactly for every element
+(a Poisson ratio would stiffen the rigid CRBF sections axially, 1.75 EA with
+the nu = -0.58 that k = 5/6 implies); the rotary
 inertias rho Iy = rho Iz = 10 (200 times the homogeneous square's 0.05)
 are set by the section mass rule.  GJ = 500 is given but not matched (the
 linear section field twists with k G (Iy + Iz) = 1000); torsion and the

@@ -11,8 +11,9 @@ and ``w (t - T/2)`` after (``SpinUp``).  Writes DIR/history.csv with
 0.01 s, and prints its extremes.
 
 The continuum section (``continuum_section``) is a square 0.0775 m with E =
-4.67 GPa, nu = 0.167 and k = 5/6 on the ECM, which gives EA, GA, EI and rho A,
-rho I exactly; its torsion is 0.71 GJ (irrelevant in this planar motion).
+4.67 GPa, nu = 0 and k = 2 GA / EA = 0.714 on the ECM, which gives EA, GA, EI
+and rho A, rho I exactly for every element (no Poisson ratio, so that the
+rigid CRBF sections meet EA too); its torsion is 0.71 GJ (irrelevant in this planar motion).
 CRBF elements use Euler angles: the rotation about the hub axis is their
 last angle, which grows without a singularity (a rotation vector would meet
 its own at 2 pi, long before the 90 rad this run turns).

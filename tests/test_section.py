@@ -64,10 +64,13 @@ def test_element_stiffnesses_are_the_section_values(name, model):
         g = 1e-6 / L
         U = m.strain_energy(_state(m, fields))
         assert U == pytest.approx(0.5 * expected[mode] * g**2 * L, rel=1e-7), mode
-    # only the soft shear on the GCM misses GA (nu limited to NU_MAX; the ECM lowers k instead)
+    # only the soft shear on the GCM misses GA (nu limited to NU_MAX); the ECM has no Poisson ratio and
+    # takes k = 2 GA / EA
     assert ("GA" in cs.mismatches) == (name == "soft_shear" and model == "gcm")
-    if name == "soft_shear":
-        assert cs.material.nu == 0.45 and (model == "gcm" or cs.k < 5 / 6)
+    if model == "ecm":
+        assert cs.material.nu == 0.0 and cs.k == pytest.approx(2 * s.GA / s.EA, rel=1e-14)
+    elif name == "soft_shear":
+        assert cs.material.nu == 0.45
 
 
 @pytest.mark.parametrize("model", ["ecm", "gcm"])
@@ -225,3 +228,36 @@ def test_dynamics_uses_the_section_mass_rule():
     sec = BeamSection(EA=1e4, GA=1e4, EIy=500.0, EIz=500.0, GJ=500.0, rhoA=1.0, rhoIy=10.0, rhoIz=10.0)
     m = beam_model_from_section(sec, 10.0, 4)
     np.testing.assert_allclose(BeamSystem(m).M_el, m.element_mass(), rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("element", ["ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"])
+@pytest.mark.parametrize("name", ["spaghetti", "spin_up"])
+def test_every_element_pulls_with_the_section_ea(element, name):
+    # a pull P (strain 1e-8) of a bar held against rigid motion only: F L / EA for every element on the ECM
+    # mapping, the rigid-section CRBF elements too (with the old mapping, nu = k EA / (2 GA) - 1, their sections
+    # could not contract and met (1 - nu) / ((1 + nu)(1 - 2 nu)) EA: 1.75 EA on the spaghetti, 1.07 on the spin-up)
+    s = SECTIONS[name]
+    L = 10.0
+    rot = {"rotation": "euler_xyz"} if element.startswith("crbf") else {}
+    integration = "selective" if element in ("linbeam18", "crbf12") else "full"
+    m = beam_model_from_section(s, L, 8, element, "ecm", integration=integration, **rot)
+    tip = m.beam.nnodes - 1
+    names = m.layout.names(0)
+    held = {"r^1", "r^2", "r^3"} | {n for n in names if n.startswith("theta")}
+    supports = m.dofs(0, sorted({n.split("^")[0] for n in held}))
+    P = 1e-8 * s.EA
+    u = m.node_position(solve_static(m, point_load(m, tip, (P, 0, 0)), supports).e, tip)[0] - L
+    assert u == pytest.approx(P * L / s.EA, rel=1e-6)
+
+
+def test_rigid_sections_with_a_poisson_ratio_warn():
+    # the GCM needs nu for GA, and an explicit ECM k implies one: a CRBF beam then warns, ANCF24 does not
+    with pytest.warns(RuntimeWarning, match=r"rigid sections of crbf18 meet 1\.754 EA"):
+        beam_model_from_section(SPAGHETTI, 10.0, 4, "crbf18", "ecm", k=5 / 6, rotation="euler_xyz")
+    with pytest.warns(RuntimeWarning, match="the GCM needs that nu for GA"):
+        beam_model_from_section(SPIN_UP, 10.0, 4, "crbf12", "gcm", integration="selective")
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        beam_model_from_section(SPAGHETTI, 10.0, 4, "ancf24", "ecm", k=5 / 6)
+        beam_model_from_section(SPAGHETTI, 10.0, 4, "crbf18", "ecm", rotation="euler_xyz")

@@ -139,21 +139,32 @@ def gcm_bending_factor(nu: float) -> float:
 
 
 def continuum_section(section: BeamSection, model: str = "ecm",
-                      k: float = ECM_SHEAR_FACTOR) -> ContinuumSection:
+                      k: float | None = None) -> ContinuumSection:
     """Rectangular section and material whose element stiffnesses are those of ``section``.
 
     ECM (``D0 = diag(E, E, E, k G, k G, G)``): ``EA = E W H``,
     ``EIy = E W H^3 / 12``, ``EIz = E H W^3 / 12``, ``GA = k G W H``, so
 
         H = sqrt(12 EIy / EA),  W = sqrt(12 EIz / EA),  E = EA / (W H),
-        nu = E / (2 G) - 1 = k EA / (2 GA) - 1.
 
-    GCM (full D, no shear factor): the same with ``k = 1`` and the bending
+    and, by default (``k=None``), ``nu = 0`` with ``k = 2 GA / EA``: without a
+    Poisson ratio the transverse normal strains do not couple to the axial
+    one, so sections that cannot contract (the rigid sections of the CRBF
+    elements and nodes) meet E too.  With a Poisson ratio they would meet
+    ``lambda + 2 G``, :func:`gcm_bending_factor` times E, in the axial
+    direction: 1.75 EA for the flying spaghetti's ``GA = EA``.  A given
+    ``k`` instead keeps that factor and takes ``nu = k EA / (2 GA) - 1``
+    (right for the elements whose sections deform, ANCF24 and LINBEAM18).
+
+    GCM (full D, no shear factor): ``nu = EA / (2 GA) - 1`` and the bending
     stiffnesses divided by :func:`gcm_bending_factor` of that nu before the
-    square roots.  ``nu > -1`` always holds; where ``nu > NU_MAX`` (a shear
-    stiffness below about ``k EA / 2.9``) nu is set to NU_MAX and the ECM
-    takes the factor ``k = GA / (G W H)`` instead (GA still exact), while
-    the GCM's GA is reported in ``mismatches``.  ``rho = rhoA / (W H)``.
+    square roots (the linear section field's Poisson locking); rigid
+    sections then meet that factor in the axial direction as well
+    (``beam_model_from_section`` warns).  ``nu > -1`` always holds; where
+    ``nu > NU_MAX`` (a shear stiffness below about ``k EA / 2.9``) nu is set
+    to NU_MAX and the ECM takes the factor ``k = GA / (G W H)`` instead (GA
+    still exact), while the GCM's GA is reported in ``mismatches``.
+    ``rho = rhoA / (W H)``.
 
     Parameters
     ----------
@@ -162,15 +173,19 @@ def continuum_section(section: BeamSection, model: str = "ecm",
     model
         ``'ecm'`` (default) or ``'gcm'``.
     k
-        ECM shear correction factor to keep if the Poisson ratio allows
-        (default 5/6, the paper's); ignored by the GCM.
+        ECM shear correction factor to keep, with the Poisson ratio it
+        implies (None: ``nu = 0`` and ``k = 2 GA / EA``); ignored by the GCM.
     """
     if not isinstance(section, BeamSection):
         raise ValueError(f"section must be a BeamSection, got {type(section).__name__}")
     if model not in MODELS:
         raise ValueError(f"unknown elastic model {model!r}; choose from {', '.join(MODELS)}")
-    k = check_positive(k, "shear correction factor k", high=1e3) if model == "ecm" else 1.0
-    nu = k * section.EA / (2 * section.GA) - 1
+    if model == "ecm" and k is None:  # no Poisson ratio: k G A = GA with G = E / 2
+        k = 2 * section.GA / section.EA
+        nu = 0.0
+    else:
+        k = check_positive(k, "shear correction factor k", high=1e3) if model == "ecm" else 1.0
+        nu = k * section.EA / (2 * section.GA) - 1
     limited = nu > NU_MAX
     nu = min(nu, NU_MAX)
     f = gcm_bending_factor(nu) if model == "gcm" else 1.0

@@ -1,13 +1,16 @@
 """A straight beam model from section properties (:class:`~skfem_crbf.forces.section.BeamSection`)."""
 from __future__ import annotations
 
-from ..forces.section import BeamSection, continuum_section
+import warnings
+
+from ..elements.registry import element_spec
+from ..forces.section import BeamSection, continuum_section, gcm_bending_factor
 from ..kinematics.geometry import straight_beam
 from .beam import BeamModel
 
 
 def beam_model_from_section(section: BeamSection, length: float, n_elements: int,
-                            element: str = "ancf24", model: str = "ecm", k: float = 5 / 6,
+                            element: str = "ancf24", model: str = "ecm", k: float | None = None,
                             origin=(0.0, 0.0, 0.0), direction=(1.0, 0.0, 0.0),
                             normal=(0.0, 1.0, 0.0), nodes=None, **model_options) -> BeamModel:
     """A straight :class:`BeamModel` whose stiffness and mass are those of ``section``.
@@ -27,7 +30,8 @@ def beam_model_from_section(section: BeamSection, length: float, n_elements: int
     element, model
         Element name and elastic model (``'ecm'`` default, or ``'gcm'``).
     k
-        ECM shear correction factor (see ``continuum_section``); the model
+        ECM shear correction factor (see ``continuum_section``; None: no
+        Poisson ratio, ``k = 2 GA / EA``, right for every element); the model
         gets ``k2 = k3 = k``.
     model_options
         Further :class:`BeamModel` options (``rotation``, ``integration``,
@@ -39,6 +43,13 @@ def beam_model_from_section(section: BeamSection, length: float, n_elements: int
         raise ValueError(f"beam_model_from_section sets {', '.join(taken)} from the section; "
                          "give the shear factor as k and the rotary inertia in the BeamSection")
     cs = continuum_section(section, model, k)
+    f = gcm_bending_factor(cs.material.nu)
+    if element_spec(element).has_rotation and abs(f - 1.0) > 1e-6:
+        # a rigid section cannot contract: its axial stiffness is f E A, not the section's EA
+        warnings.warn(f"beam_model_from_section: the rigid sections of {element} meet {f:.4g} EA in the axial "
+                      f"direction with nu = {cs.material.nu:.4g}" + (" (the GCM needs that nu for GA)"
+                                                                     if model == "gcm" else "")
+                      + "; use the ECM with k=None (nu = 0) for the section's EA", RuntimeWarning, stacklevel=2)
     beam = straight_beam(length, n_elements, cs.width, cs.height, origin=origin, direction=direction,
                          normal=normal, nodes=nodes)
     # always the section's values: the GCM's section differs from the homogeneous one the BeamSection means
