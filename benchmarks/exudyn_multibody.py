@@ -216,13 +216,19 @@ def _spaghetti(data: dict, mb: dict) -> list:
     top = max(r["elements"] for r in ours)
     at_top = {r["element"]: dist(r, finest) for r in ours if r["elements"] == top and r["h"] == 0.01}
     own16 = dist(next(r for r in runs if r["elements"] == 16), finest)
+    tops = {r["element"]: r for r in ours if r["elements"] == top and r["h"] == 0.01}
+    gap = dist(tops["ancf24"], tops["crbf18"])
     out += ["", f"Exudyn's own 16-element run ends {own16:.1e} m from its finest. At {top} elements ours end "
             + ", ".join(f"{k.upper()} {v:.1e} m" for k, v in sorted(at_top.items(), key=lambda kv: kv[1]))
             + " from it. With the ends moving about 0.2 m per 1 % of rho I (examples/flying_spaghetti.py), these "
-            "distances are those of a few hundredths of a per cent in the section data. This comparison found the "
-            "CRBF elements' axial stiffness: while the section mapping gave them a Poisson ratio, their rigid "
-            "sections met 1.75 EA and their ends lay farther from Exudyn's than the deformable-section elements' "
-            "([theory](theory.md#beams-given-by-section-properties-forcessectionpy-modelsection_modelpy)).", ""]
+            "distances are those of about a tenth of a per cent in the section data. The deformable-section "
+            f"elements (ANCF24, LINBEAM18) and the rigid-section ones (CRBF) converge to ends {gap:.1e} m apart "
+            f"(ANCF24 against CRBF18 at {top}), "
+            "and the CRBF elements lie farther from Exudyn's rigid-section beam, which this page does not explain: "
+            "a finding, not a tolerance. Looking for it found the CRBF elements' axial stiffness: while the "
+            "section mapping gave them a Poisson ratio, their rigid sections met 1.75 EA "
+            "([theory](theory.md#beams-given-by-section-properties-forcessectionpy-modelsection_modelpy)); the "
+            "corrected mapping (nu = 0) gives every element the section's EA, but it did not close this gap.", ""]
     return out
 
 
