@@ -143,9 +143,10 @@ def ours_spaghetti(meshes=(32, 64)) -> list:
 
 
 def nrmse(a, b) -> float:
-    """RMS difference over the RMS of ``b`` (the multibody page's measure), over the common samples."""
-    n = min(len(a), len(b))
-    a, b = np.asarray(a[:n]), np.asarray(b[:n])
+    """RMS difference over the RMS of ``b`` (the multibody page's measure); inf for a run that stopped early."""
+    if len(a) != len(b):
+        return float("inf")
+    a, b = np.asarray(a), np.asarray(b)
     return float(np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean(b ** 2)))
 
 

@@ -261,3 +261,13 @@ def test_rigid_sections_with_a_poisson_ratio_warn():
         warnings.simplefilter("error")
         beam_model_from_section(SPAGHETTI, 10.0, 4, "ancf24", "ecm", k=5 / 6)
         beam_model_from_section(SPAGHETTI, 10.0, 4, "crbf18", "ecm", rotation="euler_xyz")
+
+
+def test_a_scene_gives_rigid_sections_the_same_warning(tmp_path):
+    from skfem_crbf.scenes.scene_file import load_scene
+    scene = {"beam": {"element": "crbf12", "integration": "selective", "elastic_model": "gcm",
+                      "length": 10.0, "elements": 4,
+                      "section": {"EA": 2.8e7, "GA": 1e7, "EIy": 1.4e4, "EIz": 1.4e4, "GJ": 1.4e4, "rhoA": 1.2}},
+             "supports": [{"node": 0, "type": "clamp"}], "simulation": {"t_end": 0.01}}
+    with pytest.warns(RuntimeWarning, match=r"scene.beam.section: the rigid sections of crbf12 meet \d\.\d+ EA"):
+        load_scene(scene)

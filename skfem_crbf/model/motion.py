@@ -111,7 +111,9 @@ class RigidRotation:
         coordinate ``pick`` is its flat position in the turned rows (vectors: r, r_x), or -1 with the
         value ``lin angle + const`` (rotation parameters; ``alpha``, which a rigid motion keeps).
         None where a node does not qualify (its reference parameters are not zero, or no line of
-        parameters gives the rotation): :meth:`state` then inverts the map.
+        parameters gives the rotation): :meth:`state` then inverts the map.  The line goes on past a
+        parametrisation's singularity (a rotation vector's full turn): the driven node's map is never
+        inverted and it is not watched, while its free neighbours are (``check_state``).
         """
         layout = model.layout
         ne, entry = layout.ne, {}

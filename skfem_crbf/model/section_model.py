@@ -43,16 +43,24 @@ def beam_model_from_section(section: BeamSection, length: float, n_elements: int
         raise ValueError(f"beam_model_from_section sets {', '.join(taken)} from the section; "
                          "give the shear factor as k and the rotary inertia in the BeamSection")
     cs = continuum_section(section, model, k)
-    f = gcm_bending_factor(cs.material.nu)
-    if element_spec(element).has_rotation and abs(f - 1.0) > 1e-6:
-        # a rigid section cannot contract: its axial stiffness is f E A, not the section's EA
-        warnings.warn(f"beam_model_from_section: the rigid sections of {element} meet {f:.4g} EA in the axial "
-                      f"direction with nu = {cs.material.nu:.4g}" + (" (the GCM needs that nu for GA)"
-                                                                     if model == "gcm" else "")
-                      + "; use the ECM with k=None (nu = 0) for the section's EA", RuntimeWarning, stacklevel=2)
+    check_rigid_sections(element, cs.material, model, "beam_model_from_section", stacklevel=3)
     beam = straight_beam(length, n_elements, cs.width, cs.height, origin=origin, direction=direction,
                          normal=normal, nodes=nodes)
     # always the section's values: the GCM's section differs from the homogeneous one the BeamSection means
     rotary = cs.rotary_inertia if section.rhoA > 0 else None
     return BeamModel(beam, element, cs.material, model, k2=cs.k, k3=cs.k, rotary_inertia=rotary,
                      **model_options)
+
+
+def check_rigid_sections(element: str, material, model: str, who: str, stacklevel: int = 2) -> None:
+    """Warn where a section-property beam gives rigid sections (CRBF elements) a Poisson ratio.
+
+    A section that cannot contract meets ``(1 - nu) / ((1 + nu)(1 - 2 nu))`` times E in the axial
+    direction, not the section's EA (:func:`~skfem_crbf.forces.section.continuum_section`).
+    """
+    f = gcm_bending_factor(material.nu)
+    if element_spec(element).has_rotation and abs(f - 1.0) > 1e-6:
+        warnings.warn(f"{who}: the rigid sections of {element} meet {f:.4g} EA in the axial direction with "
+                      f"nu = {material.nu:.4g}" + (" (the GCM needs that nu for GA)" if model == "gcm" else "")
+                      + "; use the ECM with k=None (nu = 0) for the section's EA", RuntimeWarning,
+                      stacklevel=stacklevel + 1)

@@ -20,6 +20,7 @@ from ..elements.registry import ELEMENTS
 from ..forces.integration import INTEGRATIONS
 from ..forces.material import MODELS, Material
 from ..forces.section import BeamSection, continuum_section
+from ..model.section_model import check_rigid_sections
 from ..kinematics.geometry import join_beams, straight_beam
 from ..kinematics.joints import JOINT_KINDS, Joint
 from ..kinematics.rotations import ROTATIONS
@@ -91,6 +92,8 @@ def build_model(data: dict) -> BeamModel:
             raise SceneError("scene.members: give two or more members (or one beam in scene.beam)")
         beam = join_beams(*parts)
     element = choice(get(d, "element", "scene.beam", "ancf24"), "scene.beam.element", ELEMENTS)
+    if "section" in d:
+        check_rigid_sections(element, material, options["model"], "scene.beam.section")
     rotation = get(d, "rotation", "scene.beam", None)
     if rotation is not None:
         if not ELEMENTS[element].has_rotation:

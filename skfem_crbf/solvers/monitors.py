@@ -26,12 +26,16 @@ def check_state(system, q: np.ndarray, t: float) -> None:
     worst = system.rotation_singularity(q)
     if worst is not None:
         node, measure, threshold, name = worst
+        if name == "rotation_vector":  # singular at a full turn from each node's reference section
+            remedy = ("an ANCF element, or Euler angles where the rotation stays about one of their axes "
+                      "(rotation='euler_xyz'; a node turned by a full turn from its reference section)")
+        else:
+            remedy = ("rotation='rotation_vector' (CLI: --rotation rotation_vector) or an ANCF element "
+                      "(the angles are measured from each node's reference section, so this is a rotation "
+                      "of about 90 degrees from the start)")
         raise RotationSingularityError(
             f"node {node}: the {name} rotation parameters are close to their singularity at "
-            f"t = {t:.6g} s (measure {measure:.3g} < {threshold}); rerun with "
-            "rotation='rotation_vector' (CLI: --rotation rotation_vector) or an ANCF element "
-            "(the angles are measured from each node's reference section, so this is a rotation "
-            "of about 90 degrees from the start)")
+            f"t = {t:.6g} s (measure {measure:.3g} < {threshold}); rerun with {remedy}")
 
 
 class ElementRotationMonitor:

@@ -124,6 +124,11 @@ def kept_translation(abT, kl, ku, translation, MU, Ginv) -> None:
         for m in range(3):
             for k in range(translation.shape[0]):
                 G[i, m] += MU[i, translation[k, m]]
+    det = (G[0, 0] * (G[1, 1] * G[2, 2] - G[1, 2] * G[2, 1]) - G[0, 1] * (G[1, 0] * G[2, 2] - G[1, 2] * G[2, 0])
+           + G[0, 2] * (G[1, 0] * G[2, 1] - G[1, 1] * G[2, 0]))
+    if not abs(det) > 1e-300 * max(1.0, np.abs(G).max()) ** 3:
+        Ginv[:, :] = 0.0  # no translational correction (a pathological load stiffness): the turned solve alone
+        return
     Ginv[:, :] = np.linalg.inv(G)
 
 
