@@ -252,8 +252,9 @@ def test_every_element_pulls_with_the_section_ea(element, name):
 
 def test_rigid_sections_with_a_poisson_ratio_warn():
     # the GCM needs nu for GA, and an explicit ECM k implies one: a CRBF beam then warns, ANCF24 does not
-    with pytest.warns(RuntimeWarning, match=r"rigid sections of crbf18 meet 1\.754 EA"):
+    with pytest.warns(RuntimeWarning, match=r"rigid sections of crbf18 meet 1\.754 EA") as caught:
         beam_model_from_section(SPAGHETTI, 10.0, 4, "crbf18", "ecm", k=5 / 6, rotation="euler_xyz")
+    assert caught[0].filename == __file__  # the warning names the caller
     with pytest.warns(RuntimeWarning, match="the GCM needs that nu for GA"):
         beam_model_from_section(SPIN_UP, 10.0, 4, "crbf12", "gcm", integration="selective")
     import warnings

@@ -43,7 +43,7 @@ def beam_model_from_section(section: BeamSection, length: float, n_elements: int
         raise ValueError(f"beam_model_from_section sets {', '.join(taken)} from the section; "
                          "give the shear factor as k and the rotary inertia in the BeamSection")
     cs = continuum_section(section, model, k)
-    check_rigid_sections(element, cs.material, model, "beam_model_from_section", stacklevel=3)
+    check_rigid_sections(element, cs.material, model, "beam_model_from_section")  # names our caller
     beam = straight_beam(length, n_elements, cs.width, cs.height, origin=origin, direction=direction,
                          normal=normal, nodes=nodes)
     # always the section's values: the GCM's section differs from the homogeneous one the BeamSection means
@@ -57,6 +57,7 @@ def check_rigid_sections(element: str, material, model: str, who: str, stackleve
 
     A section that cannot contract meets ``(1 - nu) / ((1 + nu)(1 - 2 nu))`` times E in the axial
     direction, not the section's EA (:func:`~skfem_crbf.forces.section.continuum_section`).
+    ``stacklevel`` as :func:`warnings.warn`'s, counted from the caller: 2 names the caller's caller.
     """
     f = gcm_bending_factor(material.nu)
     if element_spec(element).has_rotation and abs(f - 1.0) > 1e-6:
