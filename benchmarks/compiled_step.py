@@ -22,22 +22,11 @@ factorised one or three steps before, plain and turned.
 """
 from __future__ import annotations
 
-import importlib.util
 import time
-from pathlib import Path
 
 import numpy as np
 
-from benchmarks.kernels import common_arguments, emit, number_table, write_json
-
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-
-
-def _example(name: str):
-    spec = importlib.util.spec_from_file_location(f"{name}_example", EXAMPLES / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+from benchmarks.kernels import common_arguments, emit, example, number_table, write_json
 
 
 def pendulum_case(element: str, n: int, h: float, t_end: float = 2.0, preset: str = "thin"):
@@ -50,7 +39,7 @@ def pendulum_case(element: str, n: int, h: float, t_end: float = 2.0, preset: st
 
 
 def spin_up_case(element: str, t_end: float):
-    su = _example("spin_up")
+    su = example("spin_up")
     integration = "selective" if element in ("linbeam18", "crbf12") else "full"
 
     def run(compiled: bool, **options):
@@ -59,7 +48,7 @@ def spin_up_case(element: str, t_end: float):
 
 
 def spaghetti_case(element: str):
-    fs = _example("flying_spaghetti")
+    fs = example("flying_spaghetti")
 
     def run(compiled: bool, **options):
         return fs.flying_spaghetti(element, 16, 0.01, t_end=15.0, compiled=compiled, **options)[1]
@@ -67,7 +56,7 @@ def spaghetti_case(element: str):
 
 
 def double_pendulum_case():
-    dp = _example("double_pendulum")
+    dp = example("double_pendulum")
 
     def run(compiled: bool):
         return dp.double_pendulum("ancf24", 8, 2e-3, 2.0, compiled=compiled)[1]

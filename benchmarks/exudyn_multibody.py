@@ -31,7 +31,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.kernels import write_json, write_page  # noqa: E402
+from benchmarks.kernels import example, write_json, write_page  # noqa: E402
 from benchmarks.peer_scenes import exudyn, exudyn_settings, on_grid  # noqa: E402
 
 L = 10.0
@@ -126,11 +126,7 @@ def exudyn_spaghetti(n: int, h: float, t_end: float = 15.0) -> dict:
 
 def ours_spaghetti(meshes=(32, 64)) -> list:
     """Our flying spaghetti on finer meshes than the sweep's (h = 10 ms): A and B at 15 s."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("flying_spaghetti", Path(__file__).resolve().parents[1]
-                                                  / "examples" / "flying_spaghetti.py")
-    fs = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(fs)
+    fs = example("flying_spaghetti")
     out = []
     for el in ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12"):
         integration = "selective" if el in ("linbeam18", "crbf12") else "full"
@@ -210,7 +206,8 @@ def _spaghetti(data: dict, mb: dict) -> list:
     for r in runs:
         out.append(f"| Exudyn | GE2D | {r['elements']} | {1e3 * r['h']:g} | {r['steps']} | {pt(r['a_end'])} | "
                    f"{pt(r['b_end'])} | {dist(r, finest):.1e} |")
-    ours = sorted(mb["spaghetti"] + data.get("ours_spaghetti", []), key=lambda r: (r["element"], r["elements"], -r["h"]))
+    ours = sorted(mb["spaghetti"] + data.get("ours_spaghetti", []),
+                  key=lambda r: (r["element"], r["elements"], -r["h"]))
     for r in ours:
         out.append(f"| ours | {r['element'].upper()} | {r['elements']} | {1e3 * r['h']:g} | - | {pt(r['a_end'])} | "
                    f"{pt(r['b_end'])} | {dist(r, finest):.1e} |")

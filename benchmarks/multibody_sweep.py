@@ -21,7 +21,6 @@ load's impulses.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -29,19 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.kernels import example
 from skfem_crbf.studies.versioning import code_version
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 LINEAR = ("linbeam18", "crbf12")
 ELEMENTS = ("ancf24", "crbf18", "crbf14", "linbeam18", "crbf12")
-
-
-def example(name: str):
-    """The module ``examples/<name>.py`` (examples/ is no package)."""
-    spec = importlib.util.spec_from_file_location(f"example_{name}", EXAMPLES / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def spin_up_cases(quick: bool) -> list[dict]:

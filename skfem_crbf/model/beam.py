@@ -275,7 +275,8 @@ class BeamModel:
             # a subclass that changes strain_energy only is asked row by row
             return np.array([self.strain_energy(x) for x in e])
         U = gram.strain_energies(np.asarray(e, dtype=float)[:, self._gather], self.form)
-        return np.ascontiguousarray(U).sum(axis=1)  # numpy's pairwise sum of each contiguous row: strain_energy's sums, to the bit
+        # numpy's pairwise sum of each contiguous row: strain_energy's sums, to the bit
+        return np.ascontiguousarray(U).sum(axis=1)
 
     def element_mass(self) -> np.ndarray:
         """Element ANCF mass matrices (nel, 3 nsh, 3 nsh), with the ``rotary_inertia`` rule if set (cached)."""

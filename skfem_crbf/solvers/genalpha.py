@@ -230,7 +230,7 @@ class GeneralizedAlpha:
             try:
                 if self._rebuild:
                     r, ab = s.residual(q, v, qdd, t1, tangent=True, beta_p=bp, gamma_p=gp)
-                    if self._groups is not None and np.isfinite(ab).all():  # before dgbtrf overwrites ab
+                    if self._groups is not None:  # before dgbtrf overwrites ab (non-finite: BandedLU refuses it)
                         kept_translation(ab.T, s.assembler.kl, s.assembler.ku, *self._translation)
                     self._lu = BandedLU(ab, s.assembler.kl, s.assembler.ku)
                     self._lu_h, self._rebuild, fresh, prev, turning = h, False, True, None, False
