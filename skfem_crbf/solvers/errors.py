@@ -3,12 +3,20 @@ from __future__ import annotations
 
 
 class StaticSolveError(RuntimeError):
-    """Newton failed; ``p`` and ``load_factor`` are the last converged state."""
+    """Newton failed; ``p`` and ``load_factor`` are the last converged state.
 
-    def __init__(self, message, p=None, load_factor=0.0):
+    Where load stepping gave up, ``limit_point`` is the load factor at which
+    the tangent's smallest eigenvalue extrapolates to zero (None if it does
+    not fall there) and ``inverted`` the elements of the last trial state
+    rejected for det F <= 0 (None if none was).
+    """
+
+    def __init__(self, message, p=None, load_factor=0.0, limit_point=None, inverted=None):
         super().__init__(message)
         self.p = p
         self.load_factor = load_factor
+        self.limit_point = limit_point
+        self.inverted = inverted
 
 
 class StepFailure(RuntimeError):

@@ -121,3 +121,39 @@ def describe_mode(model, free: np.ndarray, mode: np.ndarray) -> dict:
         else f"flexural, {axis}" if not axis.startswith("axial") else axis
     return {"translation_share": dict(zip(("axial", "d2", "d3"), np.round(share, 4).tolist())),
             "twist_share": round(float(twist_share), 4), "label": label}
+
+
+def smallest_eigenvalue(K) -> float:
+    """The smallest modulus of the eigenvalues of a square (sparse or dense) matrix.
+
+    The tangent of a nonconservative load (a dead moment in 3D) is not
+    symmetric, so the general eigenproblem is solved: densely up to 400
+    unknowns, by shift-invert about zero above.  A matrix that cannot be
+    factorised there is singular: 0.
+    """
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+    n = K.shape[0]
+    if n <= 400:
+        dense = K.toarray() if sp.issparse(K) else np.asarray(K, dtype=float)
+        return float(np.min(np.abs(np.linalg.eigvals(dense)), initial=np.inf))
+    try:
+        w = spla.eigs(sp.csc_matrix(K), k=1, sigma=0.0, which="LM", return_eigenvectors=False)
+    except (RuntimeError, spla.ArpackNoConvergence):
+        return 0.0
+    return float(np.abs(w[0]))
+
+
+def limit_point(states) -> float | None:
+    """The load factor at which the tangent's smallest eigenvalue extrapolates to zero, if it falls.
+
+    ``states``: ``(load factor, smallest eigenvalue modulus)`` at the last
+    two accepted increments.  At a limit point of the load (the most the
+    structure carries on its path) the tangent turns singular, so a falling
+    smallest eigenvalue extrapolated linearly in the load factor marks where
+    load stepping must stop; ``None`` where it does not fall.
+    """
+    (lam0, mu0), (lam1, mu1) = states
+    if not (mu1 < mu0 and lam1 > lam0):
+        return None
+    return lam1 + mu1 * (lam1 - lam0) / (mu0 - mu1)

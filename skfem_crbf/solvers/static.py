@@ -4,8 +4,12 @@ Solves ``B^T (f_int(f(p)) - lambda F_ext(f(p), t)) = 0`` on the free reduced
 coordinates for lambda going from 0 to 1, with loads that follow the load
 protocol of :mod:`skfem_crbf.forces.loads` (evaluated at a fixed time t).  An increment whose Newton
 iterations diverge or do not converge is halved (cut-back) and retried;
-after an easy increment the next one grows.  Failure raises
-:class:`StaticSolveError` carrying the last converged state.
+after an easy increment the next one grows.  A converged state that inverts
+an element (det F <= 0, :mod:`skfem_crbf.model.inversion`) is rejected like
+a diverged one.  Failure raises :class:`StaticSolveError` carrying the last
+converged state and the reason load stepping stopped: a limit point (the
+tangent's smallest eigenvalue falling to zero, ``.limit_point``), a singular
+tangent, or iterations that diverge at a regular one.
 """
 from __future__ import annotations
 
@@ -19,10 +23,11 @@ import scipy.sparse.linalg as spla
 from ..forces.loads import total_load
 from ..kinematics.checks import check_count, check_dofs, check_positive, check_real, check_vector
 from ..model.reduced import ReducedMap, split_node_local
+from ..model.inversion import inverted_elements
 from ..model.linalg import BandedLU
 from ..model.step_data import model_support
 from .errors import StaticSolveError
-from .stability import band_inertia, dense_inertia
+from .stability import band_inertia, dense_inertia, limit_point, smallest_eigenvalue
 
 
 @dataclass
@@ -141,8 +146,10 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
             return _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale, last)
 
     lam, dlam = 0.0, 1.0 / load_steps
+    before = (lam, p)  # the accepted state before the last: the failure diagnosis's second point
     iterations = cutbacks = 0
     history, negative = [], []
+    inverted = None  # (load factor, elements) of the last trial rejected as inverted
     while lam < 1.0 - 1e-14:
         dlam = min(dlam, 1.0 - lam)
         target = lam + dlam
@@ -154,7 +161,12 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         if ok and near is not None:
             # B loses rank there: B^T R = 0 no longer means equilibrium, so this is no answer
             raise StaticSolveError(_singular_message(near, target), p=p, load_factor=lam)
+        if ok and hasattr(model, "volume_rule"):
+            bad = inverted_elements(model, model.to_ancf(trial))
+            if bad.size:  # an equilibrium of the energy, not of a material: cut back as for divergence
+                ok, inverted = False, (target, bad)
         if ok:
+            before = (lam, p)
             p, lam = trial, target
             history.append(lam)
             negative.append(last["tangent"].inertia()[0])
@@ -164,11 +176,19 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
             cutbacks += 1
             dlam *= 0.5
             if dlam < min_increment:
-                why = "" if near is None else "; " + _singular_message(near, target)
+                star = None
+                if near is not None:
+                    why = _singular_message(near, target)
+                else:
+                    why, star = _limit_message(model, loads, t, free, [before, (lam, p)])
+                if inverted is not None:
+                    why += (f"; the last converged trial (load factor {inverted[0]:.6g}) inverts element(s) "
+                            f"{_listed(inverted[1])} (det F <= 0) and was rejected")
                 raise StaticSolveError(
                     f"Newton did not converge: load increment fell below {min_increment:g} at load "
-                    f"factor {lam:.6g} ({cutbacks} cut-backs){why}; the last converged state is kept in "
-                    "the exception (.p, .load_factor)", p=p, load_factor=lam)
+                    f"factor {lam:.6g} ({cutbacks} cut-backs); {why}; the last converged state is kept in "
+                    "the exception (.p, .load_factor)", p=p, load_factor=lam, limit_point=star,
+                    inverted=None if inverted is None else inverted[1])
     return StaticResult(p=p, e=model.to_ancf(p), newton_iterations=iterations,
                         load_steps=len(history), cutbacks=cutbacks,
                         wall_time_s=time.perf_counter() - t0, history=history,
@@ -191,6 +211,42 @@ def _singular_message(near, lam) -> str:
             "implies equilibrium; use rotation_frame='reference' (the default), rotation='rotation_vector' "
             "(CLI: --rotation rotation_vector) "
             "or an ANCF element")
+
+
+def _listed(items, most: int = 8) -> str:
+    shown = ", ".join(str(int(i)) for i in items[:most])
+    return shown + (f" and {len(items) - most} more" if len(items) > most else "")
+
+
+def _limit_message(model, loads, t, free, accepted) -> tuple[str, float | None]:
+    """Why load stepping stopped, judged from the tangent at the last two accepted states.
+
+    A limit point (the tangent turning singular as the load grows) cannot be
+    passed by load control, however small the increments: no equilibrium of
+    this path carries more load.  Load stepping cannot tell that from a
+    diverging iteration, so the smallest eigenvalue is measured at the two
+    states (a failure path only: two eigenvalue solves).
+    """
+    external = _external(model, loads, t)
+    mus, scale = [], 0.0
+    for lam, p in accepted:
+        F, K = external(p, lam)
+        Kf = model.reduced_residual(p, F, K)[1][free][:, free]
+        scale = max(scale, float(abs(Kf).max()))
+        mus.append((lam, smallest_eigenvalue(Kf)))
+    (lam0, mu0), (lam1, mu1) = mus
+    if mu1 <= 1e-10 * scale:
+        return (f"the tangent is singular at load factor {lam1:.6g} (smallest eigenvalue {mu1:.3g}, largest "
+                f"entry {scale:.3g}): the supports leave a mechanism, or the state is a bifurcation"), None
+    star = limit_point(mus)
+    if star is not None and star - lam1 <= 0.05 * lam1 + 1e-3:
+        return (f"the tangent's smallest eigenvalue falls from {mu0:.3g} (load factor {lam0:.6g}) to {mu1:.3g} "
+                f"(load factor {lam1:.6g}) and extrapolates to zero near load factor {star:.4g}: a limit point, "
+                "the largest load this model carries on its path (load stepping cannot pass it; a finer mesh "
+                "moves a discretisation's limit, a real one is the structure's strength)"), star
+    return (f"the tangent stays regular (smallest eigenvalue {mu1:.3g} at load factor {lam1:.6g}, "
+            f"{mu0:.3g} at {lam0:.6g}): the iterations diverge short of the next state; try more load_steps "
+            "or max_iter"), None
 
 
 def _external(model, loads, t):
