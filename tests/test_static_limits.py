@@ -69,3 +69,13 @@ def test_smallest_jacobian_is_the_volume_ratio(element):
     if "r_x" in names:
         e[:, ix] *= -1.0
     assert list(inverted_elements(m, e.ravel())) == [0, 1, 2]
+
+
+def test_rollup_no_longer_ends_on_an_inverted_equilibrium():
+    # CRBF18, 32 elements, h = 0.1, closed ring: before the screen Newton accepted a state with inverted
+    # elements on the way and ended 1.6e-2 L from the continuum's answer; now it converges to it
+    from skfem_crbf.scenes.locking import ROLLUP, rollup, rollup_continuum
+    r = rollup("crbf18", 32, 0.1, 1.0, integration="selective")
+    reference = rollup_continuum(0.1, 1.0, "rigid")
+    assert np.linalg.norm(r["tip"] - reference) / ROLLUP["length"] < 2e-4
+    assert inverted_elements(r["_model"], r["_result"].e).size == 0

@@ -88,8 +88,9 @@ def _static(solve, element: str, integration: str) -> dict:
     try:
         r = solve()
     except StaticSolveError as exc:
+        # a limit point of the discrete model below the full load is no solver failure: the page says so
         return {"completed": False, "message": str(exc), "wall_time_s": time.perf_counter() - t0,
-                "newton_iterations": None}
+                "newton_iterations": None, "load_factor": exc.load_factor, "limit_point": exc.limit_point}
     wall = time.perf_counter() - t0
     if wall < RETIME_BELOW:
         t0 = time.perf_counter()
