@@ -94,12 +94,12 @@ class Momentum:
 
 
 def spaghetti_system(element: str = "ancf24", elements: int = 8, profile: str = "hat",
-                     integration: str = "full") -> BeamSystem:
-    """The free beam with its two loads at A (node 0)."""
+                     integration: str = "full", section: BeamSection = SECTION) -> BeamSystem:
+    """The free beam with its two loads at A (node 0); ``section``: other section data than the paper's."""
     if profile not in PROFILES:
         raise ValueError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
     rotation = {"rotation": "euler_xyz"} if ELEMENTS[element].has_rotation else {}
-    m = beam_model_from_section(SECTION, L, elements, element, "ecm", origin=A, direction=(B - A) / L,
+    m = beam_model_from_section(section, L, elements, element, "ecm", origin=A, direction=(B - A) / L,
                                 normal=NORMAL, integration=integration, **rotation)
     p = PROFILES[profile]
     loads = [scaled(point_load(m, 0, FORCE), p), scaled(nodal_moment(m, 0, MOMENT), p)]
@@ -108,13 +108,14 @@ def spaghetti_system(element: str = "ancf24", elements: int = 8, profile: str = 
 
 def flying_spaghetti(element: str = "ancf24", elements: int = 8, h: float = 0.01, profile: str = "hat",
                      t_end: float = 15.0, integration: str = "full", rho_inf: float = 1.0,
-                     dt_out: float = 0.01, progress: bool = False, compiled: bool | None = None, **options):
+                     dt_out: float = 0.01, progress: bool = False, compiled: bool | None = None,
+                     section: BeamSection = SECTION, **options):
     """Run the flying spaghetti; returns ``(system, result)`` (a :class:`~skfem_crbf.solvers.dynamic.DynamicResult`).
 
     ``compiled``: the integrator's compiled step (None: where the scene allows it); ``options`` go to the
     integrator (for example ``turn_matrix=False``).
     """
-    system = spaghetti_system(element, elements, profile, integration)
+    system = spaghetti_system(element, elements, profile, integration, section)
     sensors = [NodePosition(0, "a"), NodePosition(elements, "b"), Energy(), Momentum()]
     result = simulate(system, t_end, dt_out, sensors=sensors, h=h, rho_inf=rho_inf, progress=progress,
                       rotation_warning=False, compiled=compiled, **options)

@@ -61,3 +61,20 @@ def test_bad_arguments():
         rollup_continuum(0.1, 0.25, "solid")
     with pytest.raises(ValueError, match="h > 0 and f > 0"):
         rollup_continuum(0.0, 0.25)
+
+
+def test_a_rigid_section_shortens_its_centreline_as_it_bends():
+    # Saint Venant-Kirchhoff with rigid plane sections and no axial force: the first-Piola force
+    # int lambda S dA = 0 with lambda = a - y kappa gives (a^2 - 1) / 2 = -(kappa h)^2 / 8 (square h x h);
+    # Reissner's linear law keeps the length (benchmarks/spaghetti_gap.py, docs/multibody_exudyn.md)
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from benchmarks.spaghetti_gap import _circle
+    h, f, n = 1.0, 0.25, 32
+    r = rollup("crbf18", n, h, f, integration="selective")
+    m, e = r["_model"], r["_result"].e
+    P = np.array([m.node_position(e, k)[:2] for k in range(n + 1)])
+    a = _circle(P)[1] / ROLLUP["length"]
+    kappa = 2 * np.pi * f / ROLLUP["length"]
+    assert 0.5 * (a * a - 1) == pytest.approx(-(kappa * h) ** 2 / 8, rel=0.02)
