@@ -8,12 +8,13 @@ O((kappa h)^2).  For a rigid section with no axial force, the zero first-Piola f
 measurements, both on the spaghetti's section (``examples/flying_spaghetti.py``):
 
 * statics: the beam clamped, an end moment M: the centreline strain and the curvature over M / EI of
-  ours (a circle fitted through the nodes) against that closed form and the Reissner circle;
+  ours (a circle fitted through the nodes) against that closed form (with the section's turn per
+  reference length, k = a / R) and the Reissner circle;
 * dynamics: EA multiplied by c = 1, 10, 100 in both codes (GA, EI, rho A, rho I kept), so that
   (kappa h)^2 ~ h^2 = 12 EI / EA falls as 1 / c: if the law is the cause, every distance between the
   codes falls as 1 / c too.
 
-Run by ``python -m benchmarks.exudyn_multibody MB.json --gap ...`` (about a minute); alone:
+Run by ``python -m benchmarks.exudyn_multibody MB.json --gap ...`` (about 1.5 min); alone:
 ``python -m benchmarks.spaghetti_gap`` prints the figures.
 """
 from __future__ import annotations
@@ -46,10 +47,12 @@ def statics(n: int = 64, moments=(40.0, 80.0)) -> list:
     from skfem_crbf import beam_model_from_section, nodal_moment
     from skfem_crbf.elements.registry import ELEMENTS as REGISTRY
     from skfem_crbf.forces.section import continuum_section
-    from skfem_crbf.scenes.locking import rollup_continuum
+    from skfem_crbf.scenes.locking import ROLLUP, rollup_continuum
     from skfem_crbf.solvers.static import solve_static
     fs = example("flying_spaghetti")
     sec, L = fs.SECTION, fs.L
+    if ROLLUP["length"] != L:  # rollup_continuum's tip is in the roll-up's units
+        raise ValueError(f"the roll-up reference has L = {ROLLUP['length']}, the spaghetti {L}")
     h = continuum_section(sec, "ecm").height
     out = []
     for M in moments:
@@ -66,8 +69,9 @@ def statics(n: int = 64, moments=(40.0, 80.0)) -> list:
             P = np.array([m.node_position(res.e, k)[:2] for k in range(n + 1)])
             R, s = _circle(P)
             a = s / L
+            k = a / R  # the section's turn per reference length, which the closed form takes
             out.append({"M": M, "element": el, "elements": n, "kappa": kappa, "h": h,
-                        "green_strain": 0.5 * (a * a - 1.0), "closed_form": -(kappa * h) ** 2 / 8,
+                        "green_strain": 0.5 * (a * a - 1.0), "closed_form": -(k * h) ** 2 / 8,
                         "curvature_ratio": sec.EIz / (R * M),
                         "tip_to_circle": float(np.linalg.norm(P[-1] - circle_tip)),
                         "continuum_to_circle": continuum[
@@ -109,14 +113,15 @@ def render(gap: dict) -> list:
     rows = ["### Why the ends differ: the constitutive law", "",
             "Every element of ours models a Saint Venant-Kirchhoff continuum; Exudyn's beam has Reissner's "
             "law, linear in its strains. They differ at O((kappa h)^2). With no axial force a rigid section "
-            "bends with a shorter centreline, (a^2 - 1) / 2 = -(kappa h)^2 / 8 for a square of side h "
+            "bends with a shorter centreline, (a^2 - 1) / 2 = -(k h)^2 / 8 for a square of side h, k the "
+            "section's turn per reference length "
             "(`benchmarks/spaghetti_gap.py` derives it), and its curvature is no longer M / EI, while the "
             "Reissner beam bends into the circle of radius EI / M at its length. The spaghetti's section "
             f"(h = {gap['statics'][0]['h']:.4f} m) clamped under an end moment; the last column is the plane-section "
             "continuum of the element's kind of section (`rollup_continuum`: rigid for CRBF, deforming for "
             "ANCF24):", "",
-            "| M (N m) | element | Green strain of the centreline | closed form (rigid section) | "
-            "curvature x EI / M | tip to the Reissner circle (m) | its continuum's tip to the circle (m) |",
+            "| M (N m) | element | Green strain of the centreline | closed form (rigid section, k = a / R) | "
+            "curvature 1 / R x EI / M | tip to the Reissner circle (m) | its continuum's tip to the circle (m) |",
             "|---|---|---|---|---|---|---|"]
     for r in gap["statics"]:
         rows.append(f"| {r['M']:g} | {r['element'].upper()} ({r['elements']} el.) | {r['green_strain']:.3e} | "
@@ -140,8 +145,11 @@ def render(gap: dict) -> list:
     fall = {el: first["ours"][el]["distance"] / last["ours"][el]["distance"] for el in ELEMENTS}
     rows += ["", f"From c = {first['scale']:g} to {last['scale']:g} the distances fall by "
              + ", ".join(f"{fall[el]:.0f}x ({el.upper()})" for el in ELEMENTS)
-             + f", against {last['scale'] / first['scale']:.0f}x for the law's terms; the moment load, the mass "
-             "and rotary-inertia mapping and the step do not depend on c, so they are not the cause. Why the "
+             + f", against {last['scale'] / first['scale']:.0f}x for the law's terms. The scaling alone would not "
+             "single the law out: other terms vanish with h as well (the section mass rule's factor and the "
+             "sections' own modes change with it, and any error in proportion to 1 / EA would fall alike). The "
+             "statics above does: each element meets the closed form and its own continuum, and the linear "
+             "law's answer is the circle. Why the "
              "element families differ from each other this script does not measure; the likely second source is "
              "that ANCF24's and LINBEAM18's sections stretch under the centrifugal load of the 200-fold rotary "
              "inertia, which adds to the beam's rotary inertia, slows its tumbling and so offsets part of the "

@@ -30,6 +30,7 @@ def test_limits_page_quotes_the_code():
     from skfem_crbf.solid.geometry import GRADING_RANGE
     from skfem_crbf.solvers.dynamic import STEP_LIMIT
     from skfem_crbf.solvers.monitors import ElementRotationMonitor
+    from skfem_crbf.solvers.static import LIMIT_REACH, LIMIT_REACH_ABS
     import inspect
     text = (README.parent / "docs" / "limits.md").read_text()
     limit_deg = inspect.signature(ElementRotationMonitor).parameters["limit_deg"].default
@@ -37,5 +38,6 @@ def test_limits_page_quotes_the_code():
                    f"`MAX_RULE_POINTS` = {MAX_RULE_POINTS}", f"`GRADING_RANGE` = ({GRADING_RANGE[0]:g}, "
                    f"{GRADING_RANGE[1]:g})", f"`singularity_threshold` = {EulerXYZ.singularity_threshold} of `EulerXYZ`",
                    f"`singularity_threshold` = {RotationVector.singularity_threshold} of `RotationVector`",
-                   f"`limit_deg` = {limit_deg} of `ElementRotationMonitor`"):
+                   f"`limit_deg` = {limit_deg} of `ElementRotationMonitor`",
+                   f"`LIMIT_REACH` = {LIMIT_REACH:g}", f"`LIMIT_REACH_ABS` = {LIMIT_REACH_ABS:g}"):
         assert quoted in text, quoted

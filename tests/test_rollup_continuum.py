@@ -65,8 +65,9 @@ def test_bad_arguments():
 
 def test_a_rigid_section_shortens_its_centreline_as_it_bends():
     # Saint Venant-Kirchhoff with rigid plane sections and no axial force: the first-Piola force
-    # int lambda S dA = 0 with lambda = a - y kappa gives (a^2 - 1) / 2 = -(kappa h)^2 / 8 (square h x h);
-    # Reissner's linear law keeps the length (benchmarks/spaghetti_gap.py, docs/multibody_exudyn.md)
+    # int lambda S dA = 0 with lambda = a - y k gives (a^2 - 1) / 2 = -(k h)^2 / 8 (square h x h; k the
+    # section's turn per reference length, a / R on the circle of radius R); Reissner's linear law keeps
+    # the length (benchmarks/spaghetti_gap.py, docs/multibody_exudyn.md)
     import sys
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -75,6 +76,6 @@ def test_a_rigid_section_shortens_its_centreline_as_it_bends():
     r = rollup("crbf18", n, h, f, integration="selective")
     m, e = r["_model"], r["_result"].e
     P = np.array([m.node_position(e, k)[:2] for k in range(n + 1)])
-    a = _circle(P)[1] / ROLLUP["length"]
-    kappa = 2 * np.pi * f / ROLLUP["length"]
-    assert 0.5 * (a * a - 1) == pytest.approx(-(kappa * h) ** 2 / 8, rel=0.02)
+    R, arc = _circle(P)
+    a = arc / ROLLUP["length"]
+    assert 0.5 * (a * a - 1) == pytest.approx(-(a / R * h) ** 2 / 8, rel=0.01)

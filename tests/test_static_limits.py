@@ -31,8 +31,10 @@ def test_compressed_bar_stops_at_the_materials_limit_load(element, model):
     assert err.load_factor <= exact + 1e-9
     assert abs(err.load_factor - exact) < 1e-3 * exact
     assert abs(err.limit_point - exact) < 2e-3 * exact
-    # before the screen, Newton converged at load factor 1 on a bar turned inside out (tip x = -1.19)
-    assert err.inverted is not None and list(err.inverted) == [0, 1]
+    # before the screen, the first increment converged at load factor 1 on a bar turned inside out
+    # (tip x = -1.19, a root of the same energy); rejected, it is cut back to the limit instead.  The
+    # increments rejected last diverge: no stale inversion is reported
+    assert err.inverted is None
     tip = m.node_position(m.to_ancf(err.p), 2)[0]
     lam = np.sqrt(1.0 / 3.0)
     assert lam < tip < lam + 0.02  # the stretch at the limit is 1 / sqrt 3

@@ -55,7 +55,10 @@ def _smallest_det(E, g, cls):
             d = (F[0, 0] * (F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1])
                  - F[0, 1] * (F[1, 0] * F[2, 2] - F[1, 2] * F[2, 0])
                  + F[0, 2] * (F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]))
-            if not d >= low:  # a NaN is kept: it counts as inverted
+            if d != d:  # NaN: kept, it counts as inverted
+                low = d
+                break
+            if d < low:
                 low = d
         out[el] = low
     return out

@@ -7,10 +7,16 @@ a small multiple of its largest entry (Sylvester's law of inertia), as
 commercial codes report "negative pivots" at every converged increment; it
 costs O(n b^2), far less than one Newton iteration.  For a non-symmetric
 tangent (follower loads) the symmetric part is used.
+
+Where load stepping gives up, :func:`smallest_eigenvalue` and
+:func:`limit_point` tell a limit point (the tangent turning singular as the
+load grows) from iterations that diverge at a regular tangent.
 """
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numba import njit
 
 
@@ -129,17 +135,18 @@ def smallest_eigenvalue(K) -> float:
     The tangent of a nonconservative load (a dead moment in 3D) is not
     symmetric, so the general eigenproblem is solved: densely up to 400
     unknowns, by shift-invert about zero above.  A matrix that cannot be
-    factorised there is singular: 0.
+    factorised there is singular: 0; an eigensolver that does not converge
+    gives NaN (undetermined).
     """
-    import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
     n = K.shape[0]
     if n <= 400:
         dense = K.toarray() if sp.issparse(K) else np.asarray(K, dtype=float)
         return float(np.min(np.abs(np.linalg.eigvals(dense)), initial=np.inf))
     try:
         w = spla.eigs(sp.csc_matrix(K), k=1, sigma=0.0, which="LM", return_eigenvectors=False)
-    except (RuntimeError, spla.ArpackNoConvergence):
+    except spla.ArpackNoConvergence:
+        return float("nan")
+    except RuntimeError:  # splu of the shift-invert: an exactly singular matrix
         return 0.0
     return float(np.abs(w[0]))
 

@@ -8,8 +8,8 @@ after an easy increment the next one grows.  A converged state that inverts
 an element (det F <= 0, :mod:`skfem_crbf.model.inversion`) is rejected like
 a diverged one.  Failure raises :class:`StaticSolveError` carrying the last
 converged state and the reason load stepping stopped: a limit point (the
-tangent's smallest eigenvalue falling to zero, ``.limit_point``), a singular
-tangent, or iterations that diverge at a regular one.
+tangent's smallest eigenvalue falling to zero, ``.limit_point``) or
+iterations that diverge while it does not fall.
 """
 from __future__ import annotations
 
@@ -166,7 +166,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
             if bad.size:  # an equilibrium of the energy, not of a material: cut back as for divergence
                 ok, inverted = False, (target, bad)
         if ok:
-            before = (lam, p)
+            before, inverted = (lam, p), None
             p, lam = trial, target
             history.append(lam)
             negative.append(last["tangent"].inertia()[0])
@@ -218,6 +218,11 @@ def _listed(items, most: int = 8) -> str:
     return shown + (f" and {len(items) - most} more" if len(items) > most else "")
 
 
+#: a falling smallest eigenvalue that extrapolates to zero within this share of the load factor
+#: reached (plus ``LIMIT_REACH_ABS``) marks a limit point (docs/limits.md)
+LIMIT_REACH, LIMIT_REACH_ABS = 0.05, 1e-3
+
+
 def _limit_message(model, loads, t, free, accepted) -> tuple[str, float | None]:
     """Why load stepping stopped, judged from the tangent at the last two accepted states.
 
@@ -225,28 +230,31 @@ def _limit_message(model, loads, t, free, accepted) -> tuple[str, float | None]:
     passed by load control, however small the increments: no equilibrium of
     this path carries more load.  Load stepping cannot tell that from a
     diverging iteration, so the smallest eigenvalue is measured at the two
-    states (a failure path only: two eigenvalue solves).
+    states (a failure path only: two eigenvalue solves).  No size of the
+    eigenvalue alone says "singular": a regular slender beam's tangent has
+    eigenvalues 1e-13 of its largest entry, so only their fall counts.
     """
     external = _external(model, loads, t)
-    mus, scale = [], 0.0
-    for lam, p in accepted:
+
+    def smallest(lam, p):
         F, K = external(p, lam)
-        Kf = model.reduced_residual(p, F, K)[1][free][:, free]
-        scale = max(scale, float(abs(Kf).max()))
-        mus.append((lam, smallest_eigenvalue(Kf)))
-    (lam0, mu0), (lam1, mu1) = mus
-    if mu1 <= 1e-10 * scale:
-        return (f"the tangent is singular at load factor {lam1:.6g} (smallest eigenvalue {mu1:.3g}, largest "
-                f"entry {scale:.3g}): the supports leave a mechanism, or the state is a bifurcation"), None
-    star = limit_point(mus)
-    if star is not None and star - lam1 <= 0.05 * lam1 + 1e-3:
+        return smallest_eigenvalue(model.reduced_residual(p, F, K)[1][free][:, free])
+
+    (lam0, p0), (lam1, p1) = accepted
+    mu1 = smallest(lam1, p1)
+    if lam1 <= lam0:  # no increment was accepted: one state
+        return (f"no increment was accepted; the tangent's smallest eigenvalue at the start is {mu1:.3g}: "
+                "try more load_steps or max_iter"), None
+    mu0 = smallest(lam0, p0)
+    star = limit_point([(lam0, mu0), (lam1, mu1)])
+    if star is not None and star - lam1 <= LIMIT_REACH * lam1 + LIMIT_REACH_ABS:
         return (f"the tangent's smallest eigenvalue falls from {mu0:.3g} (load factor {lam0:.6g}) to {mu1:.3g} "
                 f"(load factor {lam1:.6g}) and extrapolates to zero near load factor {star:.4g}: a limit point, "
                 "the largest load this model carries on its path (load stepping cannot pass it; a finer mesh "
                 "moves a discretisation's limit, a real one is the structure's strength)"), star
-    return (f"the tangent stays regular (smallest eigenvalue {mu1:.3g} at load factor {lam1:.6g}, "
-            f"{mu0:.3g} at {lam0:.6g}): the iterations diverge short of the next state; try more load_steps "
-            "or max_iter"), None
+    return (f"the tangent's smallest eigenvalue does not fall towards zero ({mu1:.3g} at load factor {lam1:.6g}, "
+            f"{mu0:.3g} at {lam0:.6g}), so this is no limit point: the iterations diverge short of the next "
+            "state; try more load_steps or max_iter"), None
 
 
 def _external(model, loads, t):

@@ -113,7 +113,7 @@ def charts(results: dict, work: Path) -> list[Path]:
 def _err(r, spec: str = ".1e") -> str:
     if r["completed"]:
         return fmt(r["error"], spec)
-    return f"limit {r['load_factor']:.2f}" if r.get("limit_point") is not None else "failed"
+    return f"limit {r['load_factor']:.3g}" if r.get("limit_point") is not None else "failed"
 
 
 def _config(r) -> str:
@@ -149,8 +149,8 @@ def _rollup(results: dict) -> dict:
     radius = L / (2 * np.pi * fmax)
     thick = [r["error"] for r in rows if r["h"] == hmax and r["f"] == fmax and r["elements"] == finest
              and r["completed"]]
-    failed = sum(not r["completed"] for r in rows if r["h"] == hmax and r["f"] == fmax)
-    limits = sum(not r["completed"] and r.get("limit_point") is not None for r in rows)
+    stopped = [r for r in rows if r["h"] == hmax and r["f"] == fmax and not r["completed"]]
+    failed, limits = len(stopped), sum(r.get("limit_point") is not None for r in stopped)
     slender = [r["error"] for r in rows if r["h"] == hmin and r["f"] == fmax and r["elements"] == finest
                and r["completed"] and r["integration"] == "selective"]
     note = (f"*The thick rows.* At h = {hmax:g} and f = {fmax:g} the ring radius L / (2 pi f) = {radius:.2g} is "
@@ -159,11 +159,11 @@ def _rollup(results: dict) -> dict:
             f"distance to a thin-beam theory rather than an error. At {finest} elements every completed "
             f"configuration ends {number_range(thick, '.2f') if thick else 'nan'} L from it"
             + (f", and {failed} of its {len(p['elements']) * len(p['integrations']) * len(meshes)} runs on all "
-               "meshes fail" if failed else "")
-            + (f". {limits} of the failures on this page (`limit` and the load factor reached) stop at a limit "
-               "point of the discrete model: its tangent's smallest eigenvalue falls to zero below the full load, "
-               "so no load stepping can carry it further (`StaticSolveError.limit_point`); the others diverge at "
-               "a regular tangent" if limits else "")
+               f"meshes {'fails' if failed == 1 else 'fail'}" if failed else "")
+            + (f" ({'it stops' if limits == failed == 1 else f'{limits} of them stop'}, `limit` with the load "
+               "factor reached, at a limit point of the discrete "
+               "model: its tangent's smallest eigenvalue falls to zero below the full load, so no load stepping "
+               "can carry it further, `StaticSolveError.limit_point`)" if limits else "")
             + f". The slender beam (h = {hmin:g}) ends {number_range(slender, '.1e') if slender else 'nan'} L "
             "from it with `selective`. The ECM's Saint Venant-Kirchhoff material is also nonlinear in bending "
             "at O((kappa h)^2), kappa = 2 pi f / L (column 2). Where that term is not small against the "
