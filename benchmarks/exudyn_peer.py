@@ -43,7 +43,7 @@ Run from the repository root::
 
     python -m benchmarks.exudyn_peer [--json FILE] [--quick] [--scenes thin thick cantilever]
 
-About 27 minutes on the 2-core machine (``--quick``: about a minute).
+About 7 minutes on the 2-core machine (``--quick``: about a minute).
 """
 from __future__ import annotations
 
