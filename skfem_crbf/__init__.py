@@ -26,8 +26,8 @@ from .model.system import BeamSystem
 from .model.bodies import sphere_inertia, tip_body
 from .model.free_bodies import free_body
 from .model.motion import RigidRotation
-from .solvers import (StaticResult, StaticSolveError, solve_static, DynamicResult, IntegrationError,
-                      simulate)
+from .solvers import (StaticResult, StaticSolveError, solve_static, PathResult, trace_path, DynamicResult,
+                      IntegrationError, simulate)
 from .output import sensors
 from .output.vtk import FrameWriter, write_beam_vtu
 
@@ -38,7 +38,7 @@ __all__ = [
     "crbf12_map", "ROTATIONS", "RotationParametrisation", "ElementLineANCF24", "ElementLineLINBEAM18",
     "ELEMENTS", "ElementSpec", "element_map", "element_spec", "register_element", "Material",
     "ecm_split", "Load", "AffineLoad", "LoadSum", "point_load", "nodal_moment", "gravity", "scaled", "BeamModel",
-    "BeamSystem", "StaticResult", "StaticSolveError", "solve_static", "DynamicResult",
+    "BeamSystem", "StaticResult", "StaticSolveError", "solve_static", "PathResult", "trace_path", "DynamicResult",
     "IntegrationError", "simulate", "sensors", "FrameWriter", "write_beam_vtu",
     "BeamSection", "ContinuumSection", "continuum_section", "beam_model_from_section",
     "join_beams", "Joint", "follower_force", "line_load", "time_functions", "sphere_inertia", "tip_body",

@@ -139,11 +139,11 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         from .static_compiled import CompiledNewton
         newton = _compiled_newton(CompiledNewton(model, loads, free, t), tol * fscale, max_iter)
     else:
-        linearise = _linearisation(model, loads.stiffness(e_start, t), free)
-        external = _external(model, loads, t)
+        linearise = linearisation(model, loads.stiffness(e_start, t), free)
+        external = external_load(model, loads, t)
 
         def newton(trial, target, last):
-            return _newton(model, external, trial, free, linearise, target, tol, max_iter, fscale, last)
+            return newton_increment(model, external, trial, free, linearise, target, tol, max_iter, fscale, last)
 
     lam, dlam = 0.0, 1.0 / load_steps
     before = (lam, p)  # the accepted state before the last: the failure diagnosis's second point
@@ -160,7 +160,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
         near = model.layout.rotation_singularity(trial, free)
         if ok and near is not None:
             # B loses rank there: B^T R = 0 no longer means equilibrium, so this is no answer
-            raise StaticSolveError(_singular_message(near, target), p=p, load_factor=lam)
+            raise StaticSolveError(singularity_message(near, target), p=p, load_factor=lam)
         if ok and hasattr(model, "volume_rule"):
             bad = inverted_elements(model, model.to_ancf(trial))
             if bad.size:  # an equilibrium of the energy, not of a material: cut back as for divergence
@@ -178,7 +178,7 @@ def solve_static(model, loads, fixed, fixed_values=None, load_steps: int = 1, to
             if dlam < min_increment:
                 star = None
                 if near is not None:
-                    why = _singular_message(near, target)
+                    why = singularity_message(near, target)
                 else:
                     why, star = _limit_message(model, loads, t, free, [before, (lam, p)])
                 if inverted is not None:
@@ -204,7 +204,8 @@ def _compiled_newton(solver, tol_abs, max_iter):
     return newton
 
 
-def _singular_message(near, lam) -> str:
+def singularity_message(near, lam: float) -> str:
+    """The error text for a node at its rotation singularity (``near`` from ``rotation_singularity``)."""
     node, measure, threshold, name = near
     return (f"node {node}: the {name} rotation parameters reach their singularity at load factor "
             f"{lam:.6g} (measure {measure:.3g} < {threshold}), where the reduced equilibrium no longer "
@@ -234,7 +235,7 @@ def _limit_message(model, loads, t, free, accepted) -> tuple[str, float | None]:
     eigenvalue alone says "singular": a regular slender beam's tangent has
     eigenvalues 1e-13 of its largest entry, so only their fall counts.
     """
-    external = _external(model, loads, t)
+    external = external_load(model, loads, t)
 
     def smallest(lam, p):
         F, K = external(p, lam)
@@ -257,7 +258,7 @@ def _limit_message(model, loads, t, free, accepted) -> tuple[str, float | None]:
             "state; try more load_steps or max_iter"), None
 
 
-def _external(model, loads, t):
+def external_load(model, loads, t: float):
     """``external(p, lam) -> (F, K)``: the scaled external force and its stiffness at a state."""
     if loads.dead:
         F0 = loads.force(model.e0, t)
@@ -270,7 +271,7 @@ def _external(model, loads, t):
     return evaluate
 
 
-def _linearisation(model, K_load, free):
+def linearisation(model, K_load, free: np.ndarray):
     """``linearise(p, fext, Kext) -> (R_free, solve)``: the free residual and a lazy Newton solver.
 
     The tangent goes straight into band storage on the free unknowns
@@ -310,7 +311,8 @@ class _Tangent:
         return band_inertia(self.K, self.kl, self.ku)
 
 
-def _newton(model, external, p, free, linearise, lam, tol, max_iter, fscale, out=None):
+def newton_increment(model, external, p: np.ndarray, free: np.ndarray, linearise, lam: float, tol: float,
+                     max_iter: int, fscale: float, out: dict | None = None) -> tuple[bool, int]:
     """Newton iterations in place on ``p``; returns (converged, iterations).
 
     ``out["tangent"]`` receives the tangent at the last iterate (for the inertia).

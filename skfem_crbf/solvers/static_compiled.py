@@ -6,7 +6,7 @@ the Gram form, dead loads, nodal moments and follower forces, rotations with
 a compiled kernel).  It is the compiled time step's residual
 (:func:`~skfem_crbf.model.step_kernels.system_residual`) with no mass and
 ``beta_p = 1``: ``B^T (f_int - F_ext)`` and the tangent ``B^T (K - dQ/de) B +
-sum_i R_i d2e_i/dp2``, the same equations as the NumPy ``_newton``, which
+sum_i R_i d2e_i/dp2``, the same equations as the NumPy ``newton_increment``, which
 stays the readable reference (``compiled=False``; ``tests/test_static_compiled.py``
 compares the two).  Load stepping, the rotation-singularity check and the
 inertia stay in Python: they run once per increment.
@@ -35,7 +35,7 @@ from .stability import band_inertia
 
 @njit(cache=True)
 def newton(d, free, p, F, nl_scale, symmetric, tol_abs, max_iter, abT, abF, piv, Lc, flags):
-    """Newton iterations in place on ``p`` (all reduced coordinates) as ``static._newton``.
+    """Newton iterations in place on ``p`` (all reduced coordinates) as ``static.newton_increment``.
 
     ``F`` is the dead loads' ANCF force at the load factor, ``nl_scale`` the
     node-local loads' factors, ``tol_abs`` the residual norm to reach.
@@ -81,7 +81,7 @@ def newton(d, free, p, F, nl_scale, symmetric, tol_abs, max_iter, abT, abF, piv,
             p[free[i]] += dp[i]
             pn += p[free[i]] ** 2
             dn += dp[i] ** 2
-        # a correction at round-off level (as static._newton)
+        # a correction at round-off level (as static.newton_increment)
         if np.sqrt(dn) <= 1e-12 * max(np.sqrt(pn), 1.0):
             return True, it
     return False, max_iter
