@@ -67,8 +67,8 @@ def main(argv=None) -> dict:
     write_csv(out / "path.csv", [{"load": float(p), "crown_deflection": float(w), "negative_eigenvalues": int(k)}
                                  for p, w, k in zip(r["load"], r["deflection"], r["path"].negative_eigenvalues)])
     print(f"{args.element}, {args.elements} elements: {r['path'].message}; {len(r['load'])} points")
-    for k, p in enumerate(r["turning_loads"]):
-        print(f"  the load turns at {p:.1f} ({'a maximum' if k % 2 == 0 else 'a minimum'})")
+    for p, kind in zip(r["turning_loads"], r["path"].limit_kinds):
+        print(f"  the load turns at {p:.1f} (a {kind})")
     for a, b, na, nb in r["path"].stability_changes:
         print(f"  negative eigenvalues {na} -> {nb} between loads {a * args.load:.1f} and {b * args.load:.1f}")
     import matplotlib

@@ -259,7 +259,15 @@ def _limit_message(model, loads, t, free, accepted) -> tuple[str, float | None]:
 
 
 def external_load(model, loads, t: float):
-    """``external(p, lam) -> (F, K)``: the scaled external force and its stiffness at a state."""
+    """The scaled external load as a function of the state.
+
+    Returns
+    -------
+    callable
+        ``external(p, lam) -> (F, K)``: ``lam`` times the ANCF force of
+        ``loads`` at time ``t`` and its stiffness ``dF/de`` (None for dead
+        loads, whose force is evaluated once).
+    """
     if loads.dead:
         F0 = loads.force(model.e0, t)
         return lambda p, lam: (lam * F0, None)
@@ -272,12 +280,19 @@ def external_load(model, loads, t: float):
 
 
 def linearisation(model, K_load, free: np.ndarray):
-    """``linearise(p, fext, Kext) -> (R_free, solve)``: the free residual and a lazy Newton solver.
+    """The free residual and a lazy tangent solver at a state.
 
     The tangent goes straight into band storage on the free unknowns
     (reduced coordinates are numbered node by node, so it is banded); a load
     that couples different nodes breaks the band and takes the global sparse
     tangent and LU instead.
+
+    Returns
+    -------
+    callable
+        ``linearise(p, fext, Kext) -> (R_free, tangent)``; ``tangent(b)``
+        solves the free tangent for ``b`` (one or more columns) and
+        ``tangent.inertia()`` counts its negative and zero eigenvalues.
     """
     if K_load is not None and split_node_local(K_load, model.layout.ne)[1] is not None:
         def sparse(p, fext, Kext):
@@ -313,9 +328,16 @@ class _Tangent:
 
 def newton_increment(model, external, p: np.ndarray, free: np.ndarray, linearise, lam: float, tol: float,
                      max_iter: int, fscale: float, out: dict | None = None) -> tuple[bool, int]:
-    """Newton iterations in place on ``p``; returns (converged, iterations).
+    """Newton iterations at load factor ``lam``, in place on ``p``.
 
-    ``out["tangent"]`` receives the tangent at the last iterate (for the inertia).
+    ``external`` and ``linearise`` come from :func:`external_load` and
+    :func:`linearisation`; convergence at ``|R_free| <= tol * fscale`` or a
+    correction at round-off level.
+
+    Returns
+    -------
+    (converged, iterations)
+        ``out["tangent"]`` receives the tangent at the last iterate (for the inertia).
     """
     r0 = None
     out = {} if out is None else out
