@@ -188,3 +188,20 @@ def test_load_potentials_of_a_block_are_the_samples_potentials_to_the_bit():
     V = loads.potentials(E, t)
     assert np.array_equal(V, [loads.potential(e, tk) for e, tk in zip(E, t)])
     assert np.ptp(V) > 0.0
+
+
+def test_a_load_subclass_that_changes_its_potential_is_asked_sample_by_sample():
+    # AffineLoad's block potentials would give the parent's formula for a subclass that changes potential
+    from skfem_crbf.forces.loads import AffineLoad, total_load
+
+    class Doubled(AffineLoad):
+        def potential(self, e, t=0.0):
+            return 2.0 * super().potential(e, t)
+
+    m = BeamModel(straight_beam(1.0, 4, 0.05, 0.04), "ancf24", Material(2e8, 0.3, 7800.0), "ecm")
+    g = gravity(m, (0.0, -9.81, 0.0))
+    doubled = Doubled(g.constant, None, potential=True)
+    E = m.e0 + np.random.default_rng(7).standard_normal((5, m.e0.size))
+    t = np.linspace(0.0, 1.0, 5)
+    V = total_load([doubled]).potentials(E, t)
+    assert np.array_equal(V, [2.0 * g.potential(e, tk) for e, tk in zip(E, t)])

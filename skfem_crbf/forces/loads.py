@@ -24,7 +24,9 @@ class Load(Protocol):
 
     Optional attributes that let solvers skip work: ``dead`` (True: the
     force does not depend on ``e``, ``stiffness`` is None) and ``steady``
-    (True: it does not depend on ``t``).  Absent means False.
+    (True: it does not depend on ``t``).  Absent means False.  A
+    conservative load may give ``potential(e, t)`` and, for a block of
+    samples at once, ``potentials(E, t)`` (the same values row by row).
     """
 
     def force(self, e: np.ndarray, t: float) -> np.ndarray:
@@ -57,12 +59,19 @@ class LoadSum:
         return sum(x.potential(e, t) for x in self.loads if hasattr(x, "potential"))
 
     def potentials(self, E: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """:meth:`potential` of every row of ``E`` (k, n_e) at the times ``t`` (k,): the same sums, to the bit."""
+        """:meth:`potential` of every row of ``E`` (k, n_e) at the times ``t`` (k,): the same sums, to the bit.
+
+        A load's own ``potentials(E, t)`` is used where the class that gives it
+        also gives its ``potential`` (a subclass that changes only the one
+        formula is asked sample by sample).
+        """
         V = np.zeros(len(E))
         for x in self.loads:
-            if type(x) is AffineLoad:  # its own per-row dot products, without the calls per sample
-                V = V + x.potentials(E)
-            elif hasattr(x, "potential"):
+            if not hasattr(x, "potential"):
+                continue
+            if hasattr(x, "potentials") and _owner(type(x), "potentials") is _owner(type(x), "potential"):
+                V = V + x.potentials(E, t)  # without a call per sample
+            else:
                 V = V + np.array([x.potential(e, tk) for e, tk in zip(E, t)], dtype=float)
         return V
 
@@ -75,6 +84,11 @@ class LoadSum:
 
     def __repr__(self):
         return f"LoadSum({self.loads!r})"
+
+
+def _owner(cls, name: str):
+    """The class of ``cls``'s MRO that defines ``name``."""
+    return next(c for c in cls.__mro__ if name in c.__dict__)
 
 
 def total_load(loads) -> LoadSum:
@@ -110,7 +124,7 @@ class AffineLoad:
         """Potential energy ``-F . e`` of a conservative dead load (gravity), else 0."""
         return -float(self.constant @ e) if self._potential else 0.0
 
-    def potentials(self, E: np.ndarray) -> np.ndarray:
+    def potentials(self, E: np.ndarray, t=None) -> np.ndarray:
         """:meth:`potential` of every row of ``E`` (row by row: a matrix product would sum in another order)."""
         c = self.constant
         return np.array([-float(c @ e) for e in E]) if self._potential else np.zeros(len(E))
