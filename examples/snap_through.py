@@ -2,9 +2,10 @@
 
     python examples/snap_through.py [--element E] [--elements N] [--load P] [--out DIR]
 
-A circular arch of radius R = 100 over 2 x 0.2 rad (span 39.7, rise 1.99),
-square section 1 x 1, E = 1e7, nu = 0 (ECM), clamped at both ends, under a
-dead point load P downward at the crown.  Load control
+The arch of :mod:`skfem_crbf.scenes.arch`: radius R = 100 over 2 x 0.2 rad
+(span 39.7, rise 1.99), square section 1 x 1, E = 1e7, nu = 0 (ECM),
+clamped at both ends, under a dead point load P downward at the crown.
+Load control
 (:func:`~skfem_crbf.solvers.static.solve_static`) can only raise the load: it
 jumps over the snap or stops at the limit point.  :func:`trace_path` makes
 the load factor an unknown and follows the symmetric path through the limit
@@ -21,32 +22,17 @@ from pathlib import Path
 
 import numpy as np
 
-from skfem_crbf import BeamModel, Material, arc_beam, point_load
 from skfem_crbf.elements.registry import ELEMENTS
 from skfem_crbf.output.tables import write_csv
+from skfem_crbf.scenes.arch import shallow_arch
 from skfem_crbf.solvers.continuation import trace_path
-
-RADIUS, HALF_ANGLE, SIDE, E = 100.0, 0.2, 1.0, 1e7
-
-
-def arch(element: str = "ancf24", elements: int = 20) -> BeamModel:
-    """The arch from (-R sin a, 0) over the crown (0, R (1 - cos a)) to (R sin a, 0), clamped at both ends."""
-    a = HALF_ANGLE
-    beam = arc_beam(RADIUS, 2 * a, elements, SIDE, SIDE, center=(0.0, -RADIUS * np.cos(a), 0.0),
-                    start=(-np.sin(a), np.cos(a), 0.0), plane_normal=(0.0, 0.0, -1.0))
-    return BeamModel(beam, element, Material(E, 0.0), "ecm")
-
 
 def snap_through(element: str = "ancf24", elements: int = 20, load: float = 2e4, arc_length: float = 0.2,
                  **options) -> dict:
     """Trace the arch's path up to the crown load ``load``; returns the load and crown deflection at every point."""
-    if elements % 2:
-        raise ValueError(f"elements must be even (a node at the crown), got {elements}")
-    m = arch(element, elements)
-    crown = elements // 2
-    fixed = np.union1d(m.clamp(0), m.clamp(elements))
+    m, crown_load, fixed, crown = shallow_arch(element, elements, load)
     options = {"max_arc": 2.0, **options}  # steps of at most 0.4: the turning loads to 1e-3
-    path = trace_path(m, point_load(m, crown, (0.0, -load, 0.0)), fixed, arc_length=arc_length, **options)
+    path = trace_path(m, crown_load, fixed, arc_length=arc_length, **options)
     y0 = m.node_position(m.e0, crown)[1]
     deflection = np.array([y0 - m.node_position(m.to_ancf(q), crown)[1] for q in path.states])
     return {"path": path, "load": load * path.load_factors, "deflection": deflection,

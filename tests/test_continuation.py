@@ -116,3 +116,14 @@ def test_bad_arguments():
         trace_path(m, point_load(m, 2, (0.0, 0.0, 0.0)), m.clamp(0))
     with pytest.raises(StaticSolveError, match="mechanism"):
         trace_path(m, load, [])  # nothing held: the tangent is singular
+
+
+def test_the_stability_study_shows_load_control_jumping_the_snap(tmp_path):
+    # docs/stability.md part (f): asked for a load above the limit, load control lands on the snapped side
+    from skfem_crbf.studies.stability import SNAP_LOADS, snap_through
+    r = snap_through(tmp_path, elements=("ancf24",), n=20)[0]
+    assert r["reached"] and r["limit_load"] < SNAP_LOADS[1]
+    assert r["load_control_stable"]
+    # the path's snapped branch at that load (interpolated between two of its points)
+    assert r["load_control_deflection"] == pytest.approx(r["path_deflection_snapped"], rel=1e-2)
+    assert (tmp_path / "stability_snap.png").stat().st_size > 1000

@@ -8,9 +8,10 @@
 (c) long (20 s) runs: energy drift per integrator and element;
 (d) locking: GCM against ECM tip deflection versus elements and slenderness;
 (e) static stability: the paper's large-load cantilever is past lateral-torsional
-    buckling; its critical load, mode, and both branches (primary and buckled).
+    buckling; its critical load, mode, and both branches (primary and buckled);
+(f) snap-through of a shallow arch: load control beside arc-length continuation.
 
-``python -m skfem_crbf.studies.stability --out DIR [--parts a b c d e] [--quick]``
+``python -m skfem_crbf.studies.stability --out DIR [--parts a b c d e f] [--quick]``
 """
 from __future__ import annotations
 
@@ -235,7 +236,62 @@ def _centreline(result: dict) -> np.ndarray:
     return np.array([m.node_position(e, k) for k in range(m.beam.nnodes)])
 
 
-PARTS = {"a": z_pendulum, "b": stable_steps, "c": energy_drift, "d": locking, "e": static_buckling}
+#: (f) the arch's load at the path's end and the load (past its limit) that load control is asked for
+SNAP_LOADS = (2e4, 4500.0)
+
+
+def snap_through(out: Path, elements=("ancf24", "crbf18"), n: int = 20, arc_length: float = 0.2) -> list[dict]:
+    """The shallow arch (:mod:`skfem_crbf.scenes.arch`) by arc-length continuation and by load control.
+
+    The path's turns and first stability change, and where ``solve_static`` ends at ``SNAP_LOADS[1]``
+    (above the limit load): on the snapped side, with the path's deflection there beside it.
+    Chart ``stability_snap.png``.
+    """
+    from ..scenes.arch import shallow_arch
+    from ..solvers.continuation import trace_path
+    from ..solvers.static import solve_static
+    end, asked = SNAP_LOADS
+    rows, curves = [], {}
+    for element in elements:
+        m, load, fixed, crown = shallow_arch(element, n, end)
+        path = trace_path(m, load, fixed, arc_length=arc_length, max_arc=2.0)
+        y0 = m.node_position(m.e0, crown)[1]
+        w = np.array([y0 - m.node_position(m.to_ancf(q), crown)[1] for q in path.states])
+        P = end * path.load_factors
+        m2, load2, _, _ = shallow_arch(element, n, asked)
+        lc = solve_static(m2, load2, fixed, load_steps=4)
+        w_lc = y0 - m2.node_position(lc.e, crown)[1]
+        # the path's equilibrium at the asked load on the snapped side: past the peak and the minimum after it
+        falls = np.flatnonzero(np.diff(P) < 0)
+        i_min = int(falls[0]) + int(np.argmin(P[falls[0]:])) if falls.size else P.size - 1
+        up = np.flatnonzero(P[i_min:] >= asked)
+        w_path = float(np.interp(asked, P[i_min + up[0] - 1:i_min + up[0] + 1],
+                                 w[i_min + up[0] - 1:i_min + up[0] + 1])) if up.size and up[0] > 0 else np.nan
+        first = path.stability_changes[0] if path.stability_changes else (np.nan, np.nan, 0, 0)
+        rows.append({"element": element, "elements": n, "reached": path.reached, "points": len(P),
+                     "limit_load": end * path.limit_points[0] if path.limit_points else np.nan,
+                     "minimum_load": end * path.limit_points[1] if len(path.limit_points) > 1 else np.nan,
+                     "first_unstable_between": f"{end * first[0]:.0f}-{end * first[1]:.0f}",
+                     "load_control_deflection": w_lc, "load_control_stable": lc.stable,
+                     "path_deflection_snapped": w_path})
+        curves[element] = (w, P, np.asarray(path.negative_eigenvalues) == 0, w_lc)
+    write_csv(out / "stability_snap.csv", rows)
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for element, (w, P, stable, w_lc) in curves.items():
+        line, = ax.plot(w, P, "-", lw=1, label=f"{element_spec(element).display_name}: arc-length path")
+        ax.plot(w[~stable], P[~stable], "x", ms=4, color=line.get_color(), label="  unstable points")
+        ax.plot([w_lc], [asked], "s", ms=8, mfc="none", color=line.get_color(),
+                label=f"  load control at P = {asked:g}")
+    ax.axhline(asked, color="0.6", lw=0.8, ls=":")
+    ax.set_ylim(0.0, 2.0 * asked)  # the snap, not the stiff rise after it
+    ax.set(xlabel="crown deflection", ylabel="crown load P", title=f"shallow arch, {n} elements")
+    save_chart(fig, [ax], out / "stability_snap.png")
+    return rows
+
+
+PARTS = {"a": z_pendulum, "b": stable_steps, "c": energy_drift, "d": locking, "e": static_buckling,
+         "f": snap_through}
 
 
 def run_stability_study(out, parts=tuple(PARTS), quick: bool = False) -> dict:
@@ -251,7 +307,7 @@ def run_stability_study(out, parts=tuple(PARTS), quick: bool = False) -> dict:
                   "b": {"counts": (1, 5, 15), "presets": ("thin",)},
                   "c": {"t_end": 5.0, "elements": ("ancf24", "crbf18")},
                   "d": {"slenderness": (4, 100, 1000), "counts": (1, 4, 16)},
-                  "e": {"cases": BUCKLING_CASES[:1]}}[p]
+                  "e": {"cases": BUCKLING_CASES[:1]}, "f": {"elements": ("ancf24",)}}[p]
         else:
             kw = {}
         results[p] = PARTS[p](out, **kw)

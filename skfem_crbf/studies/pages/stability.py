@@ -8,6 +8,7 @@ import numpy as np
 
 from ...elements.registry import element_spec
 from ...kinematics.rotations import EulerXYZ
+from ...scenes.arch import ARCH
 from ...scenes.paper import CANTILEVER
 from ...solvers.genalpha import GeneralizedAlpha
 from .. import stability as study
@@ -15,7 +16,7 @@ from ..dynamics import REFERENCE
 from .common import defaults, fill, machine_stamp, rows_table, stamp
 
 CHARTS = ("stability_z_pendulum.png", "stability_steps.png", "stability_energy.png", "stability_locking.png",
-          "stability_buckling.png")
+          "stability_buckling.png", "stability_snap.png")
 #: the failure messages are cut to this length in the table
 MESSAGE_CHARS = 90
 #: the locking table shows these meshes (the chart has them all)
@@ -23,14 +24,20 @@ LOCKING_TABLE_COUNTS = (1, 16)
 
 
 def collect(work: Path) -> dict:
-    """Run (or load from ``work/cases``) parts a-d of :mod:`skfem_crbf.studies.stability`."""
+    """Run (or load from ``work/cases``) parts a-f of :mod:`skfem_crbf.studies.stability`."""
     res = study.run_stability_study(work)
     return {"info": machine_stamp(), "parts": res, "reference": REFERENCE,
             "euler_threshold": EulerXYZ.singularity_threshold,
             "steps": {"t_end": defaults(study.stable_steps)["t_end"], "genalpha_steps": study.GENALPHA_STEPS},
             "drift": {k: defaults(study.energy_drift)[k] for k in ("t_end", "n")},
             "locking": {**study.LOCKING_BEAM, "slenderness": defaults(study.locking)["slenderness"]},
-            "rho_inf": defaults(GeneralizedAlpha)["rho_inf"]}
+            "rho_inf": defaults(GeneralizedAlpha)["rho_inf"], "arch": ARCH, "snap_loads": study.SNAP_LOADS}
+
+
+def _arch_text(arch: dict) -> str:
+    E = f"{arch['E']:.3g}".replace("e+0", "e")
+    return (f"radius {arch['radius']:g} over 2 x {arch['half_angle']:g} rad, square section {arch['side']:g}, "
+            f"E = {E}, nu = 0, ECM")
 
 
 def _short(message: str) -> str:
@@ -83,4 +90,12 @@ def render(results: dict) -> str:
              "buckled_tip_x", "buckled_tip_y", "buckled_tip_z"],
             {"critical_load_N": ".4g", "primary_tip_y": ".4f", "buckled_tip_x": ".4f", "buckled_tip_y": ".4f",
              "buckled_tip_z": ".4f"}),
+        "snap_scene": _arch_text(results["arch"]),
+        "snap_elements": parts["f"][0]["elements"], "snap_asked": f"{results['snap_loads'][1]:g}",
+        "snap_table": rows_table(
+            [{**r, "element": element_spec(r["element"]).display_name} for r in parts["f"]],
+            ["element", "limit_load", "minimum_load", "first_unstable_between", "load_control_deflection",
+             "load_control_stable", "path_deflection_snapped"],
+            {"limit_load": ".1f", "minimum_load": ".1f", "load_control_deflection": ".4f",
+             "path_deflection_snapped": ".4f"}),
     })
