@@ -1,13 +1,12 @@
 """Snap-through of a shallow clamped arch, followed past its limit load by arc-length continuation.
 
-    python examples/snap_through.py [--element E] [--elements N] [--load P] [--out DIR]
+    python examples/snap_through.py [--element E] [--elements N] [--load P] [--arc-length L] [--out DIR]
 
 The arch of :mod:`skfem_crbf.scenes.arch`: radius R = 100 over 2 x 0.2 rad
 (span 39.7, rise 1.99), square section 1 x 1, E = 1e7, nu = 0 (ECM),
-clamped at both ends, under a dead point load P downward at the crown.
-Load control
-(:func:`~skfem_crbf.solvers.static.solve_static`) can only raise the load: it
-jumps over the snap or stops at the limit point.  :func:`trace_path` makes
+clamped at both ends, under a dead point load P downward at the crown.  Load
+control (:func:`~skfem_crbf.solvers.static.solve_static`) can only raise the
+load: it jumps over the snap or stops at the limit point.  :func:`trace_path` makes
 the load factor an unknown and follows the symmetric path through the limit
 (the largest load it carries), the fall of the load, its minimum and the rise
 on the snapped side.  The tangent's negative eigenvalues show that this arch
@@ -26,6 +25,7 @@ from skfem_crbf.elements.registry import ELEMENTS
 from skfem_crbf.output.tables import write_csv
 from skfem_crbf.scenes.arch import shallow_arch
 from skfem_crbf.solvers.continuation import trace_path
+
 
 def snap_through(element: str = "ancf24", elements: int = 20, load: float = 2e4, arc_length: float = 0.2,
                  **options) -> dict:
