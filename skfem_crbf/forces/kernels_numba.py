@@ -16,14 +16,24 @@ _PAIRS = np.array(VOIGT_PAIRS, dtype=np.int64)  # numba sees it as a compile-tim
 
 
 @njit(cache=True)
-def _point_state(E, g, e, q, D, F, eps, s, S):
+def gradient_at(E, g, e, row, q, F):
+    """F (in place) = sum_a E[e, :, a] g[row, q, a, :]: the deformation gradient of element e at point q.
+
+    ``row`` is e where g has one row per element, the element's class where it
+    has one per class of equal elements (:mod:`skfem_crbf.model.inversion`).
+    """
     nsh = E.shape[2]
     for k in range(3):
         for j in range(3):
             acc = 0.0
             for a in range(nsh):
-                acc += E[e, k, a] * g[e, q, a, j]
+                acc += E[e, k, a] * g[row, q, a, j]
             F[k, j] = acc
+
+
+@njit(cache=True)
+def _point_state(E, g, e, q, D, F, eps, s, S):
+    gradient_at(E, g, e, e, q, F)
     for v in range(6):
         i, j = _PAIRS[v, 0], _PAIRS[v, 1]
         c = F[0, i] * F[0, j] + F[1, i] * F[1, j] + F[2, i] * F[2, j]

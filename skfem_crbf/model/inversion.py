@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..forces.kernels_numba import gradient_at
+
 
 def smallest_jacobians(model, e: np.ndarray) -> np.ndarray:
     """Smallest det F of each element over the points of its volume integration rule.
@@ -38,20 +40,14 @@ def inverted_elements(model, e: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def _smallest_det(E, g, cls):
     """min over q of det(sum_a E[e, :, a] g[cls[e], q, a, :]) for every element e."""
-    nel, nsh = E.shape[0], E.shape[2]
-    nq = g.shape[1]
+    nel, nq = E.shape[0], g.shape[1]
     out = np.empty(nel)
     F = np.empty((3, 3))
     for el in range(nel):
         c = cls[el]
         low = np.inf
         for q in range(nq):
-            for k in range(3):
-                for j in range(3):
-                    s = 0.0
-                    for a in range(nsh):
-                        s += E[el, k, a] * g[c, q, a, j]
-                    F[k, j] = s
+            gradient_at(E, g, el, c, q, F)
             d = (F[0, 0] * (F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1])
                  - F[0, 1] * (F[1, 0] * F[2, 2] - F[1, 2] * F[2, 0])
                  + F[0, 2] * (F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]))

@@ -180,7 +180,7 @@ def trace_path(model, loads, fixed, fixed_values=None, arc_length: float | None 
         iterations += it
         rejected = ""
         if ok:
-            q, lam_new = trial
+            q, lam_new, at_q = trial
             why = admissible(q, lam_new)
             if why is not None and why != "inverted":
                 message = why
@@ -189,7 +189,7 @@ def trace_path(model, loads, fixed, fixed_values=None, arc_length: float | None 
                 ok, rejected = False, " (the states ahead invert elements: det F <= 0)"
         if ok:
             step = q[free] - p[free]
-            _, tangent_q, g_q = system(q, lam_new)
+            _, tangent_q, g_q = at_q if at_q is not None else system(q, lam_new)
             try:
                 dp_q = tangent_q(g_q)
             except _SINGULAR:
@@ -250,15 +250,21 @@ def _extremum(length: float, l0: float, l1: float, d0: float, d1: float, maximum
 
 
 def _corrector(system, p, lam, dp, dlam, dl, free, tol_abs, max_iter):
-    """Newton on R = 0 with |dp| = dl (Crisfield's cylindrical constraint); ``(ok, iterations, (q, lambda))``."""
+    """Newton on R = 0 with |dp| = dl (Crisfield's cylindrical constraint).
+
+    Returns ``(ok, iterations, (q, lambda, system(q, lambda) or None))``: the
+    converged state with its residual, tangent and load direction where the
+    last assembly was at it (None after a round-off correction moved it).
+    """
     for it in range(1, max_iter + 1):
         q = p.copy()
         q[free] += dp
-        R, tangent, g = system(q, lam + dlam)
+        at_q = system(q, lam + dlam)
+        R, tangent, g = at_q
         if not np.all(np.isfinite(R)):
             return False, it, None
         if np.linalg.norm(R) <= tol_abs:
-            return True, it - 1, (q, lam + dlam)
+            return True, it - 1, (q, lam + dlam, at_q)
         try:
             both = tangent(np.column_stack([-R, g]))
         except _SINGULAR:
@@ -280,5 +286,5 @@ def _corrector(system, p, lam, dp, dlam, dl, free, tol_abs, max_iter):
         if small:
             q = p.copy()
             q[free] += dp
-            return True, it, (q, lam + dlam)
+            return True, it, (q, lam + dlam, None)
     return False, max_iter, None
