@@ -127,6 +127,8 @@ def _integrator_options(args) -> dict:
     """The chosen integrator's options from the command line (each integrator has its own)."""
     if args.integrator == "genalpha":
         out = {"h": args.h, "rho_inf": args.rho_inf}
+        if getattr(args, "step_tol", None) is not None:
+            out["step_tol"] = args.step_tol
         if getattr(args, "numpy_step", False):
             out["compiled"] = False
         return out

@@ -37,3 +37,15 @@ class IntegrationError(RuntimeError):
     def __init__(self, message: str, result):
         super().__init__(message)
         self.result = result
+
+
+def newton_failure(t: float, h: float, h_min: float) -> StepFailure:
+    """Generalized-alpha's Newton iterations fail even at the smallest step."""
+    return StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {t:.6g} s "
+                       f"even with step {h:.3g} s (smallest allowed {h_min:.3g} s)")
+
+
+def nonfinite_forces(t: float) -> StepFailure:
+    """St. Venant-Kirchhoff forces are polynomial: NaN from a finite state means corrupted input."""
+    return StepFailure(f"generalized-alpha: non-finite generalized forces at t = {t:.6g} s "
+                       "from a finite state (NaN or inf in the model data or loads)")

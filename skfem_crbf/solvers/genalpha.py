@@ -31,9 +31,11 @@ import numpy as np
 from ..kinematics.checks import check_count, check_positive, check_real
 from ..model.linalg import BandedLU, SingularMatrixError
 from ..model.step_data import compiled_support
-from .errors import StepFailure
+from .errors import StepFailure, newton_failure, nonfinite_forces
 from .monitors import check_state
 from .rotated_matrix import keep_translation, kept_translation, node_rotations, translation_arrays, turn, vector_groups
+from .step_control import (STEP_TOL_RANGE, attempt_size, error_coefficient, local_error, local_error_message,
+                           next_step, on_ladder, position_coordinates, step_factor)
 
 
 #: step (s) below which the Newton test tightens with h^2 (see ``GeneralizedAlpha``'s ``tol``)
@@ -110,14 +112,32 @@ class GeneralizedAlpha:
         back).  ``False`` keeps the matrix as it was factorised, which is
         faster where the mass dominates the matrix (a stiff beam at a
         short step; see ``docs/compiled_step.md``).
+    step_tol
+        Error-controlled steps (:mod:`~skfem_crbf.solvers.step_control`):
+        the estimated local error of the nodes' positions stays below
+        ``step_tol * L`` per step, and ``h`` is only the first step.
+        ``None`` (default): fixed steps of ``h`` (shortened to divide the
+        output interval; halved only where Newton fails).  In
+        [1e-12, 1e-1].  Steps still land on every output time.
+    h_max
+        Largest step with ``step_tol`` (default: no bound but the output
+        times), at least ``h``.
     """
 
     name = "genalpha"
 
     def __init__(self, system, q0, v0, h: float = 2e-3, rho_inf: float = 0.8, tol: float = 1e-9,
                  max_iter: int = 12, h_min: float | None = None, rebuild_rate: float = 0.3,
-                 compiled: bool | None = None, turn_matrix: bool = True):
+                 compiled: bool | None = None, turn_matrix: bool = True, step_tol: float | None = None,
+                 h_max: float | None = None):
         h = check_positive(h, "step size h")
+        if step_tol is not None:
+            step_tol = check_real(step_tol, "step_tol", *STEP_TOL_RANGE)
+        if h_max is not None:
+            if step_tol is None:
+                raise ValueError("h_max bounds error-controlled steps: give step_tol too (fixed steps are h)")
+            if check_positive(h_max, "largest step h_max") < h:
+                raise ValueError(f"largest step h_max must not be below the first step h = {h:g}, got {h_max!r}")
         tol = check_real(tol, "Newton tolerance tol", 1e-15, 1e-2)
         max_iter = check_count(max_iter, "max_iter", 1, 1000)
         if h_min is not None and check_positive(h_min, "smallest step h_min") > h:
@@ -136,12 +156,20 @@ class GeneralizedAlpha:
         self._tol_floor = 1e-15 * max(system.length, 1.0)
         self.max_iter = int(max_iter)
         self.rebuild_rate = rebuild_rate
+        self.step_tol = step_tol
+        self.h_max = np.inf if h_max is None else float(h_max)
+        am, af, beta, _ = genalpha_coefficients(rho_inf)
+        #: err = _err_scale h^2 max |a_{n+1} - a_n| over the position coordinates (0: fixed steps)
+        self._err_scale = 0.0 if step_tol is None else error_coefficient(am, af, beta) / (step_tol * max(system.length, 1.0))
+        self._positions = position_coordinates(system)
+        self._dt_out = np.inf  # the output interval (align): error-controlled sizes are its divisors
         self.t = 0.0
         self.q = np.array(q0, dtype=float)
         self.v = np.array(v0, dtype=float)
         self.qdd = system.acceleration(self.q, self.v, 0.0)  # consistent initial acceleration
         self.a = self.qdd.copy()
         self.steps = self.rejected_steps = self.newton_iterations = self.factorizations = 0
+        self.error_rejections = 0  # rejected steps (included in rejected_steps) whose Newton iterations converged
         self._lu, self._lu_h, self._rebuild = None, None, True
         #: the nodal vectors by which the kept matrix is turned with the nodes (None: used as it is)
         self._groups = vector_groups(system.model.layout, system.reduced) if turn_matrix else None
@@ -165,7 +193,15 @@ class GeneralizedAlpha:
         return self._compiled is not None
 
     def align(self, dt_out: float) -> None:
-        """Make the nominal step divide the output interval so samples fall on steps."""
+        """Make the nominal step divide the output interval so samples fall on steps.
+
+        With ``step_tol`` the steps land on the output times anyway: the
+        first step is at most the interval.
+        """
+        if self.step_tol is not None:
+            self._dt_out = float(dt_out)
+            self.h = on_ladder(self.h, self._dt_out)
+            return
         n = max(1, int(np.ceil(dt_out / self.h_nominal - 1e-9)))
         self.h_nominal = self.h = dt_out / n
         if self._h_min_given is None:
@@ -175,20 +211,35 @@ class GeneralizedAlpha:
     def stats(self) -> dict:
         return {"steps": self.steps, "rejected_steps": self.rejected_steps,
                 "newton_iterations": self.newton_iterations, "factorizations": self.factorizations,
-                "compiled_step": self.compiled}
+                "compiled_step": self.compiled, **({} if self.step_tol is None else
+                                                   {"error_rejections": self.error_rejections})}
 
     def advance(self, t_target: float) -> None:
         """Step to ``t_target`` (raises :class:`StepFailure`, keeping the last good state)."""
         if self._compiled is not None and self._compiled.multistep:
             return self._advance_compiled(t_target)
         while t_target - self.t > 1e-9 * self.h_nominal:
-            h = min(self.h, t_target - self.t)
+            h = min(self.h, t_target - self.t) if self.step_tol is None else attempt_size(self.h, t_target - self.t)
+            before = self.q, self.v, self.a, self.qdd  # _step replaces, never edits, these arrays
             if self._step(h):
+                if self.step_tol is not None:
+                    accepted, factor = step_factor(local_error(self.a, before[2], self._positions,
+                                                               self._err_scale * h * h))
+                    if not accepted:
+                        self.q, self.v, self.a, self.qdd = before
+                        self.rejected_steps += 1
+                        self.error_rejections += 1
+                        self._good = 0
+                        self.h = on_ladder(factor * h, self._dt_out)
+                        if self.h < self.h_min:
+                            raise StepFailure(local_error_message(self.t, h, self.h_min))
+                        continue
+                    self.h = on_ladder(next_step(h, self.h, factor, self.h_max, self._good), self._dt_out)
                 self.t = t_target if abs(t_target - self.t - h) <= 1e-9 * self.h_nominal else self.t + h
                 check_state(self.system, self.q, self.t)
                 self.steps += 1
                 self._good += 1
-                if self.h < self.h_nominal and self._good >= 4:
+                if self.step_tol is None and self.h < self.h_nominal and self._good >= 4:
                     self.h, self._good = min(2.0 * self.h, self.h_nominal), 0
             else:
                 self.rejected_steps += 1
@@ -196,8 +247,7 @@ class GeneralizedAlpha:
                 self._rebuild = True
                 self.h = 0.5 * h
                 if self.h < self.h_min:
-                    raise StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
-                                      f"even with step {h:.3g} s (smallest allowed {self.h_min:.3g} s)")
+                    raise newton_failure(self.t, h, self.h_min)
 
     def _tolerance(self, h: float) -> float:
         # never below the 1e-15 L that round-off lets pass (a small h with a small tol would reject every step)
@@ -247,8 +297,7 @@ class GeneralizedAlpha:
             if not np.isfinite(r).all():
                 # St. Venant-Kirchhoff forces are polynomial: a finite state never
                 # gives NaN, so this is corrupted input, not a step that is too long
-                raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + h:.6g} s "
-                                  "from a finite state (NaN or inf in the model data or loads)")
+                raise nonfinite_forces(self.t + h)
             if turning:  # the kept matrix turned with the nodes: T S^-1 T^T (rotated_matrix)
                 _, free, node, _ = self._groups
                 d = -r
@@ -283,8 +332,8 @@ class GeneralizedAlpha:
 
     def _advance_compiled(self, t_target: float) -> None:
         """:meth:`advance` in one compiled call (motions and time-scaled loads, if any, compiled too)."""
-        from .genalpha_compiled import advance_steps
-        failure = self._failure(self._run_compiled(advance_steps, float(t_target)))
+        from .genalpha_compiled import advance_steps, failure_of
+        failure = failure_of(self, self._run_compiled(advance_steps, float(t_target)))
         if failure is not None:
             raise failure
 
@@ -304,13 +353,13 @@ class GeneralizedAlpha:
         ``'blowup'`` (a coordinate beyond ``limit`` at ``times[k]``; the
         state is that sample's) or the :class:`StepFailure` of a step.
         """
-        from .genalpha_compiled import BLOWUP, STEP_LIMIT, advance_samples
+        from .genalpha_compiled import BLOWUP, STEP_LIMIT, advance_samples, failure_of
         targets = np.ascontiguousarray(times, dtype=float)
         # the compiled loop counts in int64: a larger limit is no limit
         cap = min(int(step_limit), int(np.iinfo(np.int64).max))
         k, code = self._run_compiled(advance_samples, targets, extra=(float(limit), cap, Q, V))
         reason = {STEP_LIMIT: "step_limit", BLOWUP: "blowup"}.get(code)
-        return int(k), (reason if reason is not None else self._failure(code))
+        return int(k), (reason if reason is not None else failure_of(self, code))
 
     def _run_compiled(self, kernel, target, extra=()):
         """Call ``kernel`` (advance_steps or advance_samples) on this state and take its state and counters back."""
@@ -320,37 +369,18 @@ class GeneralizedAlpha:
         pdd = np.zeros(p.size)
         clock = np.array([self.t, self.h, self.h_nominal, self.h_min, self.h])
         counts = np.array([self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
-                           s.force_evaluations, s.tangent_evaluations], dtype=np.int64)
+                           s.force_evaluations, s.tangent_evaluations, self.error_rejections], dtype=np.int64)
         c.flags[0] = int(self._rebuild)
         out = kernel(c.data, c.free, state, p, pd, pdd, c.force(0.0), c.scales(0.0), clock, target,
-                     np.array([self.tol, self._tol_floor, TOL_STEP]), counts, c.coef, self.max_iter,
-                     self.rebuild_rate, c.abT, c.piv, c.Lc, c.flags, c.lu_h, c.turned, c.motion, c.timed, *extra)
+                     np.array([self.tol, self._tol_floor, TOL_STEP, self._err_scale, self.h_max, self._dt_out]),
+                     self._positions, counts, c.coef, self.max_iter, self.rebuild_rate, c.abT, c.piv, c.Lc,
+                     c.flags, c.lu_h, c.turned, c.motion, c.timed, *extra)
         self.q, self.v, self.a, self.qdd = (x.copy() for x in state)
         self.t, self.h, self._clock = float(clock[0]), float(clock[1]), clock
         (self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
-         s.force_evaluations, s.tangent_evaluations) = (int(x) for x in counts)
+         s.force_evaluations, s.tangent_evaluations, self.error_rejections) = (int(x) for x in counts)
         self._rebuild = c.rebuild
         return out
-
-    def _failure(self, code):
-        """The :class:`StepFailure` of a compiled return code (None for CONVERGED), as the NumPy path raises it."""
-        from .genalpha_compiled import CONVERGED, NONFINITE, SINGULAR, TOO_SMALL
-        if code == NONFINITE:
-            t = self.t + self._clock[4]
-            return StepFailure(f"generalized-alpha: non-finite generalized forces at t = {t:.6g} s "
-                               "from a finite state (NaN or inf in the model data or loads)")
-        if code == SINGULAR:
-            try:
-                check_state(self.system, self.q, self.t)  # raises with the node and the remedy
-            except StepFailure as exc:
-                return exc
-            raise AssertionError("compiled and NumPy singularity checks disagree")  # pragma: no cover
-        if code == TOO_SMALL:
-            return StepFailure(f"generalized-alpha: Newton iterations do not converge at t = {self.t:.6g} s "
-                               f"even with step {2.0 * self.h:.3g} s (smallest allowed {self.h_min:.3g} s)")
-        if code != CONVERGED:  # pragma: no cover - a code the compiled loop does not return
-            raise AssertionError(f"unexpected return code {code} of the compiled step")
-        return None
 
     def _compiled_step(self, h: float) -> bool:
         from .genalpha_compiled import CONVERGED, NONFINITE
@@ -362,8 +392,7 @@ class GeneralizedAlpha:
         if code != NONFINITE:  # the NumPy path raises before it counts the iterations
             self.newton_iterations += its
         if code == NONFINITE:
-            raise StepFailure(f"generalized-alpha: non-finite generalized forces at t = {self.t + h:.6g} s "
-                              "from a finite state (NaN or inf in the model data or loads)")
+            raise nonfinite_forces(self.t + h)
         if code != CONVERGED:
             return False
         self.q, self.v, self.a, self.qdd = state

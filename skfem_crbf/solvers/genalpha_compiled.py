@@ -25,12 +25,15 @@ from ..model.load_time_numba import load_time_arrays, loads_at
 from ..model.motion_numba import drive, motion_arrays
 from ..model.step_kernels import system_residual
 from .genalpha import H_SAME
+from .errors import StepFailure, newton_failure, nonfinite_forces
+from .monitors import check_state
+from .step_control import attempt_size, local_error, local_error_message, next_step, on_ladder, step_factor
 from .rotated_matrix import (keep_translation, kept_translation, no_groups, node_rotations,
                              translation_arrays, turn)
 
-#: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL; :func:`advance_samples`:
-#: BLOWUP, STEP_LIMIT)
-CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL, BLOWUP, STEP_LIMIT = 0, 1, 2, 3, 4, 5, 6
+#: return codes of :func:`newton_step` (and :func:`advance_steps`: SINGULAR, TOO_SMALL, LOCAL_ERROR;
+#: :func:`advance_samples`: BLOWUP, STEP_LIMIT)
+CONVERGED, FAILED, NONFINITE, SINGULAR, TOO_SMALL, BLOWUP, STEP_LIMIT, LOCAL_ERROR = 0, 1, 2, 3, 4, 5, 6, 7
 
 
 @njit(cache=True)
@@ -162,8 +165,8 @@ def _needs_check(d, q, p, free):
 
 
 @njit(cache=True)
-def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols, counts, coef, max_iter, rebuild_rate,
-                  abT, piv, Lc, flags, lu_h, turned, motion, timed):
+def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols, positions, counts, coef, max_iter,
+                  rebuild_rate, abT, piv, Lc, flags, lu_h, turned, motion, timed):
     """Steps to ``t_target`` with a constant force, as ``GeneralizedAlpha.advance`` does.
 
     ``motion`` holds the prescribed motions' arrays
@@ -174,18 +177,21 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     functions for steady loads): ``F`` and ``nl_scale`` are set there too.
 
     ``state`` rows q, q', a, q'' (updated in place), ``clock`` = (t, h,
-    h_nominal, h_min, the step size tried last on NONFINITE), ``tols`` = (tol, floor, TOL_STEP), ``counts`` =
+    h_nominal, h_min, the step size tried last on NONFINITE), ``tols`` = (tol, floor, TOL_STEP, the error
+    scale of :mod:`~skfem_crbf.solvers.step_control` (0: fixed steps), h_max, the output interval),
+    ``positions`` the free coordinates that the error estimate measures, ``counts`` =
     (steps, rejected, iterations, factorisations, good steps since the last
-    cut, residuals, tangents), all updated.  Returns CONVERGED at the
+    cut, residuals, tangents, rejected by the error estimate), all updated.  Returns CONVERGED at the
     target, NONFINITE, SINGULAR (the accepted state needs
-    ``check_state``'s verdict) or TOO_SMALL (half the failed step is below
+    ``check_state``'s verdict), TOO_SMALL (half the failed step is below
+    h_min) or LOCAL_ERROR (the step the error estimate asks for is below
     h_min).
     """
     out = np.empty_like(state)
     m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, m_lin, m_const = motion
     t_F, t_part, t_node, t_fn, t_numbers = timed
     while t_target - clock[0] > 1e-9 * clock[2]:
-        h = min(clock[1], t_target - clock[0])
+        h = min(clock[1], t_target - clock[0]) if tols[3] == 0.0 else attempt_size(clock[1], t_target - clock[0])
         tol = max(tols[0] * min(1.0, (h / tols[2]) ** 2), tols[1])
         if m_aoff.size > 1:
             drive(m_aoff, m_angles, m_K, m_K2, m_X, m_shift, m_rows, m_pick, m_dofs, m_off, m_lin, m_const,
@@ -202,6 +208,18 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
             clock[4] = h
             return NONFINITE
         counts[2] += its
+        if code == CONVERGED and tols[3] > 0.0:  # error control (GeneralizedAlpha.advance)
+            accepted, factor = step_factor(local_error(out[2], state[2], positions, tols[3] * h * h))
+            if not accepted:
+                counts[1] += 1
+                counts[7] += 1
+                counts[4] = 0
+                clock[1] = on_ladder(factor * h, tols[5])
+                if clock[1] < clock[3]:
+                    clock[4] = h
+                    return LOCAL_ERROR
+                continue
+            clock[1] = on_ladder(next_step(h, clock[1], factor, tols[4], counts[4]), tols[5])
         if code == CONVERGED:
             state[:] = out
             clock[0] = t_target if abs(t_target - clock[0] - h) <= 1e-9 * clock[2] else clock[0] + h
@@ -209,7 +227,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
                 return SINGULAR
             counts[0] += 1
             counts[4] += 1
-            if clock[1] < clock[2] and counts[4] >= 4:
+            if tols[3] == 0.0 and clock[1] < clock[2] and counts[4] >= 4:
                 clock[1] = min(2.0 * clock[1], clock[2])
                 counts[4] = 0
         else:
@@ -223,7 +241,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
 
 
 @njit(cache=True)
-def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tols, counts, coef, max_iter,
+def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tols, positions, counts, coef, max_iter,
                     rebuild_rate, abT, piv, Lc, flags, lu_h, turned, motion, timed, limit, step_limit, Q, V):
     """:func:`advance_steps` to every time of ``targets`` in turn; the state there into rows of ``Q``, ``V``.
 
@@ -236,8 +254,8 @@ def advance_samples(d, free, state, p, pd, pdd, F, nl_scale, clock, targets, tol
     are, else the failure at target ``k`` (the state is where it stopped).
     """
     for k in range(targets.size):
-        code = advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, targets[k], tols, counts, coef,
-                             max_iter, rebuild_rate, abT, piv, Lc, flags, lu_h, turned, motion, timed)
+        code = advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, targets[k], tols, positions, counts,
+                             coef, max_iter, rebuild_rate, abT, piv, Lc, flags, lu_h, turned, motion, timed)
         if code != CONVERGED:
             return k, code
         if counts[0] + counts[1] > step_limit:
@@ -355,3 +373,25 @@ class CompiledStep:
     @property
     def rebuild(self) -> bool:
         return bool(self.flags[0])
+
+
+def failure_of(integ, code):
+    """The :class:`StepFailure` of a return code of the compiled loop for integrator ``integ`` (None: CONVERGED).
+
+    The same failures, and messages, as the NumPy path of ``GeneralizedAlpha.advance`` raises.
+    """
+    if code == NONFINITE:
+        return nonfinite_forces(integ.t + integ._clock[4])
+    if code == SINGULAR:
+        try:
+            check_state(integ.system, integ.q, integ.t)  # raises with the node and the remedy
+        except StepFailure as exc:
+            return exc
+        raise AssertionError("compiled and NumPy singularity checks disagree")  # pragma: no cover
+    if code == TOO_SMALL:
+        return newton_failure(integ.t, 2.0 * integ.h, integ.h_min)
+    if code == LOCAL_ERROR:
+        return StepFailure(local_error_message(integ.t, integ._clock[4], integ.h_min))
+    if code != CONVERGED:  # pragma: no cover - a code the compiled loop does not return
+        raise AssertionError(f"unexpected return code {code} of the compiled step")
+    return None

@@ -90,6 +90,9 @@ def build_parser(parser_class, commands: dict) -> argparse.ArgumentParser:
     d.add_argument("--gravity-axis", choices=["y", "z"], default="y", help="gravity along minus this axis")
     d.add_argument("--h", type=float, default=2e-3, help="generalized-alpha step (s)")
     d.add_argument("--rho-inf", type=float, default=0.8, help="generalized-alpha spectral radius")
+    d.add_argument("--step-tol", type=float, default=None,
+                   help="generalized-alpha error-controlled steps: local position error per step below "
+                        "STEP_TOL * beam length, --h the first step (default: none, fixed steps of --h)")
     d.add_argument("--numpy-step", action="store_true",
                    help="generalized-alpha steps on the NumPy reference path instead of the compiled step")
     d.add_argument("--rtol", type=float, default=1e-6, help="Adams relative tolerance")

@@ -1,0 +1,137 @@
+"""Error-controlled step size for generalized-alpha: the local error estimate and the controller.
+
+With ``step_tol`` :class:`~skfem_crbf.solvers.genalpha.GeneralizedAlpha`
+chooses its steps so that the estimated local error of the nodes'
+positions stays below ``step_tol * L`` (L the beam length) per step, and
+a user gives that tolerance instead of h.  Both the NumPy path and the
+compiled loop (:mod:`~skfem_crbf.solvers.genalpha_compiled`) call the two
+functions here, so they take the same steps.
+
+**Estimate.**  Expanding the position update of the Arnold & Bruls form,
+``q_{n+1} = q_n + h q'_n + h^2 (1/2 - beta) a_n + h^2 beta a_{n+1}``, with
+``a_n ~ q''(t_n + (alpha_m - alpha_f) h)`` (their Eq. 13) against the
+Taylor series of the exact solution leaves the local error
+
+    e_{n+1} = (beta - 1/6 + (alpha_m - alpha_f) / 2) h^3 q''' + O(h^4)
+           ~ (beta - 1/6 + (alpha_m - alpha_f) / 2) h^2 (a_{n+1} - a_n),
+
+the estimate of Zienkiewicz & Xie (Earthquake Eng. Struct. Dyn. 20, 1991)
+for the Newmark rule (``alpha_m = alpha_f``, where the coefficient is
+``beta - 1/6``), here with the shift of ``a``.  For rho_inf = 0.8 the
+coefficient is 0.0864; for the trapezoidal rule (rho_inf = 1) 1/12.
+
+Only the nodes' positions ``r`` enter the norm (largest component): the
+gradient and rotation coordinates carry the cross-section and axial modes
+that generalized-alpha damps on purpose, without resolving them, and
+whose error is not what a user asks about (an earlier estimate over all
+coordinates took steps the positions did not need).
+
+**Controller.**  The error is O(h^3), so ``h_new = h * 0.9 (1 / err)^(1/3)``
+with ``err = |e| / (step_tol L)``.  A step with ``err > 1`` is rejected
+and retried with that size (at least a fifth of it).  After an accepted
+step the size grows only by a factor of at least ``GROW_MIN`` (and at most
+``GROW_MAX``), and otherwise stays: every change of h changes the
+iteration matrix ``M + beta h^2 K``, and a new factorisation costs several
+Newton iterations, so small adjustments would cost more than they save.
+Nor does it grow in the first ``CALM`` steps after a rejected one (by the
+estimate or by Newton, whose failures halve the step as with fixed steps):
+a size that just failed is not tried again at once.  Sizes are taken from
+the ladder ``dt_out / k`` (:func:`on_ladder`) and the steps to an output
+time are equal (:func:`attempt_size`): a step shortened to land on a
+sample, and the next one back to the full size, would need two
+factorisations per sample.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: the controller's safety factor on the optimal step
+SAFETY = 0.9
+#: an accepted step grows the size by at least this factor, else the size stays (the matrix is kept)
+GROW_MIN = 2.0
+#: the most an accepted step grows the size
+GROW_MAX = 2.0
+#: the most a rejected step shrinks it
+SHRINK_MAX = 0.2
+#: accepted steps after a rejected one before the size may grow again (as after a Newton cut-back)
+CALM = 4
+#: the range of step_tol (relative to L): below, round-off in the accelerations dominates the estimate
+STEP_TOL_RANGE = (1e-12, 1e-1)
+
+
+def error_coefficient(am: float, af: float, beta: float) -> float:
+    """The factor ``beta - 1/6 + (alpha_m - alpha_f)/2`` of the local error estimate (module docstring)."""
+    return beta - 1.0 / 6.0 + 0.5 * (am - af)
+
+
+@njit(cache=True)
+def local_error(a_new, a_old, positions, scale):
+    """``max_i |a_new - a_old|`` over the position coordinates ``positions`` times ``scale``.
+
+    ``scale`` = ``error_coefficient * h^2 / (step_tol L)``: the result is the
+    error ratio ``err`` of the controller (1 = on the tolerance).
+    """
+    big = 0.0
+    for k in range(positions.size):
+        i = positions[k]
+        big = max(big, abs(a_new[i] - a_old[i]))
+    return big * scale
+
+
+@njit(cache=True)
+def step_factor(err):
+    """``(accepted, factor)``: whether a step with error ratio ``err`` stands, and its successor's size over its own."""
+    if not err <= 1.0:  # NaN too
+        f = SAFETY * err ** (-1.0 / 3.0) if np.isfinite(err) else SHRINK_MAX
+        return False, max(SHRINK_MAX, f)
+    f = GROW_MAX if err <= 0.0 else SAFETY * err ** (-1.0 / 3.0)
+    if f < GROW_MIN:
+        return True, 1.0
+    return True, min(GROW_MAX, f)
+
+
+@njit(cache=True)
+def on_ladder(h, dt_out):
+    """The largest ``dt_out / k`` (k = 1, 2, ...) not above h: steps of that size land on every output time."""
+    if not np.isfinite(dt_out):
+        return h
+    return dt_out / np.ceil(dt_out / h - 1e-9)
+
+
+@njit(cache=True)
+def attempt_size(h, remaining):
+    """The step to try: ``remaining`` (to the next output time) in equal parts of at most h (one matrix for all)."""
+    return remaining / np.ceil(remaining / h - 1e-9)
+
+
+@njit(cache=True)
+def next_step(h_used, h, factor, h_max, good):
+    """The step size after an accepted step of ``h_used``.
+
+    ``h`` is the size before it (larger where the step was shortened to land
+    on an output time), ``good`` the accepted steps since the last rejected
+    one (this one not counted): the size grows only after ``CALM`` of them,
+    so that a step that failed (Newton or the estimate) is not tried again
+    at once.
+    """
+    if factor > 1.0 and good < CALM:
+        factor = 1.0
+    new = min(factor * h_used, h_max)
+    return max(h, new) if h_used < h else new
+
+
+def local_error_message(t: float, h: float, h_min: float) -> str:
+    return (f"generalized-alpha: the local error estimate stays above step_tol at t = {t:.6g} s even with step "
+            f"{h:.3g} s (smallest allowed {h_min:.3g} s): raise step_tol or h_min, or look for a discontinuity "
+            "in the loads or motions there")
+
+
+def position_coordinates(system) -> np.ndarray:
+    """Indices, among the free coordinates, of the nodes' positions ``r`` (what the error estimate measures)."""
+    layout = system.model.layout
+    names = ("r^1", "r^2", "r^3")
+    dofs = [layout.node_dofs(k)[[i for i, x in enumerate(layout.names(k)) if x in names]]
+            for k in range(layout.nnodes)]
+    dofs = np.concatenate(dofs) if dofs else np.zeros(0, dtype=np.int64)
+    return np.flatnonzero(np.isin(system.free, dofs)).astype(np.int64)
