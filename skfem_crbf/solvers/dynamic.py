@@ -11,6 +11,7 @@ the last good time.
 """
 from __future__ import annotations
 
+import functools
 import inspect
 import sys
 import time
@@ -66,8 +67,13 @@ STEP_LIMIT = 5_000_000
 
 def integrator_options(name: str) -> list[str]:
     """The keyword options an integrator accepts (its constructor's, after the state)."""
-    params = list(inspect.signature(_integrator_class(name)).parameters)
-    return [p for p in params if p not in ("system", "q0", "v0")]
+    return [p for p, _ in _parameters(_integrator_class(name)) if p not in ("system", "q0", "v0")]
+
+
+@functools.lru_cache(maxsize=None)
+def _parameters(cls) -> tuple:
+    # inspect.signature takes a tenth of a millisecond, and simulate asks twice per run
+    return tuple(inspect.signature(cls).parameters.items())
 
 
 def integrator_switches(name: str) -> list[str]:
@@ -349,7 +355,7 @@ def _capped(integrator: str, options: dict, step_limit: int) -> dict:
     """The options with an integrator's own per-interval step limit (``max_steps``) at most ``step_limit``."""
     if "max_steps" not in integrator_options(integrator):
         return options
-    default = inspect.signature(_integrator_class(integrator)).parameters["max_steps"].default
+    default = dict(_parameters(_integrator_class(integrator)))["max_steps"].default
     given = options.get("max_steps", default)
     if isinstance(given, (int, np.integer)) and not isinstance(given, bool) and given > step_limit:
         return {**options, "max_steps": step_limit}

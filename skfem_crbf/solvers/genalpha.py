@@ -161,7 +161,7 @@ class GeneralizedAlpha:
         am, af, beta, _ = genalpha_coefficients(rho_inf)
         #: err = _err_scale h^2 max |a_{n+1} - a_n| over the position coordinates (0: fixed steps)
         self._err_scale = 0.0 if step_tol is None else error_coefficient(am, af, beta) / (step_tol * max(system.length, 1.0))
-        self._positions = position_coordinates(system)
+        self._positions = position_coordinates(system) if step_tol is not None else np.zeros(0, dtype=np.int64)
         self._dt_out = np.inf  # the output interval (align): error-controlled sizes are its divisors
         self.t = 0.0
         self.q = np.array(q0, dtype=float)
