@@ -202,8 +202,12 @@ def cache_dir() -> str:
 
 
 # -------------------------------------------------------------------- ours
-def ours_pendulum(element, n, preset, h, model, tol=None, integration="full") -> dict:
+def ours_pendulum(element, n, preset, h, model, tol=None, integration="full", record="tip") -> dict:
     """One run of ours; ``tol``: the generalized-alpha Newton tolerance (None: our default).
+
+    ``record``: ``'tip'`` records the tip displacement only, what the Exudyn
+    runs record (the timed runs); ``'paper'`` the paper's set too (centre
+    strains, energies: ``max_eps_xx`` of the modelling check).
 
     ``integration``: the elastic energy's rules, ``'full'`` (the paper's) or
     ``'selective'`` (locking-free, :mod:`skfem_crbf.forces.integration`).
@@ -220,9 +224,9 @@ def ours_pendulum(element, n, preset, h, model, tol=None, integration="full") ->
         system = pendulum_system(element, n, preset, model=model, integration=integration)
         t0 = time.perf_counter()
         try:
-            # the paper's outputs (tip, centre strains, energies), as every run of ours records them
+            sensors = paper_sensors(system)  # tip, centre strains, energies
             res = simulate(system, T_END, DT_OUT, "genalpha", h=h, rho_inf=RHO_INF,
-                           sensors=paper_sensors(system), **options)
+                           sensors=sensors[:1] if record == "tip" else sensors, **options)
         except IntegrationError as exc:
             res = exc.result
         wall = time.perf_counter() - t0
@@ -230,7 +234,7 @@ def ours_pendulum(element, n, preset, h, model, tol=None, integration="full") ->
             "h": h, "time_s": wall, "completed": res.completed, "times": res.times, "tip_x": res.history["tip_x"],
             "steps": res.stats["steps"], "newton_iterations": res.stats["newton_iterations"],
             "jacobians": res.stats["factorizations"], "warnings": len(caught),
-            "max_eps_xx": float(np.max(np.abs(res.history["eps_xx"])))}
+            "max_eps_xx": float(np.max(np.abs(res.history["eps_xx"]))) if "eps_xx" in res.history else None}
 
 
 def ours_cantilever(element, n, load, model, integration="full") -> dict:
@@ -352,7 +356,7 @@ def modelling_check(args) -> list[dict]:
     rows, out = [], []
     for factor in (1, 10, 100):
         scene = {**PENDULUM["thick"], "E": PENDULUM["thick"]["E"] * factor}
-        ours = ours_pendulum("ancf24", args.check_elements, scene, 1e-3, "ecm")
+        ours = ours_pendulum("ancf24", args.check_elements, scene, 1e-3, "ecm", record="paper")
         peers = {k: exudyn_pendulum(k, args.check_exudyn_elements, scene, 1e-3)["tip_x"] for k in ("ge2d", "cable2d")}
         d = {"E_factor": factor, "max_centre_strain": ours["max_eps_xx"],
              "ours_vs_ge2d": nrmse(ours["tip_x"], peers["ge2d"]),
