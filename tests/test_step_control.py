@@ -7,7 +7,7 @@ from skfem_crbf.solvers.dynamic import simulate
 from skfem_crbf.solvers.errors import IntegrationError
 from skfem_crbf.solvers.genalpha import GeneralizedAlpha
 from skfem_crbf.solvers.step_control import (CALM, GROW_MAX, SAFETY, SHRINK_MAX, error_coefficient,
-                                             next_step, on_ladder, step_factor)
+                                             next_step, on_ladder, position_coordinates, step_factor)
 
 
 def _thin(n=4, integration="full"):
@@ -29,7 +29,8 @@ def test_the_estimate_is_the_local_error_of_one_step(h):
     g.advance(0.3)
     q, v, a = g.q.copy(), g.v.copy(), g.a.copy()
     g.advance(0.3 + h)
-    pos = g._positions
+    pos = position_coordinates(system)
+    assert pos.size == 12  # r of the 4 nodes after the joint, which holds node 0's
     estimate = np.abs(error_coefficient(g.am, g.af, g.beta) * h * h * (g.a - a))[pos].max()
     fine = GeneralizedAlpha(system, q, v, h=h / 64, tol=1e-13)  # gravity is steady: start the clock at 0
     fine.advance(h)

@@ -172,7 +172,8 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
         Initial free velocities and all reduced coordinates (default: the
         reference configuration at rest).
     integrator
-        ``'genalpha'`` (implicit; options ``h``, ``rho_inf``, ``tol``, ...) or
+        ``'genalpha'`` (implicit; options ``h``, ``rho_inf``, ``tol``, ``step_tol``
+        for error-controlled steps, ...) or
         ``'adams'`` (explicit VODE Adams; options ``rtol``, ``atol``, ``max_step``).
     sensors
         What to record at every sample: objects with ``columns() -> {name:
