@@ -147,15 +147,23 @@ def page(scenes: list[dict], command: str) -> str:
              f"took {min(ratios):.2f}-{max(ratios):.2f}x the time (median {np.median(ratios):.2f}x) in "
              f"{len(ratios)} comparisons.\n" if ratios else ""]
     per_tol = [r["error"] / r["setting"] for s in scenes for r in s["rows"] if r["series"] == "step_tol"]
-    newton = sum(r["rejected"] - r["error_rejections"] for s in scenes for r in s["rows"] if r["series"] == "step_tol")
+    controlled = [(s["title"], r) for s in scenes for r in s["rows"] if r["series"] == "step_tol"]
+    newton = sum(r["rejected"] - r["error_rejections"] for _, r in controlled)
+    title, worst = max(controlled, key=lambda x: x[1]["rejected"] - x[1]["error_rejections"])
+    fixed = min((r for s in scenes if s["title"] == title for r in s["rows"] if r["series"] == "fixed"),
+                key=lambda r: -r["setting"])  # the largest fixed step of that scene
+    dt_ms = 10.0  # the output interval of every scene (dt_out = 0.01 s)
     parts.append(
         f"`step_tol` bounds the error of each step, not of the run: over these runs the run's error (NRMSE) "
-        f"came out {min(per_tol):.3g}-{max(per_tol):.3g} times `step_tol`. Where the motion is smooth and "
-        "periodic (the pendulums) a fixed step chosen by hand is as cheap or cheaper; where it has a "
-        "transient (the spin-up's start, with a slow end) the controlled steps follow it and are cheaper. "
-        "`rejected` counts steps tried again: in brackets those the estimate rejected, the others failed "
-        f"Newton's iterations and were halved as with fixed steps ({newton} in all, most of them at the "
-        "largest steps of the thin pendulum, where fixed 10 ms steps fail as often).\n")
+        f"came out {min(per_tol):.3g}-{max(per_tol):.3g} times `step_tol`. No step is longer than the output "
+        f"interval ({dt_ms:g} ms here; steps land on every sample), so the loosest tolerances give the same "
+        "run as fixed steps of that size. Where the motion is smooth and periodic (the pendulums) a fixed step "
+        "chosen by hand is as cheap or cheaper; where it has a transient (the spin-up's start, with a slow "
+        "end) the controlled steps follow it and are cheaper. `rejected` counts steps tried again: in brackets "
+        f"those the estimate rejected; the others ({newton} in all) failed Newton's iterations and were halved "
+        f"as with fixed steps, {worst['rejected'] - worst['error_rejections']} of them in one run ({title}, "
+        f"step_tol {worst['setting']:g}), whose steps grow to the output interval; fixed steps of "
+        f"{1e3 * fixed['setting']:g} ms fail there too ({fixed['rejected']} times in {fixed['steps']} steps).\n")
     for s in scenes:
         parts.append(_REPORT[s["title"]].strip() + "\n")
     return "\n".join(parts)

@@ -127,7 +127,7 @@ def _integrator_options(args) -> dict:
     """The chosen integrator's options from the command line (each integrator has its own)."""
     if args.integrator == "genalpha":
         out = {"h": args.h, "rho_inf": args.rho_inf}
-        if getattr(args, "step_tol", None) is not None:
+        if getattr(args, "step_tol", None) is not None:  # the commands with --step-tol
             out["step_tol"] = args.step_tol
         if getattr(args, "numpy_step", False):
             out["compiled"] = False
@@ -140,8 +140,10 @@ def cmd_pendulum(args) -> int:
     from .scenes.paper import paper_sensors, pendulum_system
     if args.frame_every < 1:
         raise _CliError("--frame-every must be a positive integer")
-    samples = checks.check_steps(args.t_end, args.dt_out, args.h if args.integrator == "genalpha" else None,
-                                 args.max_steps)
+    if args.step_tol is not None and args.integrator != "genalpha":
+        raise _CliError("--step-tol controls generalized-alpha's steps; adams has --rtol and --atol")
+    fixed = args.integrator == "genalpha" and args.step_tol is None  # error-controlled steps choose their number
+    samples = checks.check_steps(args.t_end, args.dt_out, args.h if fixed else None, args.max_steps)
     checks.check_beam(args.element, args.elements, samples=samples)
     out = _writable_dir(args.out)
     system = pendulum_system(args.element, args.elements, args.preset, args.gravity_axis, args.model,

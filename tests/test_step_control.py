@@ -6,7 +6,8 @@ from skfem_crbf.scenes.paper import paper_sensors, pendulum_system
 from skfem_crbf.solvers.dynamic import simulate
 from skfem_crbf.solvers.errors import IntegrationError
 from skfem_crbf.solvers.genalpha import GeneralizedAlpha
-from skfem_crbf.solvers.step_control import (CALM, GROW_MAX, SAFETY, SHRINK_MAX, error_coefficient,
+from skfem_crbf.model.system import BeamSystem
+from skfem_crbf.solvers.step_control import (CALM, GROW_MAX, SAFETY, SHRINK_MAX, attempt_size, error_coefficient,
                                              next_step, on_ladder, position_coordinates, step_factor)
 
 
@@ -19,23 +20,25 @@ def _tip(system, t_end, **options):
     return np.asarray(res.history["tip_x"]), res
 
 
-@pytest.mark.parametrize("h", [2e-3, 1e-3])
-def test_the_estimate_is_the_local_error_of_one_step(h):
+@pytest.mark.parametrize("h, rho_inf", [(2e-3, 0.8), (1e-3, 0.8), (2e-3, 0.0)])
+def test_the_estimate_is_the_local_error_of_one_step(h, rho_inf):
     """From the state of a run at 0.3 s, one step of h: the estimate against the position error of that
-    step, measured against 64 substeps from the same positions and velocities (a consistent start)."""
+    step, measured against 64 substeps from the same positions and velocities (a consistent start).
+    rho_inf = 0 is where the shift of a matters most: Newmark's beta - 1/6 alone would be 2.6 times
+    too large there."""
     system = _thin()
     q0, v0 = system.initial_state(None, None)
-    g = GeneralizedAlpha(system, q0, v0, h=h, tol=1e-13)
+    g = GeneralizedAlpha(system, q0, v0, h=h, tol=1e-13, rho_inf=rho_inf)
     g.advance(0.3)
     q, v, a = g.q.copy(), g.v.copy(), g.a.copy()
     g.advance(0.3 + h)
     pos = position_coordinates(system)
     assert pos.size == 12  # r of the 4 nodes after the joint, which holds node 0's
     estimate = np.abs(error_coefficient(g.am, g.af, g.beta) * h * h * (g.a - a))[pos].max()
-    fine = GeneralizedAlpha(system, q, v, h=h / 64, tol=1e-13)  # gravity is steady: start the clock at 0
+    fine = GeneralizedAlpha(system, q, v, h=h / 64, tol=1e-13, rho_inf=rho_inf)  # gravity is steady: t from 0
     fine.advance(h)
     true = np.abs(g.q - fine.q)[pos].max()
-    assert 0.5 < estimate / true < 2.0  # measured 0.98 at 2 ms, 1.29 at 1 ms
+    assert 0.7 < estimate / true < 1.5  # measured 0.98 and 1.29 at rho_inf = 0.8
 
 
 def test_the_error_coefficient_of_the_trapezoidal_rule_is_one_twelfth():
@@ -85,15 +88,55 @@ def test_compiled_and_numpy_paths_take_the_same_steps():
     np.testing.assert_allclose(out[True][0], out[False][0], rtol=0, atol=1e-12)
 
 
-def test_steps_are_divisors_of_the_output_interval():
+def test_the_steps_to_a_sample_are_equal_parts():
+    for h, rest in [(3e-3, 1e-2), (1e-3, 1e-2), (2.5e-3, 7e-3), (1e-3, 1e-12), (5.0, 1e-8)]:
+        part = attempt_size(h, rest)
+        k = round(rest / part)
+        assert part <= h * (1 + 1e-12) and k * part == pytest.approx(rest, rel=1e-12) and k >= 1
+    assert attempt_size(1e-3, 1e-12) == 1e-12  # a sliver of an interval is one step (no division by zero)
+    assert on_ladder(1e-3, 1e-12) == pytest.approx(1e-12)
+
+
+def test_without_an_output_interval_the_steps_land_on_every_target():
     system = _thin()
-    g = GeneralizedAlpha(system, *system.initial_state(None, None), h=3e-3, step_tol=1e-6)
-    g.align(0.01)
-    assert g.h == pytest.approx(0.01 / 4, rel=1e-15)
-    for k in range(1, 6):
-        g.advance(0.01 * k)
-        assert 0.01 / g.h == pytest.approx(round(0.01 / g.h), abs=1e-9)
-    assert g.t == pytest.approx(0.05, abs=1e-15)
+    g = GeneralizedAlpha(system, *system.initial_state(None, None), h=2e-3, step_tol=1e-5)  # no align
+    for t in (0.013, 0.05, 0.05 + 1e-11, 0.1):
+        g.advance(t)
+        assert g.t == pytest.approx(t, abs=1e-15)
+    assert g.steps < 100
+
+
+def test_h_max_bounds_the_steps():
+    free, res_free = _tip(_thin(), 0.2, h=2e-3, step_tol=1e-4)
+    capped, res_capped = _tip(_thin(), 0.2, h=2e-3, step_tol=1e-4, h_max=2.5e-3)
+    assert res_free.stats["steps"] < 80 <= res_capped.stats["steps"]
+
+
+def test_a_first_step_far_below_the_step_limit_is_not_refused():
+    """Fixed steps of 1e-9 s would be 5e7 steps and are refused before the run; controlled ones grow."""
+    with pytest.raises(ValueError, match="integration steps"):
+        simulate(_thin(2), 0.05, 0.01, h=1e-9, step_limit=10_000)
+    res = simulate(_thin(2), 0.05, 0.01, h=1e-9, step_tol=1e-5, step_limit=10_000)
+    assert res.completed and res.stats["steps"] < 1_000
+
+
+def test_a_system_without_a_free_node_position_is_refused():
+    model = _thin(2).model
+    held = np.concatenate([model.layout.node_dofs(k)[[i for i, x in enumerate(model.layout.names(k))
+                                                      if x.startswith("r^")]] for k in range(model.layout.nnodes)])
+    system = BeamSystem(model, held)
+    with pytest.raises(ValueError, match="no node position is free"):
+        GeneralizedAlpha(system, *system.initial_state(None, None), step_tol=1e-6)
+    GeneralizedAlpha(system, *system.initial_state(None, None))  # fixed steps are fine
+
+
+def test_the_command_line_takes_step_tol_for_generalized_alpha_only(tmp_path, capsys):
+    from skfem_crbf.cli import main
+    out = tmp_path / "run"
+    assert main(["pendulum", "--elements", "2", "--t-end", "0.05", "--step-tol", "1e-6", "--out", str(out),
+                 "--quiet", "--no-vtk"]) == 0
+    assert main(["pendulum", "--integrator", "adams", "--step-tol", "1e-6", "--out", str(out), "--quiet"]) != 0
+    assert "--step-tol controls generalized-alpha" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("compiled", [True, False])

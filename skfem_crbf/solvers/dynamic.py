@@ -216,11 +216,13 @@ def simulate(system, t_end: float, dt_out: float = 0.01, integrator: str = "gena
     rotation_monitor = ElementRotationMonitor(system, warn=rotation_warning)
     # a fixed step (or a bound on it, Adams' max_step) gives at least t_end / h steps; checked before
     # aligning, which only shortens the step and would overflow for one far below the output interval
-    fixed_step = getattr(integ, "h_nominal", None) or _positive_option(options, "max_step")
+    # (error-controlled steps choose their own number: the step limit stops them on the way)
+    controlled = getattr(integ, "step_tol", None) is not None
+    fixed_step = None if controlled else getattr(integ, "h_nominal", None) or _positive_option(options, "max_step")
     if fixed_step:
         _check_count_estimate(t_end / fixed_step, "integration steps (t_end / step)", step_limit)
     integ.align(dt_out)
-    if getattr(integ, "h_nominal", None):
+    if getattr(integ, "h_nominal", None) and not controlled:
         _check_count_estimate(t_end / integ.h_nominal, "integration steps (t_end / h)", step_limit)
     nout = int(round(t_end / dt_out))
     times = [min(k * dt_out, t_end) for k in range(nout + 1)]

@@ -34,7 +34,7 @@ from ..model.step_data import compiled_support
 from .errors import StepFailure, newton_failure, nonfinite_forces
 from .monitors import check_state
 from .rotated_matrix import keep_translation, kept_translation, node_rotations, translation_arrays, turn, vector_groups
-from .step_control import (STEP_TOL_RANGE, attempt_size, error_coefficient, local_error, local_error_message,
+from .step_control import (attempt_size, check_step_control, error_coefficient, local_error, local_error_message,
                            next_step, on_ladder, position_coordinates, step_factor)
 
 
@@ -115,7 +115,8 @@ class GeneralizedAlpha:
     step_tol
         Error-controlled steps (:mod:`~skfem_crbf.solvers.step_control`):
         the estimated local error of the nodes' positions stays below
-        ``step_tol * L`` per step, and ``h`` is only the first step.
+        ``step_tol * L`` per step (L as for ``tol``, at least 1 m), and
+        ``h`` is only the first step.
         ``None`` (default): fixed steps of ``h`` (shortened to divide the
         output interval; halved only where Newton fails).  In
         [1e-12, 1e-1].  Steps still land on every output time.
@@ -131,13 +132,7 @@ class GeneralizedAlpha:
                  compiled: bool | None = None, turn_matrix: bool = True, step_tol: float | None = None,
                  h_max: float | None = None):
         h = check_positive(h, "step size h")
-        if step_tol is not None:
-            step_tol = check_real(step_tol, "step_tol", *STEP_TOL_RANGE)
-        if h_max is not None:
-            if step_tol is None:
-                raise ValueError("h_max bounds error-controlled steps: give step_tol too (fixed steps are h)")
-            if check_positive(h_max, "largest step h_max") < h:
-                raise ValueError(f"largest step h_max must not be below the first step h = {h:g}, got {h_max!r}")
+        step_tol, h_max = check_step_control(step_tol, h_max, h)
         tol = check_real(tol, "Newton tolerance tol", 1e-15, 1e-2)
         max_iter = check_count(max_iter, "max_iter", 1, 1000)
         if h_min is not None and check_positive(h_min, "smallest step h_min") > h:
@@ -156,12 +151,11 @@ class GeneralizedAlpha:
         self._tol_floor = 1e-15 * max(system.length, 1.0)
         self.max_iter = int(max_iter)
         self.rebuild_rate = rebuild_rate
-        self.step_tol = step_tol
-        self.h_max = np.inf if h_max is None else float(h_max)
+        self.step_tol, self.h_max = step_tol, h_max
         am, af, beta, _ = genalpha_coefficients(rho_inf)
         #: err = _err_scale h^2 max |a_{n+1} - a_n| over the position coordinates (0: fixed steps)
         self._err_scale = 0.0 if step_tol is None else error_coefficient(am, af, beta) / (step_tol * max(system.length, 1.0))
-        self._positions = position_coordinates(system) if step_tol is not None else np.zeros(0, dtype=np.int64)
+        self._positions = position_coordinates(system, step_tol is not None)
         self._dt_out = np.inf  # the output interval (align): error-controlled sizes are its divisors
         self.t = 0.0
         self.q = np.array(q0, dtype=float)

@@ -2,8 +2,9 @@
 
 With ``step_tol`` :class:`~skfem_crbf.solvers.genalpha.GeneralizedAlpha`
 chooses its steps so that the estimated local error of the nodes'
-positions stays below ``step_tol * L`` (L the beam length) per step, and
-a user gives that tolerance instead of h.  Both the NumPy path and the
+positions stays below ``step_tol * L`` per step (L the beam length, at
+least 1 m, as for the Newton tolerance), and a user gives that tolerance
+instead of h.  Both the NumPy path and the
 compiled loop (:mod:`~skfem_crbf.solvers.genalpha_compiled`) call the two
 functions here, so they take the same steps.
 
@@ -24,27 +25,36 @@ Only the nodes' positions ``r`` enter the norm (largest component): the
 gradient and rotation coordinates carry the cross-section and axial modes
 that generalized-alpha damps on purpose, without resolving them, and
 whose error is not what a user asks about (an earlier estimate over all
-coordinates took steps the positions did not need).
+coordinates took steps the positions did not need).  A motion that moves
+no node (the cross-sections turning about a held centreline) is
+therefore not controlled, and a system without a free node position is
+refused.  The first step's estimate is a little low (about 17 % at
+rho_inf = 0.8): the initial ``a`` is the acceleration itself, not its
+shifted value; so is each step after a change of h.
 
 **Controller.**  The error is O(h^3), so ``h_new = h * 0.9 (1 / err)^(1/3)``
 with ``err = |e| / (step_tol L)``.  A step with ``err > 1`` is rejected
 and retried with that size (at least a fifth of it).  After an accepted
-step the size grows only by a factor of at least ``GROW_MIN`` (and at most
-``GROW_MAX``), and otherwise stays: every change of h changes the
+step the size grows only where the controller's factor is at least
+``GROW_MIN`` (to at most ``GROW_MAX`` times, and then down to the ladder
+below), and otherwise stays: every change of h changes the
 iteration matrix ``M + beta h^2 K``, and a new factorisation costs several
 Newton iterations, so small adjustments would cost more than they save.
 Nor does it grow in the first ``CALM`` steps after a rejected one (by the
 estimate or by Newton, whose failures halve the step as with fixed steps):
 a size that just failed is not tried again at once.  Sizes are taken from
 the ladder ``dt_out / k`` (:func:`on_ladder`) and the steps to an output
-time are equal (:func:`attempt_size`): a step shortened to land on a
-sample, and the next one back to the full size, would need two
-factorisations per sample.
+time are equal (:func:`attempt_size`; after a rejection inside an
+interval, those of its rest): a step shortened to land on a sample, and
+the next one back to the full size, would need two factorisations per
+sample.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from ..kinematics.checks import check_positive, check_real
 
 #: the controller's safety factor on the optimal step
 SAFETY = 0.9
@@ -96,13 +106,13 @@ def on_ladder(h, dt_out):
     """The largest ``dt_out / k`` (k = 1, 2, ...) not above h: steps of that size land on every output time."""
     if not np.isfinite(dt_out):
         return h
-    return dt_out / np.ceil(dt_out / h - 1e-9)
+    return dt_out / max(1.0, np.ceil(dt_out / h - 1e-9))
 
 
 @njit(cache=True)
 def attempt_size(h, remaining):
     """The step to try: ``remaining`` (to the next output time) in equal parts of at most h (one matrix for all)."""
-    return remaining / np.ceil(remaining / h - 1e-9)
+    return remaining / max(1.0, np.ceil(remaining / h - 1e-9))  # (a sliver of an interval: one step)
 
 
 @njit(cache=True)
@@ -123,15 +133,37 @@ def next_step(h_used, h, factor, h_max, good):
 
 def local_error_message(t: float, h: float, h_min: float) -> str:
     return (f"generalized-alpha: the local error estimate stays above step_tol at t = {t:.6g} s even with step "
-            f"{h:.3g} s (smallest allowed {h_min:.3g} s): raise step_tol or h_min, or look for a discontinuity "
-            "in the loads or motions there")
+            f"{h:.3g} s (smallest allowed {h_min:.3g} s): raise step_tol or lower h_min, or look for a "
+            "discontinuity in the loads or motions there")
 
 
-def position_coordinates(system) -> np.ndarray:
-    """Indices, among the free coordinates, of the nodes' positions ``r`` (what the error estimate measures)."""
+def check_step_control(step_tol, h_max, h: float):
+    """``(step_tol, h_max)`` of :class:`~skfem_crbf.solvers.genalpha.GeneralizedAlpha` checked (h_max: inf if None)."""
+    if step_tol is not None:
+        step_tol = check_real(step_tol, "step_tol", *STEP_TOL_RANGE)
+    if h_max is None:
+        return step_tol, np.inf
+    if step_tol is None:
+        raise ValueError("h_max bounds error-controlled steps: give step_tol too (fixed steps are h)")
+    if check_positive(h_max, "largest step h_max") < h:
+        raise ValueError(f"largest step h_max must not be below the first step h = {h:g}, got {h_max!r}")
+    return step_tol, float(h_max)
+
+
+def position_coordinates(system, needed: bool = True) -> np.ndarray:
+    """Indices, among the free coordinates, of the nodes' positions ``r`` (what the error estimate measures).
+
+    ``needed``: refuse a system without one (the estimate would see nothing); False: empty, not computed.
+    """
+    if not needed:
+        return np.zeros(0, dtype=np.int64)
     layout = system.model.layout
     names = ("r^1", "r^2", "r^3")
     dofs = [layout.node_dofs(k)[[i for i, x in enumerate(layout.names(k)) if x in names]]
             for k in range(layout.nnodes)]
     dofs = np.concatenate(dofs) if dofs else np.zeros(0, dtype=np.int64)
-    return np.flatnonzero(np.isin(system.free, dofs)).astype(np.int64)
+    out = np.flatnonzero(np.isin(system.free, dofs)).astype(np.int64)
+    if out.size == 0:
+        raise ValueError("step_tol: the error estimate measures the nodes' positions, and no node position "
+                         "is free here; use fixed steps (h)")
+    return out
