@@ -156,8 +156,8 @@ def page(scenes: list[dict], command: str) -> str:
     parts.append(
         f"`step_tol` bounds the error of each step, not of the run: over these runs the run's error (NRMSE) "
         f"came out {min(per_tol):.3g}-{max(per_tol):.3g} times `step_tol`. No step is longer than the output "
-        f"interval ({dt_ms:g} ms here; steps land on every sample), so the loosest tolerances give the same "
-        "run as fixed steps of that size. Where the motion is smooth and periodic (the pendulums) a fixed step "
+        f"interval ({dt_ms:g} ms here; steps land on every sample), so the loosest tolerances take about the "
+        "steps of fixed steps of that size. Where the motion is smooth and periodic (the pendulums) a fixed step "
         "chosen by hand is as cheap or cheaper; where it has a transient (the spin-up's start, with a slow "
         "end) the controlled steps follow it and are cheaper. `rejected` counts steps tried again: in brackets "
         f"those the estimate rejected; the others ({newton} in all) failed Newton's iterations and were halved "
