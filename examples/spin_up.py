@@ -1,6 +1,7 @@
 """Spin-up of a flexible beam on a hub (Simo & Vu-Quoc 1986, Part II), given by its section properties.
 
-    python examples/spin_up.py [--element E] [--elements N] [--h H] [--omega W] [--t-end T] [--out DIR]
+    python examples/spin_up.py [--element E] [--elements N] [--h H] [--step-tol TOL] [--omega W] [--t-end T]
+                               [--out DIR]
 
 L = 10 m, EA = 2.8e7 N, GA = 1e7 N, EI = GJ = 1.4e4 N m^2, rho A = 1.2 kg/m,
 rho I = 6e-4 kg m, no gravity.  The root section is clamped to a hub turning
@@ -58,21 +59,26 @@ def main(argv=None) -> dict:
     ap.add_argument("--element", default="ancf24", choices=list(ELEMENTS), help="element type (default ancf24)")
     ap.add_argument("--elements", type=int, default=8, help="number of elements (default 8)")
     ap.add_argument("--h", type=float, default=1e-3, help="time step in s (default 1e-3)")
+    ap.add_argument("--step-tol", type=float, default=None,
+                    help="error-controlled steps instead: local position error per step below STEP_TOL x 10 m "
+                         "(--h the first step; default: none, fixed steps)")
     ap.add_argument("--omega", type=float, default=4.0, help="final hub speed in rad/s (default 4; AeroBeams uses 6)")
     ap.add_argument("--t-end", type=float, default=30.0, help="end time in s (default 30)")
     ap.add_argument("--integration", default="full", choices=["full", "selective"],
                     help="integration option (default full; the linear elements need selective)")
     ap.add_argument("--out", default="spin_up", help="output folder (default spin_up)")
     args = ap.parse_args(argv)
+    control = {} if args.step_tol is None else {"step_tol": args.step_tol}
     r = spin_up(args.element, args.elements, args.h, args.omega, args.t_end, progress=True,
-                integration=args.integration)
+                integration=args.integration, **control)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = [{"t": t, "tip_transverse": v, "tip_axial": u}
             for t, u, v in zip(r.times, r.history["tip_x"], r.history["tip_y"])]
     write_csv(out / "history.csv", rows, ["t", "tip_transverse", "tip_axial"])
     v = r.history["tip_y"]
-    print(f"{args.element} x {args.elements}, h = {args.h:g} s, w = {args.omega:g} rad/s: tip transverse "
+    steps = f"step_tol = {args.step_tol:g} ({r.stats['steps']} steps)" if args.step_tol else f"h = {args.h:g} s"
+    print(f"{args.element} x {args.elements}, {steps}, w = {args.omega:g} rad/s: tip transverse "
           f"displacement in the hub frame from {v.min():.4f} to {v.max():.4f} m "
           f"(at t = {r.times[np.argmin(v)]:.2f} s and {r.times[np.argmax(v)]:.2f} s); {r.wall_time_s:.1f} s wall")
     print(f"wrote {out / 'history.csv'}")

@@ -180,6 +180,10 @@ def test_spin_up_follows_the_quasi_static_inertia_load(tmp_path):
     quasi_static = -11 * 1.2 * alpha * 10.0**5 / (120 * 1.4e4)
     assert np.abs(out["transverse"] - quasi_static).max() < 0.1 * np.abs(quasi_static).max()
     assert (tmp_path / "o" / "history.csv").read_text().startswith("t,tip_transverse,tip_axial")
+    # the same with error-controlled steps: the same answer, to a fraction of the tolerance of the check above
+    tol = _example("spin_up").main(["--elements", "4", "--step-tol", "1e-7", "--t-end", "5",
+                                    "--out", str(tmp_path / "t")])
+    assert np.abs(tol["transverse"] - out["transverse"]).max() < 0.01 * np.abs(quasi_static).max()
 
 
 @pytest.mark.parametrize("element", ["ancf24", "crbf18"])
