@@ -5,8 +5,8 @@ chooses its steps so that the estimated local error of the nodes'
 positions stays below ``step_tol * L`` per step (L the beam length, at
 least 1 m, as for the Newton tolerance), and a user gives that tolerance
 instead of h.  Both the NumPy path and the
-compiled loop (:mod:`~skfem_crbf.solvers.genalpha_compiled`) call the two
-functions here, so they take the same steps.
+compiled loop (:mod:`~skfem_crbf.solvers.genalpha_compiled`) call the
+compiled functions here, so they take the same steps.
 
 **Estimate.**  Expanding the position update of the Arnold & Bruls form,
 ``q_{n+1} = q_n + h q'_n + h^2 (1/2 - beta) a_n + h^2 beta a_{n+1}``, with
@@ -58,7 +58,8 @@ from ..kinematics.checks import check_positive, check_real
 
 #: the controller's safety factor on the optimal step
 SAFETY = 0.9
-#: an accepted step grows the size by at least this factor, else the size stays (the matrix is kept)
+#: the controller's factor an accepted step needs for the size to grow (then to the ladder at or below
+#: GROW_MAX times it: 1.5 or 1.67 times from an odd divisor); below it the size, and the matrix, stay
 GROW_MIN = 2.0
 #: the most an accepted step grows the size
 GROW_MAX = 2.0
