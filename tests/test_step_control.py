@@ -24,7 +24,7 @@ def _tip(system, t_end, **options):
 def test_the_estimate_is_the_local_error_of_one_step(h, rho_inf):
     """From the state of a run at 0.3 s, one step of h: the estimate against the position error of that
     step, measured against 64 substeps from the same positions and velocities (a consistent start).
-    rho_inf = 0 is where the shift of a matters most: Newmark's beta - 1/6 alone would be 2.6 times
+    rho_inf = 0 is where the shift of a matters most: Newmark's beta - 1/6 alone would be 2.5 times
     too large there."""
     system = _thin()
     q0, v0 = system.initial_state(None, None)
@@ -38,7 +38,7 @@ def test_the_estimate_is_the_local_error_of_one_step(h, rho_inf):
     fine = GeneralizedAlpha(system, q, v, h=h / 64, tol=1e-13, rho_inf=rho_inf)  # gravity is steady: t from 0
     fine.advance(h)
     true = np.abs(g.q - fine.q)[pos].max()
-    assert 0.7 < estimate / true < 1.5  # measured 0.98 and 1.29 at rho_inf = 0.8
+    assert 0.7 < estimate / true < 1.5  # measured 0.98 and 1.29 at rho_inf = 0.8, 1.04 at 0
 
 
 def test_the_error_coefficient_of_the_trapezoidal_rule_is_one_twelfth():
