@@ -18,7 +18,10 @@ controls.  Times are ``simulate`` (compiled step, build excluded), best of
 ``--repeats`` runs taken alternately.  Each controlled run is also set
 against the fixed steps at its error: the time a fixed step of that error
 would take (log-log interpolation between the two fixed runs around it).
-``--docs DIR`` writes ``DIR/step_control.md`` and its chart.
+First, the estimate itself: one step of the thin pendulum against that
+step's error measured with 64 substeps, for several h and rho_inf
+(:func:`one_step_ratio`).  ``--docs DIR`` writes ``DIR/step_control.md``
+and its chart.
 """
 from __future__ import annotations
 
@@ -26,10 +29,15 @@ import time
 
 import numpy as np
 
-from benchmarks.kernels import common_arguments, emit, example, number_table, write_json
+from benchmarks.kernels import common_arguments, emit, example, number_table, write_json, write_page
+from skfem_crbf.studies.cases import nrmse
 
 FIXED = (1e-2, 5e-3, 2e-3, 1e-3, 5e-4)
 TOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
+#: output interval of every scene (s): no step is longer
+DT_OUT = 0.01
+#: (h, rho_inf) of the one-step check of the estimate (:func:`one_step_ratio`)
+ONE_STEP = ((4e-3, 0.8), (2e-3, 0.8), (1e-3, 0.8), (5e-4, 0.8), (2e-3, 0.0), (2e-3, 0.5), (2e-3, 1.0))
 
 
 def pendulum_scene(preset, n, integration):
@@ -39,7 +47,7 @@ def pendulum_scene(preset, n, integration):
     def run(**options):
         system = pendulum_system("ancf24", n, preset, model="ecm", integration=integration)
         t0 = time.perf_counter()
-        res = simulate(system, 2.0, 0.01, "genalpha", sensors=paper_sensors(system)[:1], **options)
+        res = simulate(system, 2.0, DT_OUT, "genalpha", sensors=paper_sensors(system)[:1], **options)
         return time.perf_counter() - t0, np.asarray(res.history["tip_x"]), res.stats
     return f"{preset} pendulum, {n} ANCF24 ECM {integration}, 2 s", run, 1.25e-4
 
@@ -49,13 +57,44 @@ def spin_up_scene():
 
     def run(**options):
         t0 = time.perf_counter()
-        res = su.spin_up("ancf24", 8, t_end=10.0, **options)
+        res = su.spin_up("ancf24", 8, t_end=10.0, dt_out=DT_OUT, **options)
         return time.perf_counter() - t0, np.asarray(res.history["tip_y"]), res.stats
     return "spin-up, 8 ANCF24, 10 s", run, 2.5e-4
 
 
-def nrmse(x, ref) -> float:
-    return float(np.sqrt(np.mean((x - ref) ** 2)) / np.ptp(ref))
+def one_step_ratio(h: float, rho_inf: float, t0: float = 0.3, substeps: int = 64) -> tuple:
+    """``(estimate, true)`` local position error of one step of h from a run's state at t0.
+
+    Thin pendulum, 4 ANCF24 ECM: the estimate of :mod:`skfem_crbf.solvers.step_control` against the
+    step's position error measured with ``substeps`` steps from the same positions and velocities (a
+    consistent start), the largest over the free node positions.
+    """
+    from skfem_crbf.scenes.paper import pendulum_system
+    from skfem_crbf.solvers.genalpha import GeneralizedAlpha
+    from skfem_crbf.solvers.step_control import error_coefficient, position_coordinates
+    system = pendulum_system("ancf24", 4, "thin", model="ecm")
+    g = GeneralizedAlpha(system, *system.initial_state(None, None), h=h, tol=1e-13, rho_inf=rho_inf)
+    g.advance(t0)
+    q, v, a = g.q.copy(), g.v.copy(), g.a.copy()
+    g.advance(t0 + h)
+    pos = position_coordinates(system)
+    estimate = np.abs(error_coefficient(g.am, g.af, g.beta) * h * h * (g.a - a))[pos].max()
+    fine = GeneralizedAlpha(system, q, v, h=h / substeps, tol=1e-13, rho_inf=rho_inf)  # steady gravity: t from 0
+    fine.advance(h)
+    return float(estimate), float(np.abs(g.q - fine.q)[pos].max())
+
+
+def estimate_check() -> list[dict]:
+    rows = []
+    for h, rho in ONE_STEP:
+        est, true = one_step_ratio(h, rho)
+        rows.append({"h": h, "rho_inf": rho, "estimate": est, "true": true})
+    emit("estimate", "one step from the thin pendulum's state at 0.3 s (4 ANCF24 ECM): the estimate against the "
+         "step's position error measured with 64 substeps\n")
+    emit("estimate", number_table(["h [ms]", "rho_inf", "estimate [m]", "measured [m]", "estimate / measured"],
+                                  [[1e3 * r["h"], r["rho_inf"], r["estimate"], r["true"],
+                                    f"{r['estimate'] / r['true']:.3f}"] for r in rows]))
+    return rows
 
 
 def fixed_time_at(error: float, fixed: list[dict]) -> float | None:
@@ -142,6 +181,9 @@ def page(scenes: list[dict], command: str) -> str:
              "below `step_tol` times the beam length per step; the estimate, the controller and why it changes "
              "the size seldom are in `skfem_crbf/solvers/step_control.py`. The charts put the fixed steps and "
              "the tolerance series side by side (time against the time discretisation error).\n",
+             "The estimate itself, one step against the error of that step measured with 64 substeps "
+             "(`benchmarks.step_control.one_step_ratio`, which `tests/test_step_control.py` holds to 0.7-1.5):\n",
+             _REPORT["estimate"].strip() + "\n",
              "![time against error, fixed steps and step_tol](img/step_control.png)\n",
              f"Against fixed steps at the same error (where the fixed series brackets it) the controlled runs "
              f"took {min(ratios):.2f}-{max(ratios):.2f}x the time (median {np.median(ratios):.2f}x) in "
@@ -150,9 +192,9 @@ def page(scenes: list[dict], command: str) -> str:
     controlled = [(s["title"], r) for s in scenes for r in s["rows"] if r["series"] == "step_tol"]
     newton = sum(r["rejected"] - r["error_rejections"] for _, r in controlled)
     title, worst = max(controlled, key=lambda x: x[1]["rejected"] - x[1]["error_rejections"])
-    fixed = min((r for s in scenes if s["title"] == title for r in s["rows"] if r["series"] == "fixed"),
-                key=lambda r: -r["setting"])  # the largest fixed step of that scene
-    dt_ms = 10.0  # the output interval of every scene (dt_out = 0.01 s)
+    fixed = max((r for s in scenes if s["title"] == title for r in s["rows"] if r["series"] == "fixed"),
+                key=lambda r: r["setting"])  # the largest fixed step of that scene
+    dt_ms = 1e3 * DT_OUT
     parts.append(
         f"`step_tol` bounds the error of each step, not of the run: over these runs the run's error (NRMSE) "
         f"came out {min(per_tol):.3g}-{max(per_tol):.3g} times `step_tol`. No step is longer than the output "
@@ -177,16 +219,17 @@ def main(argv=None):
     scenes = [pendulum_scene("thin", 6, "selective"), pendulum_scene("thick", 5, "full"), spin_up_scene()]
     for _, run, _ in scenes:  # compile and load the kernels before anything is timed
         run(h=1e-2, step_tol=1e-5)
+    estimates = estimate_check()
     results = [scene_runs(s, 1 if args.quick else args.repeats, args.quick) for s in scenes]
     report(results)
-    write_json(args.json, {"scenes": results})
+    write_json(args.json, {"estimate": estimates, "scenes": results})
     if args.docs:
         from pathlib import Path
         docs = Path(args.docs)
         (docs / "img").mkdir(parents=True, exist_ok=True)
         chart(results, docs / "img" / "step_control.png")
         command = "python -m benchmarks.step_control --docs docs" + (" --quick" if args.quick else "")
-        (docs / "step_control.md").write_text(page(results, command))
+        write_page(docs / "step_control.md", page(results, command))
     return results
 
 

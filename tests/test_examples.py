@@ -184,6 +184,7 @@ def test_spin_up_follows_the_quasi_static_inertia_load(tmp_path):
     tol = _example("spin_up").main(["--elements", "4", "--step-tol", "1e-7", "--t-end", "5",
                                     "--out", str(tmp_path / "t")])
     assert np.abs(tol["transverse"] - out["transverse"]).max() < 0.01 * np.abs(quasi_static).max()
+    assert np.abs(tol["transverse"] - quasi_static).max() < 0.1 * np.abs(quasi_static).max()
 
 
 @pytest.mark.parametrize("element", ["ancf24", "crbf18"])

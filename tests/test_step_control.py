@@ -23,21 +23,13 @@ def _tip(system, t_end, **options):
 @pytest.mark.parametrize("h, rho_inf", [(2e-3, 0.8), (1e-3, 0.8), (2e-3, 0.0)])
 def test_the_estimate_is_the_local_error_of_one_step(h, rho_inf):
     """From the state of a run at 0.3 s, one step of h: the estimate against the position error of that
-    step, measured against 64 substeps from the same positions and velocities (a consistent start).
+    step, measured against 64 substeps from the same positions and velocities (a consistent start;
+    ``benchmarks.step_control.one_step_ratio``, whose table is on docs/step_control.md).
     rho_inf = 0 is where the shift of a matters most: Newmark's beta - 1/6 alone would be 2.5 times
     too large there."""
-    system = _thin()
-    q0, v0 = system.initial_state(None, None)
-    g = GeneralizedAlpha(system, q0, v0, h=h, tol=1e-13, rho_inf=rho_inf)
-    g.advance(0.3)
-    q, v, a = g.q.copy(), g.v.copy(), g.a.copy()
-    g.advance(0.3 + h)
-    pos = position_coordinates(system)
-    assert pos.size == 12  # r of the 4 nodes after the joint, which holds node 0's
-    estimate = np.abs(error_coefficient(g.am, g.af, g.beta) * h * h * (g.a - a))[pos].max()
-    fine = GeneralizedAlpha(system, q, v, h=h / 64, tol=1e-13, rho_inf=rho_inf)  # gravity is steady: t from 0
-    fine.advance(h)
-    true = np.abs(g.q - fine.q)[pos].max()
+    from benchmarks.step_control import one_step_ratio
+    assert position_coordinates(_thin()).size == 12  # r of the 4 nodes after the joint, which holds node 0's
+    estimate, true = one_step_ratio(h, rho_inf)
     assert 0.7 < estimate / true < 1.5  # measured 0.98 and 1.29 at rho_inf = 0.8, 1.04 at 0
 
 

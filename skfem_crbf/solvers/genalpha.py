@@ -152,9 +152,9 @@ class GeneralizedAlpha:
         self.max_iter = int(max_iter)
         self.rebuild_rate = rebuild_rate
         self.step_tol, self.h_max = step_tol, h_max
-        am, af, beta, _ = genalpha_coefficients(rho_inf)
         #: err = _err_scale h^2 max |a_{n+1} - a_n| over the position coordinates (0: fixed steps)
-        self._err_scale = 0.0 if step_tol is None else error_coefficient(am, af, beta) / (step_tol * max(system.length, 1.0))
+        self._err_scale = (0.0 if step_tol is None else
+                           error_coefficient(self.am, self.af, self.beta) / (step_tol * max(system.length, 1.0)))
         self._positions = position_coordinates(system, step_tol is not None)
         self._dt_out = np.inf  # the output interval (align): error-controlled sizes are its divisors
         self.t = 0.0
