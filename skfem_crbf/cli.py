@@ -216,7 +216,12 @@ def cmd_convergence(args) -> int:
     # the cases' output interval and step
     checks.check_steps(args.t_end, 0.01, 2e-3, STEP_LIMIT, ("--t-end", "0.01 s", "2 ms"), "choose a shorter --t-end")
     out = _writable_dir(args.out)
-    rows = convergence_study(out, args.preset, counts, tuple(args.integrators), args.t_end)
+    from .kinematics.checks import check_real
+    from .solvers.step_control import STEP_TOL_RANGE
+    for tol in args.step_tols:  # before any case runs
+        check_real(tol, "--step-tol", *STEP_TOL_RANGE)
+    rows = convergence_study(out, args.preset, counts, tuple(args.integrators), args.t_end,
+                             step_tols=tuple(args.step_tols))
     worst = max((r for r in rows if r["completed"]), key=lambda r: r["nrmse_tip_x"], default=None)
     print(f"wrote {out / f'convergence_{args.preset}.csv'} ({len(rows)} cases) and charts"
           + (f"; largest tip-X NRMSE {worst['nrmse_tip_x']:.3g} ({worst['element']} n={worst['elements']})"

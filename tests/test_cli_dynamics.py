@@ -62,6 +62,26 @@ def test_convergence_command_writes_tables_and_charts(tmp_path):
     assert len(list((out / "cases").glob("*.npz"))) == n_cases
 
 
+def test_convergence_tolerance_series(tmp_path):
+    # one more series per --step-tol: the same meshes with error-controlled steps, in the CSV and the charts
+    out = tmp_path / "conv"
+    assert main(["convergence", "--preset", "thick", "--counts", "ancf24=1,2", "--step-tol", "1e-6",
+                 "--t-end", "0.2", "--out", str(out)]) == 0
+    with open(out / "convergence_thick.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["elements"], r["series"]) for r in rows] == [
+        ("1", "genalpha"), ("1", "genalpha, step_tol 1e-06"), ("2", "genalpha"), ("2", "genalpha, step_tol 1e-06")]
+    assert all(r["completed"] == "True" for r in rows)
+    fixed, controlled = rows[0::2], rows[1::2]
+    assert all(int(r["steps"]) == 100 for r in fixed)  # 0.2 s of 2 ms steps
+    for a, b in zip(controlled, fixed):
+        assert int(a["steps"]) != int(b["steps"])  # the tolerance chose its own steps
+        # on these coarse meshes the mesh error (NRMSE 1e-3 to 1e-1) dwarfs the time error of either series: the
+        # controlled steps must reach the fixed steps' error to within 10 %
+        assert float(a["nrmse_tip_x"]) == pytest.approx(float(b["nrmse_tip_x"]), rel=0.1)
+    assert (out / "speed_accuracy_thick.png").stat().st_size > 10_000
+
+
 @pytest.mark.parametrize("argv, code, names", [
     (["pendulum", "--out", "/proc/forbidden/dir"], 2, "/proc/forbidden/dir"),
     (["pendulum", "--preset", "medium", "--out", "{tmp}"], 2, "'medium'"),
@@ -70,6 +90,7 @@ def test_convergence_command_writes_tables_and_charts(tmp_path):
     (["pendulum", "--integrator", "rk4", "--out", "{tmp}"], 2, "'rk4'"),
     (["convergence", "--counts", "ancf25=1", "--out", "{tmp}"], 2, "'ancf25=1'"),
     (["cpu-times", "--presets", "huge", "--out", "{tmp}"], 2, "'huge'"),
+    (["convergence", "--counts", "ancf24=1", "--step-tol", "0.5", "--out", "{tmp}"], 1, "--step-tol"),
 ])
 def test_bad_input_is_one_line_error(argv, code, names, tmp_path, cli_error):
     # code 2: the arguments are malformed; 1: the library rejects their values

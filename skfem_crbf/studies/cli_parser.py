@@ -114,6 +114,9 @@ def build_parser(parser_class, commands: dict) -> argparse.ArgumentParser:
                    help="meshes per element (default: the paper's ranges)")
     v.add_argument("--integrators", nargs="+", choices=list(INTEGRATORS), default=["genalpha"],
                    help="time integrators")
+    v.add_argument("--step-tol", dest="step_tols", nargs="+", type=float, default=[], metavar="STEP_TOL",
+                   help="also run generalized-alpha with error-controlled steps at each tolerance (one more "
+                        "series per tolerance in the CSV and the charts)")
     v.add_argument("--t-end", type=float, default=2.0, help="end time (s)")
     v.add_argument("--out", required=True, help="output folder (CSV, charts, cached cases)")
     v.set_defaults(func=commands["convergence"])

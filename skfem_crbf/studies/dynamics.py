@@ -13,9 +13,11 @@ from pathlib import Path
 import numpy as np
 
 from ..elements.registry import ELEMENTS, element_spec
+from ..kinematics.checks import check_real
 from ..output.charts import pyplot, save_chart
 from ..output.tables import markdown_table, write_csv
 from ..scenes.paper import paper_units
+from ..solvers.step_control import STEP_TOL_RANGE
 from .cases import nrmse, run_case
 from .paper_data import paper_tables
 
@@ -41,7 +43,7 @@ def reference(preset: str, cache_dir, t_end: float = 2.0, reference_case: dict |
 
 def convergence_study(out, preset: str = "thin", counts: dict | None = None,
                       integrators=("genalpha",), t_end: float = 2.0, options: dict | None = None,
-                      reference_case: dict | None = None) -> list[dict]:
+                      reference_case: dict | None = None, step_tols=()) -> list[dict]:
     """NRMSE of tip-X and centre strains against the ANCF24 reference, per element and mesh.
 
     Writes ``convergence_<preset>.csv``, ``convergence_<preset>_<q>.png``
@@ -57,46 +59,68 @@ def convergence_study(out, preset: str = "thin", counts: dict | None = None,
         Integrators to run each case with.
     options
         ``{integrator: options}`` (e.g. ``{'adams': {'rtol': 1e-6}}``).
+    step_tols
+        Tolerances of generalized-alpha's error-controlled steps
+        (``step_tol``, :mod:`~skfem_crbf.solvers.step_control`): each is one
+        more series, every element on the same meshes, beside the fixed
+        steps of ``integrators`` (the charts draw it dashed).  A row's
+        ``series`` names its integrator and tolerance.
     """
     out = Path(out)
     cache = out / "cases"
     counts = counts or {el: list(spec.convergence_meshes) for el, spec in ELEMENTS.items()}
     options = options or {}
+    step_tols = [check_real(t, "step_tols:", *STEP_TOL_RANGE) for t in step_tols]
+    series = [(integ, options.get(integ, {}), None) for integ in integrators]
+    series += [("genalpha", {**options.get("genalpha", {}), "step_tol": t}, t) for t in step_tols]
     ref = reference(preset, cache, t_end, reference_case)
-    cases = [(el, n, integ) for el, ns in counts.items() for n in ns for integ in integrators]
+    cases = [(el, n, *s) for el, ns in counts.items() for n in ns for s in series]
     bar = _bar(len(cases), f"{preset} convergence")
     rows, finest = [], {}
-    for el, n, integ in cases:
+    for el, n, integ, opts, tol in cases:
         r = run_case({"preset": preset, "element": el, "elements": n, "integrator": integ,
-                      "t_end": t_end, "options": options.get(integ, {})}, cache)
-        row = {"preset": preset, "element": el, "elements": n, "integrator": integ,
-               "completed": r["completed"], "wall_time_s": r["wall_time_s"],
+                      "t_end": t_end, "options": opts}, cache)
+        row = {"preset": preset, "element": el, "elements": n, "integrator": integ, "step_tol": tol,
+               "series": series_name(integ, tol), "completed": r["completed"], "wall_time_s": r["wall_time_s"],
                "steps": r["stats"].get("steps"), "force_evaluations": r["stats"].get("force_evaluations")}
         for q in QUANTITIES:
             row[f"nrmse_{q}"] = nrmse(r["history"][q], ref["history"][q]) if r["completed"] else float("inf")
         rows.append(row)
-        if r["completed"] and n >= finest.get((el, integ), (0, None))[0]:
+        if r["completed"] and tol is None and n >= finest.get((el, integ), (0, None))[0]:
             finest[(el, integ)] = (n, r)
         bar.update(1)
     bar.close()
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / f"convergence_{preset}.csv", rows)
-    _convergence_charts(out, preset, rows, integrators)
+    _convergence_charts(out, preset, rows)
     _overlay_charts(out, preset, ref, finest)
     speed_accuracy_chart(out / f"speed_accuracy_{preset}.png", rows, preset)
     return rows
 
 
-def _convergence_charts(out, preset, rows, integrators):
+def series_name(integrator: str, step_tol: float | None) -> str:
+    """A row's series: its integrator, and its tolerance for error-controlled steps."""
+    return integrator if step_tol is None else f"{integrator}, step_tol {step_tol:g}"
+
+
+def _curves(rows, quantity):
+    """``(element, series, rows)`` of every curve, in the rows' order; a colour per element, a style per series."""
+    keys = dict.fromkeys((r["element"], r["series"]) for r in rows)
+    styles = {s: ("o-", "s--", "^:", "v-.")[i % 4] for i, s in enumerate(dict.fromkeys(r["series"] for r in rows))}
+    colours = {el: f"C{i % 10}" for i, el in enumerate(dict.fromkeys(r["element"] for r in rows))}
+    for el, ser in keys:
+        sel = [r for r in rows if r["element"] == el and r["series"] == ser and np.isfinite(r[f"nrmse_{quantity}"])]
+        if sel:
+            yield sel, styles[ser], colours[el], f"{element_spec(el).display_name} ({ser})"
+
+
+def _convergence_charts(out, preset, rows):
     plt = pyplot()
     for q in QUANTITIES:
         fig, ax = plt.subplots(figsize=(6.5, 4.2))
-        for el in dict.fromkeys(r["element"] for r in rows):
-            for integ in integrators:
-                pts = [(r["elements"], r[f"nrmse_{q}"]) for r in rows
-                       if r["element"] == el and r["integrator"] == integ and np.isfinite(r[f"nrmse_{q}"])]
-                if pts:
-                    ax.semilogy(*zip(*pts), "o-", label=f"{element_spec(el).display_name} ({integ})")
+        for sel, style, colour, label in _curves(rows, q):
+            ax.semilogy([r["elements"] for r in sel], [r[f"nrmse_{q}"] for r in sel], style, color=colour,
+                        label=label)
         ax.axhline(0.01, color="grey", lw=0.8, ls="--")
         ax.set(xlabel="number of elements", ylabel=f"NRMSE of {q}", title=f"{preset} pendulum: {q} convergence")
         save_chart(fig, ax, out / f"convergence_{preset}_{q}.png")
@@ -115,19 +139,21 @@ def _overlay_charts(out, preset, ref, finest):
 
 
 def speed_accuracy_chart(path, rows: list[dict], preset: str, quantity: str = "tip_x") -> Path:
-    """Wall time against NRMSE, one curve per element and integrator (the chart to choose a model by)."""
+    """Wall time against NRMSE, one curve per element and series (the chart to choose a model by).
+
+    A series is an integrator with fixed steps, or generalized-alpha with
+    error-controlled steps at one ``step_tol`` (dashed): rows with a
+    ``series`` key (:func:`convergence_study`), else their integrator.
+    """
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    keys = dict.fromkeys((r["element"], r["integrator"]) for r in rows)
-    for el, integ in keys:
-        pts = sorted((r[f"nrmse_{quantity}"], r["wall_time_s"], r["elements"]) for r in rows
-                     if r["element"] == el and r["integrator"] == integ and np.isfinite(r[f"nrmse_{quantity}"])
-                     and r[f"nrmse_{quantity}"] > 0)
-        if pts:
-            e, t, n = zip(*pts)
-            ax.loglog(e, t, "o-", label=f"{element_spec(el).display_name} ({integ})")
-            for xi, yi, ni in pts:
-                ax.annotate(str(ni), (xi, yi), fontsize=6, xytext=(2, 2), textcoords="offset points")
+    rows = [{**r, "series": r.get("series", r["integrator"])} for r in rows if r[f"nrmse_{quantity}"] > 0]
+    for sel, style, colour, label in _curves(rows, quantity):
+        pts = sorted((r[f"nrmse_{quantity}"], r["wall_time_s"], r["elements"]) for r in sel)
+        e, t, n = zip(*pts)
+        ax.loglog(e, t, style, color=colour, label=label)
+        for xi, yi, ni in pts:
+            ax.annotate(str(ni), (xi, yi), fontsize=6, xytext=(2, 2), textcoords="offset points")
     ax.axvline(0.01, color="grey", lw=0.8, ls="--")
     ax.set(xlabel=f"NRMSE of {quantity} against the converged ANCF24", ylabel="wall time (s)",
            title=f"{preset} pendulum, 2 s: speed against accuracy (labels: elements)")
