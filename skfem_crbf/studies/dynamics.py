@@ -114,6 +114,11 @@ def _curves(rows, quantity):
             yield sel, styles[ser], colours[el], f"{element_spec(el).display_name} ({ser})"
 
 
+def _crowded(rows) -> bool:
+    """More curves than a legend inside the axes leaves room for."""
+    return len({(r["element"], r.get("series", r["integrator"])) for r in rows}) > 6
+
+
 def _convergence_charts(out, preset, rows):
     plt = pyplot()
     for q in QUANTITIES:
@@ -123,7 +128,7 @@ def _convergence_charts(out, preset, rows):
                         label=label)
         ax.axhline(0.01, color="grey", lw=0.8, ls="--")
         ax.set(xlabel="number of elements", ylabel=f"NRMSE of {q}", title=f"{preset} pendulum: {q} convergence")
-        save_chart(fig, ax, out / f"convergence_{preset}_{q}.png")
+        save_chart(fig, ax, out / f"convergence_{preset}_{q}.png", outside=_crowded(rows))
 
 
 def _overlay_charts(out, preset, ref, finest):
@@ -157,7 +162,7 @@ def speed_accuracy_chart(path, rows: list[dict], preset: str, quantity: str = "t
     ax.axvline(0.01, color="grey", lw=0.8, ls="--")
     ax.set(xlabel=f"NRMSE of {quantity} against the converged ANCF24", ylabel="wall time (s)",
            title=f"{preset} pendulum, 2 s: speed against accuracy (labels: elements)")
-    return save_chart(fig, ax, path)
+    return save_chart(fig, ax, path, legend_size=7, outside=_crowded(rows))
 
 
 def cpu_time_study(out, presets=("thick", "thin"), counts=PAPER_COUNTS, integrator: str = "genalpha",
