@@ -122,7 +122,7 @@ def _crowded(rows) -> bool:
 def _convergence_charts(out, preset, rows):
     plt = pyplot()
     for q in QUANTITIES:
-        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        fig, ax = plt.subplots(figsize=(9.5 if _crowded(rows) else 6.5, 4.2))
         for sel, style, colour, label in _curves(rows, q):
             ax.semilogy([r["elements"] for r in sel], [r[f"nrmse_{q}"] for r in sel], style, color=colour,
                         label=label)
@@ -151,8 +151,8 @@ def speed_accuracy_chart(path, rows: list[dict], preset: str, quantity: str = "t
     ``series`` key (:func:`convergence_study`), else their integrator.
     """
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
     rows = [{**r, "series": r.get("series", r["integrator"])} for r in rows if r[f"nrmse_{quantity}"] > 0]
+    fig, ax = plt.subplots(figsize=(9.5 if _crowded(rows) else 6.5, 4.5))
     for sel, style, colour, label in _curves(rows, quantity):
         pts = sorted((r[f"nrmse_{quantity}"], r["wall_time_s"], r["elements"]) for r in sel)
         e, t, n = zip(*pts)
