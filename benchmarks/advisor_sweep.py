@@ -33,6 +33,9 @@ from skfem_crbf.studies.advisor_models import error, evaluate, reference_value, 
 from skfem_crbf.studies.versioning import code_version
 
 COUNTS = (1, 5, 15, 25, 35, 45, 55)
+#: a static solve takes milliseconds, where one timing is mostly the machine's noise: the sweep's rows and the
+#: advised configuration are timed as the best of this many solves (the advisor's own probes, once each)
+STATIC_REPEATS = 3
 #: the linear elements (LINBEAM18 parent) converge slower: the paper runs them to 95 elements
 LINEAR_EXTRA = (75, 95)
 #: the advisor's option sets compared: the paper's rules only, and both options
@@ -52,11 +55,21 @@ def brute_force(scene: str, quantity: str, cache: Path) -> list[dict]:
         counts = COUNTS + (LINEAR_EXTRA if element_spec(el).parent == "linbeam18" else ())
         for integ in INTEGRATIONS:
             for n in counts:
-                value, wall = evaluate(kind, params, el, n, quantity, cache, integration=integ)
+                value, wall, first = timed(kind, params, el, n, quantity, cache, integ)
                 rows.append({"element": el, "integration": integ, "elements": n,
-                             "error": error(kind, value, ref), "time_s": wall})
+                             "error": error(kind, value, ref), "time_s": wall, "first_time_s": first})
                 print(f"  {scene} {el} {integ} n={n}: error {rows[-1]['error']:.2e}, {wall:.3f} s", file=sys.stderr)
     return rows
+
+
+def timed(kind, params, element, n, quantity, cache, integration) -> tuple:
+    """``evaluate``'s (value, wall time, the first run's wall time); a static solve's time the best of
+    ``STATIC_REPEATS`` (the first run's: what a sweep that runs each configuration once costs)."""
+    value, first = evaluate(kind, params, element, n, quantity, cache, integration=integration)
+    wall = first
+    for _ in range(STATIC_REPEATS - 1 if kind == "static" else 0):
+        wall = min(wall, evaluate(kind, params, element, n, quantity, cache, integration=integration)[1])
+    return value, wall, first
 
 
 def main(argv=None) -> int:
@@ -78,7 +91,8 @@ def main(argv=None) -> int:
         cache = Path(tempfile.mkdtemp(prefix="advisor-sweep-"))
         rows = brute_force(scene, args.quantity, cache)
         sc = out["scenes"][scene] = {"sweep": rows, "advice": {},
-                                     "sweep_time_s": {name: sum(r["time_s"] for r in rows if r["integration"] in opts)
+                                     "sweep_time_s": {name: sum(r["first_time_s"] for r in rows
+                                                                if r["integration"] in opts)
                                                       for name, opts in OPTION_SETS.items()}}
         for tol in args.tols:
             entry = sc["advice"][str(tol)] = {}
@@ -90,8 +104,13 @@ def main(argv=None) -> int:
                     out["charts"].append({"scene": scene, "tol": tol, "file": chart.name})
                 adv = advise(scene, args.quantity, tol, verify=True, integration=name, chart=chart,
                              cache_dir=tempfile.mkdtemp(prefix="advisor-probes-"))
+                kind = scene_spec(scene)[0]
                 entry[name] = {"advice": adv.as_dict(), "candidates": adv.candidates,
-                               "cheapest": min(ok, key=lambda r: r["time_s"]) if ok else None}
+                               "cheapest": min(ok, key=lambda r: r["time_s"]) if ok else None,
+                               # timed as the sweep's rows are (the verified run of a static scene: one solve)
+                               "advised_time_s": timed(kind, scene_spec(scene)[1], adv.element, adv.elements,
+                                                       args.quantity, cache, adv.integration)[1]
+                               if kind == "static" else adv.verified_time_s}
     print(comparison_table(out))
     print(option_table(out))
     if args.json:
@@ -110,12 +129,13 @@ def comparison_table(results: dict) -> str:
         for tol, entry in sc["advice"].items():
             for name, e in entry.items():
                 d, best, tol_f, sweep_time = e["advice"], e["cheapest"], float(tol), sc["sweep_time_s"][name]
-                ratio = d["verified_time_s"] / best["time_s"] if best else float("nan")
-                cheapest = [_config(best), f"{best['time_s']:.3f}", f"{ratio:.2f}"] if best else \
+                advised = e.get("advised_time_s", d["verified_time_s"])  # (files of older runs: the verified run)
+                ratio = advised / best["time_s"] if best else float("nan")
+                cheapest = [_config(best), f"{best['time_s']:.4f}", f"{ratio:.2f}"] if best else \
                     ["none meets it", "-", "-"]
                 body.append([scene, f"{tol_f:g}", name, _config(d),
                              f"{d['verified_error']:.2e} {'ok' if d['verified_error'] <= tol_f else 'MISSED'}",
-                             f"{d['verified_time_s']:.3f}", *cheapest, f"{d['probe_time_s']:.2f}",
+                             f"{advised:.4f}", *cheapest, f"{d['probe_time_s']:.2f}",
                              f"{sweep_time:.2f}", f"{d['probe_time_s'] / sweep_time:.2f}"])
     return markdown_table(["scene", "tol", "options", "advised", "verified error", "advised time (s)",
                            "cheapest in sweep", "its time (s)", "time ratio", "probe time (s)", "sweep time (s)",

@@ -29,6 +29,19 @@ def summary(results: dict) -> str:
             f"their tolerance.")
 
 
+def acceptance(results: dict) -> str:
+    """One sentence: how many rows of the comparison table meet each acceptance bound."""
+    rows = [(float(tol), sc, name, e) for sc in results["scenes"].values() for tol, entry in sc["advice"].items()
+            for name, e in entry.items()]
+    met = sum(e["advice"]["verified_error"] <= tol for tol, _, _, e in rows)
+    ratios = [e.get("advised_time_s", e["advice"]["verified_time_s"]) / e["cheapest"]["time_s"]
+              for _, _, _, e in rows if e["cheapest"]]
+    probes = [e["advice"]["probe_time_s"] / sc["sweep_time_s"][name] for _, sc, name, e in rows]
+    return (f"Met: the tolerance in {met} of {len(rows)} rows, the time ratio at most 2 in "
+            f"{sum(r <= 2 for r in ratios)} of {len(ratios)} (largest {max(ratios):.2f}), probe / sweep at most "
+            f"0.2 in {sum(p <= 0.2 for p in probes)} of {len(probes)} (largest {max(probes):.2f}).")
+
+
 def charts(results: dict) -> str:
     """The advisor's charts written by the sweep (``--charts docs/img``), one per scene."""
     items = results.get("charts", [])
@@ -41,6 +54,7 @@ def page(results: dict) -> str:
     """docs/advisor_results.md from the sweep's results."""
     return fill_file(HERE / "advisor_template.md", {"command": results["command"], "date": results["date"],
                                                     "table": comparison_table(results),
+                                                    "acceptance": acceptance(results),
                                                     "options": option_table(results), "summary": summary(results),
                                                     "charts": charts(results)})
 
