@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 from benchmarks.kernels import common_arguments, emit, example, number_table, write_json, write_page
+from skfem_crbf.solvers.step_control import NEWTON_CALM
 from skfem_crbf.studies.cases import nrmse
 
 FIXED = (1e-2, 5e-3, 2e-3, 1e-3, 5e-4)
@@ -204,8 +205,10 @@ def page(scenes: list[dict], command: str) -> str:
         "end) the controlled steps follow it and are cheaper. `rejected` counts steps tried again: in brackets "
         f"those the estimate rejected; the others ({newton} in all) failed Newton's iterations and were halved "
         f"as with fixed steps, {worst['rejected'] - worst['error_rejections']} of them in one run ({title}, "
-        f"step_tol {worst['setting']:g}), whose steps grow to the output interval; fixed steps of "
-        f"{1e3 * fixed['setting']:g} ms fail there too ({fixed['rejected']} times in {fixed['steps']} steps).\n")
+        f"step_tol {worst['setting']:g}), whose estimate allows steps of the output interval; fixed steps of "
+        f"{1e3 * fixed['setting']:g} ms fail there ({fixed['rejected']} times in {fixed['steps']} steps). After a "
+        f"Newton failure the size stays below the failed one for {NEWTON_CALM} accepted steps, so that such a "
+        "run settles on the size Newton can take instead of failing every few steps.\n")
     for s in scenes:
         parts.append(_REPORT[s["title"]].strip() + "\n")
     return "\n".join(parts)

@@ -7,8 +7,9 @@ from skfem_crbf.solvers.dynamic import simulate
 from skfem_crbf.solvers.errors import IntegrationError
 from skfem_crbf.solvers.genalpha import GeneralizedAlpha
 from skfem_crbf.model.system import BeamSystem
-from skfem_crbf.solvers.step_control import (CALM, GROW_MAX, SAFETY, SHRINK_MAX, attempt_size, error_coefficient,
-                                             next_step, on_ladder, position_coordinates, step_factor)
+from skfem_crbf.solvers.step_control import (CALM, GROW_MAX, NEWTON_CALM, SAFETY, SHRINK_MAX, attempt_size,
+                                             error_coefficient, newton_memory, next_step, note_newton_failure,
+                                             on_ladder, position_coordinates, step_factor)
 
 
 def _thin(n=4, integration="full"):
@@ -45,10 +46,21 @@ def test_the_controller():
     assert step_factor(0.5) == (True, 1.0)  # 0.9 * 0.5^(-1/3) = 1.13: too little to refactorise for
     assert step_factor(0.05) == (True, GROW_MAX)
     assert step_factor(0.0) == (True, GROW_MAX)
-    assert next_step(1e-3, 1e-3, 2.0, np.inf, CALM) == 2e-3
-    assert next_step(1e-3, 1e-3, 2.0, np.inf, CALM - 1) == 1e-3  # calm after a rejection
-    assert next_step(1e-3, 1e-3, 2.0, 1.5e-3, CALM) == 1.5e-3
-    assert next_step(2e-4, 1e-3, 1.0, np.inf, CALM) == 1e-3  # a step shortened to land keeps the size
+    none = newton_memory()
+    assert next_step(1e-3, 1e-3, 2.0, np.inf, CALM, none, 0) == 2e-3
+    assert next_step(1e-3, 1e-3, 2.0, np.inf, CALM - 1, none, 0) == 1e-3  # calm after a rejection
+    assert next_step(1e-3, 1e-3, 2.0, 1.5e-3, CALM, none, 0) == 1.5e-3
+    assert next_step(2e-4, 1e-3, 1.0, np.inf, CALM, none, 0) == 1e-3  # a step shortened to land keeps the size
+    # Newton failed at 10 ms after 10 steps: no growth back to 10 ms for NEWTON_CALM steps, then again
+    failed = newton_memory()
+    note_newton_failure(failed, 1e-2, 10)
+    assert on_ladder(next_step(5e-3, 5e-3, 2.0, np.inf, CALM, failed, 10 + NEWTON_CALM - 1), 1e-2) == 5e-3
+    assert on_ladder(next_step(2.5e-3, 2.5e-3, 2.0, np.inf, CALM, failed, 20), 1e-2) == 5e-3  # growth below it
+    assert on_ladder(next_step(5e-3, 5e-3, 2.0, np.inf, CALM, failed, 10 + NEWTON_CALM), 1e-2) == 1e-2
+    note_newton_failure(failed, 5e-3, 30)  # a smaller failed size within the calm period is the new bound
+    assert tuple(failed) == (5e-3, 30)
+    note_newton_failure(failed, 1e-2, 30 + NEWTON_CALM)  # after it, the size of the new failure
+    assert tuple(failed) == (1e-2, 30 + NEWTON_CALM)
     assert on_ladder(3e-3, 1e-2) == pytest.approx(2.5e-3, rel=1e-15)
     assert on_ladder(2.5e-3, 1e-2) == pytest.approx(2.5e-3, rel=1e-15)
     assert on_ladder(0.5, 1e-2) == pytest.approx(1e-2, rel=1e-15)
@@ -67,6 +79,20 @@ def test_a_tighter_step_tol_converges_to_the_fine_solution():
     assert errors[0] / errors[1] > 2.5 and errors[1] / errors[2] > 2.5, errors
     assert steps[0] < steps[1] < steps[2]
     assert errors[2] < 1e-4
+
+
+def test_newton_failures_are_not_retried_every_few_steps():
+    """Thin pendulum, 6 ANCF24 ECM selective, step_tol 1e-4: the estimate allows 10 ms steps, where Newton
+    fails; growing back after CALM steps failed 60 times in 478 steps.  With the memory of the failed size at
+    most one failure per NEWTON_CALM steps (and the first few while the bound settles): measured 11 in 482."""
+    x, res = _tip(_thin(6, "selective"), 2.0, h=2e-3, step_tol=1e-4)
+    newton_failures = res.stats["rejected_steps"] - res.stats["error_rejections"]
+    assert 0 < newton_failures <= res.stats["steps"] / NEWTON_CALM + 3, res.stats
+    # it settles on 5 ms steps, between the 10 ms failures: as accurate as fixed 5 ms steps (against 0.5 ms;
+    # measured NRMSE 0.11 % and 0.15 %)
+    ref, _ = _tip(_thin(6, "selective"), 2.0, h=5e-4)
+    fixed, _ = _tip(_thin(6, "selective"), 2.0, h=5e-3)
+    assert np.sqrt(np.mean((x - ref) ** 2)) < 1.5 * np.sqrt(np.mean((fixed - ref) ** 2))
 
 
 def test_compiled_and_numpy_paths_take_the_same_steps():

@@ -35,7 +35,8 @@ from .errors import StepFailure, newton_failure, nonfinite_forces
 from .monitors import check_state
 from .rotated_matrix import keep_translation, kept_translation, node_rotations, translation_arrays, turn, vector_groups
 from .step_control import (attempt_size, check_step_control, error_coefficient, local_error, local_error_message,
-                           next_step, on_ladder, position_coordinates, step_factor)
+                           newton_memory, next_step, note_newton_failure, on_ladder, position_coordinates,
+                           step_factor)
 
 
 #: step (s) below which the Newton test tightens with h^2 (see ``GeneralizedAlpha``'s ``tol``)
@@ -170,7 +171,7 @@ class GeneralizedAlpha:
         self._p_ref, self._R = None, np.zeros((system.model.layout.nnodes, 3, 3))
         if self._groups is not None:
             self._translation = (self._groups[3], *translation_arrays(self._groups[3], system.free.size))
-        self._good = 0
+        self._good, self._failed = 0, newton_memory()  # (the Newton memory: step_control.next_step)
         if compiled not in (None, True, False):
             raise ValueError(f"compiled must be None, True or False, got {compiled!r}")
         self.compiled_reason = compiled_support(system) if compiled is not False else "compiled=False"
@@ -228,7 +229,8 @@ class GeneralizedAlpha:
                         if self.h < self.h_min:
                             raise StepFailure(local_error_message(self.t, h, self.h_min))
                         continue
-                    self.h = on_ladder(next_step(h, self.h, factor, self.h_max, self._good), self._dt_out)
+                    self.h = on_ladder(next_step(h, self.h, factor, self.h_max, self._good, self._failed, self.steps),
+                                       self._dt_out)
                 self.t = t_target if abs(t_target - self.t - h) <= 1e-9 * self.h_nominal else self.t + h
                 check_state(self.system, self.q, self.t)
                 self.steps += 1
@@ -240,6 +242,7 @@ class GeneralizedAlpha:
                 self._good = 0
                 self._rebuild = True
                 self.h = 0.5 * h
+                note_newton_failure(self._failed, h, self.steps)  # (read with step_tol only)
                 if self.h < self.h_min:
                     raise newton_failure(self.t, h, self.h_min)
 
@@ -361,7 +364,7 @@ class GeneralizedAlpha:
         state = np.array([self.q, self.v, self.a, self.qdd])
         p, pd = s.full(self.q, self.v, self.t)  # driven entries: set at every step's time by the motions' arrays
         pdd = np.zeros(p.size)
-        clock = np.array([self.t, self.h, self.h_nominal, self.h_min, self.h])
+        clock = np.array([self.t, self.h, self.h_nominal, self.h_min, self.h, *self._failed])
         counts = np.array([self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
                            s.force_evaluations, s.tangent_evaluations, self.error_rejections], dtype=np.int64)
         c.flags[0] = int(self._rebuild)
@@ -370,7 +373,7 @@ class GeneralizedAlpha:
                      self._positions, counts, c.coef, self.max_iter, self.rebuild_rate, c.abT, c.piv, c.Lc,
                      c.flags, c.lu_h, c.turned, c.motion, c.timed, *extra)
         self.q, self.v, self.a, self.qdd = (x.copy() for x in state)
-        self.t, self.h, self._clock = float(clock[0]), float(clock[1]), clock
+        self.t, self.h, self._clock, self._failed = float(clock[0]), float(clock[1]), clock, clock[5:]
         (self.steps, self.rejected_steps, self.newton_iterations, self.factorizations, self._good,
          s.force_evaluations, s.tangent_evaluations, self.error_rejections) = (int(x) for x in counts)
         self._rebuild = c.rebuild

@@ -27,7 +27,8 @@ from ..model.step_kernels import system_residual
 from .genalpha import H_SAME
 from .errors import StepFailure, newton_failure, nonfinite_forces
 from .monitors import check_state
-from .step_control import attempt_size, local_error, local_error_message, next_step, on_ladder, step_factor
+from .step_control import (attempt_size, local_error, local_error_message, next_step, note_newton_failure, on_ladder,
+                           step_factor)
 from .rotated_matrix import (keep_translation, kept_translation, no_groups, node_rotations,
                              translation_arrays, turn)
 
@@ -176,9 +177,9 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
     (:func:`~skfem_crbf.model.load_time_numba.load_time_arrays`, no time
     functions for steady loads): ``F`` and ``nl_scale`` are set there too.
 
-    ``state`` rows q, q', a, q'' (updated in place), ``clock`` = (t, h,
-    h_nominal, h_min, the step size tried last on NONFINITE), ``tols`` = (tol, floor, TOL_STEP, the error
-    scale of :mod:`~skfem_crbf.solvers.step_control` (0: fixed steps), h_max, the output interval),
+    ``state`` rows q, q', a, q'' (updated in place), ``clock`` = (t, h, h_nominal, h_min, the step size tried
+    last on NONFINITE, the Newton memory of ``step_control.next_step``), ``tols`` = (tol, floor, TOL_STEP, the
+    error scale of :mod:`~skfem_crbf.solvers.step_control` (0: fixed steps), h_max, the output interval),
     ``positions`` the free coordinates that the error estimate measures, ``counts`` =
     (steps, rejected, iterations, factorisations, good steps since the last
     cut, residuals, tangents, rejected by the error estimate), all updated.  Returns CONVERGED at the
@@ -219,7 +220,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
                     clock[4] = h
                     return LOCAL_ERROR
                 continue
-            clock[1] = on_ladder(next_step(h, clock[1], factor, tols[4], counts[4]), tols[5])
+            clock[1] = on_ladder(next_step(h, clock[1], factor, tols[4], counts[4], clock[5:], counts[0]), tols[5])
         if code == CONVERGED:
             state[:] = out
             clock[0] = t_target if abs(t_target - clock[0] - h) <= 1e-9 * clock[2] else clock[0] + h
@@ -235,6 +236,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
             counts[4] = 0
             flags[0] = 1
             clock[1] = 0.5 * h
+            note_newton_failure(clock[5:], h, counts[0])
             if clock[1] < clock[3]:
                 return TOO_SMALL
     return CONVERGED

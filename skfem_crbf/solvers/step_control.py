@@ -42,7 +42,12 @@ iteration matrix ``M + beta h^2 K``, and a new factorisation costs several
 Newton iterations, so small adjustments would cost more than they save.
 Nor does it grow in the first ``CALM`` steps after a rejected one (by the
 estimate or by Newton, whose failures halve the step as with fixed steps):
-a size that just failed is not tried again at once.  Sizes are taken from
+a size that just failed is not tried again at once.  A size at which Newton
+failed is not grown back to for ``NEWTON_CALM`` accepted steps
+(:func:`note_newton_failure`): where the estimate allows steps that
+Newton cannot take (a stiff beam at a loose tolerance), growing back after
+``CALM`` steps failed again every few steps (the thin pendulum at
+step_tol 1e-4: 60 Newton failures in 478 steps).  Sizes are taken from
 the ladder ``dt_out / k`` (:func:`on_ladder`) and the steps to an output
 time are equal (:func:`attempt_size`; after a rejection inside an
 interval, those of its rest): a step shortened to land on a sample, and
@@ -67,6 +72,8 @@ GROW_MAX = 2.0
 SHRINK_MAX = 0.2
 #: accepted steps after a rejected one before the size may grow again (as after a Newton cut-back)
 CALM = 4
+#: accepted steps after a Newton failure before the size may grow back to the size that failed
+NEWTON_CALM = 50
 #: the range of step_tol (relative to L): below, round-off in the accelerations dominates the estimate
 STEP_TOL_RANGE = (1e-12, 1e-1)
 
@@ -117,19 +124,36 @@ def attempt_size(h, remaining):
 
 
 @njit(cache=True)
-def next_step(h_used, h, factor, h_max, good):
+def next_step(h_used, h, factor, h_max, good, failed, steps):
     """The step size after an accepted step of ``h_used``.
 
     ``h`` is the size before it (larger where the step was shortened to land
     on an output time), ``good`` the accepted steps since the last rejected
     one (this one not counted): the size grows only after ``CALM`` of them,
     so that a step that failed (Newton or the estimate) is not tried again
-    at once.
+    at once.  ``failed`` is the Newton memory (:func:`newton_memory`) and
+    ``steps`` the accepted steps so far: within ``NEWTON_CALM`` steps of a
+    Newton failure the size stays below the size that failed.
     """
     if factor > 1.0 and good < CALM:
         factor = 1.0
     new = min(factor * h_used, h_max)
+    if new > h_used and steps - failed[1] < NEWTON_CALM:
+        new = max(h_used, min(new, failed[0] * (1.0 - 1e-6)))  # the ladder (on_ladder) then takes it below
     return max(h, new) if h_used < h else new
+
+
+def newton_memory() -> np.ndarray:
+    """``[size, steps]`` of the last Newton failure: none yet (``next_step``, ``note_newton_failure``)."""
+    return np.array([np.inf, -np.inf])
+
+
+@njit(cache=True)
+def note_newton_failure(failed, h, steps):
+    """Remember that Newton failed at step size h after ``steps`` accepted steps (the smallest such size
+    within ``NEWTON_CALM`` steps of the last failure)."""
+    failed[0] = min(failed[0], h) if steps - failed[1] < NEWTON_CALM else h
+    failed[1] = steps
 
 
 def local_error_message(t: float, h: float, h_min: float) -> str:
