@@ -9,7 +9,7 @@ from skfem_crbf.solvers.genalpha import GeneralizedAlpha
 from skfem_crbf.model.system import BeamSystem
 from skfem_crbf.solvers.step_control import (CALM, GROW_MAX, NEWTON_CALM, SAFETY, SHRINK_MAX, attempt_size,
                                              error_coefficient, newton_memory, next_step, note_newton_failure,
-                                             on_ladder, position_coordinates, step_factor)
+                                             on_ladder, position_coordinates, regrow, step_factor)
 
 
 def _thin(n=4, integration="full"):
@@ -90,6 +90,23 @@ def test_newton_failures_are_not_retried_every_few_steps():
     assert 0 < newton_failures <= res.stats["steps"] / NEWTON_CALM + 3, res.stats
     # it settles on 5 ms steps, between the 10 ms failures: as accurate as fixed 5 ms steps (against 0.5 ms;
     # measured NRMSE 0.11 % and 0.15 %)
+    ref, _ = _tip(_thin(6, "selective"), 2.0, h=5e-4)
+    fixed, _ = _tip(_thin(6, "selective"), 2.0, h=5e-3)
+    assert np.sqrt(np.mean((x - ref) ** 2)) < 1.5 * np.sqrt(np.mean((fixed - ref) ** 2))
+
+
+def test_fixed_steps_cut_back_by_newton_grow_back_later():
+    failed = newton_memory()
+    assert regrow(5e-3, 1e-2, CALM, failed, 0) == 1e-2  # no failure remembered: back after CALM steps
+    assert regrow(5e-3, 1e-2, CALM - 1, failed, 0) == 5e-3
+    note_newton_failure(failed, 1e-2, 10)
+    assert regrow(5e-3, 1e-2, CALM, failed, 10 + NEWTON_CALM - 1) == 5e-3  # not to the size that failed
+    assert regrow(2.5e-3, 1e-2, CALM, failed, 20) == 5e-3  # below it
+    assert regrow(5e-3, 1e-2, CALM, failed, 10 + NEWTON_CALM) == 1e-2
+    # thin pendulum at 10 ms, where Newton fails: growing back every CALM steps failed 108 times in 471
+    # steps, with the memory 13 times in 523 (measured); as accurate as fixed 5 ms steps against 0.5 ms
+    x, res = _tip(_thin(6, "selective"), 2.0, h=1e-2)
+    assert 0 < res.stats["rejected_steps"] <= res.stats["steps"] / NEWTON_CALM + 3, res.stats
     ref, _ = _tip(_thin(6, "selective"), 2.0, h=5e-4)
     fixed, _ = _tip(_thin(6, "selective"), 2.0, h=5e-3)
     assert np.sqrt(np.mean((x - ref) ** 2)) < 1.5 * np.sqrt(np.mean((fixed - ref) ** 2))

@@ -17,7 +17,8 @@ Newton iterations are *modified*: the banded LU of the iteration matrix is
 kept across iterations and steps and rebuilt only when convergence slows
 (contraction rate above ``rebuild_rate``), a step needed many iterations,
 or the step size changed.  A step whose iterations fail with a fresh
-matrix is halved (cut-back); after a few good steps the size grows back.
+matrix is halved (cut-back); after a few good steps the size grows back,
+though not, for a while, to a size that failed (``step_control.regrow``).
 
 By default each step attempt (or a whole output interval, where nothing
 changes in time) runs in compiled code with the same rules
@@ -36,7 +37,7 @@ from .monitors import check_state
 from .rotated_matrix import keep_translation, kept_translation, node_rotations, translation_arrays, turn, vector_groups
 from .step_control import (attempt_size, check_step_control, error_coefficient, local_error, local_error_message,
                            newton_memory, next_step, note_newton_failure, on_ladder, position_coordinates,
-                           step_factor)
+                           regrow, step_factor)
 
 
 #: step (s) below which the Newton test tightens with h^2 (see ``GeneralizedAlpha``'s ``tol``)
@@ -235,8 +236,9 @@ class GeneralizedAlpha:
                 check_state(self.system, self.q, self.t)
                 self.steps += 1
                 self._good += 1
-                if self.step_tol is None and self.h < self.h_nominal and self._good >= 4:
-                    self.h, self._good = min(2.0 * self.h, self.h_nominal), 0
+                h_new = self.h if self.step_tol else regrow(self.h, self.h_nominal, self._good, self._failed, self.steps)
+                if h_new > self.h:
+                    self.h, self._good = h_new, 0
             else:
                 self.rejected_steps += 1
                 self._good = 0

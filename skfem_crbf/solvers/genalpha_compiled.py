@@ -28,7 +28,7 @@ from .genalpha import H_SAME
 from .errors import StepFailure, newton_failure, nonfinite_forces
 from .monitors import check_state
 from .step_control import (attempt_size, local_error, local_error_message, next_step, note_newton_failure, on_ladder,
-                           step_factor)
+                           regrow, step_factor)
 from .rotated_matrix import (keep_translation, kept_translation, no_groups, node_rotations,
                              translation_arrays, turn)
 
@@ -228,9 +228,9 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
                 return SINGULAR
             counts[0] += 1
             counts[4] += 1
-            if tols[3] == 0.0 and clock[1] < clock[2] and counts[4] >= 4:
-                clock[1] = min(2.0 * clock[1], clock[2])
-                counts[4] = 0
+            h_new = regrow(clock[1], clock[2], counts[4], clock[5:], counts[0]) if tols[3] == 0.0 else clock[1]
+            if h_new > clock[1]:
+                clock[1], counts[4] = h_new, 0
         else:
             counts[1] += 1
             counts[4] = 0

@@ -143,6 +143,19 @@ def next_step(h_used, h, factor, h_max, good, failed, steps):
     return max(h, new) if h_used < h else new
 
 
+@njit(cache=True)
+def regrow(h, h_nominal, good, failed, steps):
+    """Fixed steps cut back by Newton: the size after an accepted step, doubled towards ``h_nominal`` once
+    ``CALM`` steps have passed since the cut (``good``), but not to a size that failed within ``NEWTON_CALM``
+    steps (``failed``, ``steps``: as for :func:`next_step`)."""
+    if h >= h_nominal or good < CALM:
+        return h
+    new = min(2.0 * h, h_nominal)
+    if new >= failed[0] * (1.0 - 1e-6) and steps - failed[1] < NEWTON_CALM:
+        return h
+    return new
+
+
 def newton_memory() -> np.ndarray:
     """``[size, steps]`` of the last Newton failure: none yet (``next_step``, ``note_newton_failure``)."""
     return np.array([np.inf, -np.inf])
