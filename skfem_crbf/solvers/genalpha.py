@@ -244,7 +244,7 @@ class GeneralizedAlpha:
                 self._good = 0
                 self._rebuild = True
                 self.h = 0.5 * h
-                note_newton_failure(self._failed, h, self.steps)  # (read with step_tol only)
+                note_newton_failure(self._failed, h, self.steps)  # no growth back to h for a while
                 if self.h < self.h_min:
                     raise newton_failure(self.t, h, self.h_min)
 
