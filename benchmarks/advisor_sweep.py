@@ -122,6 +122,11 @@ def _config(d: dict, n: bool = True) -> str:
     return f"{element_spec(d['element']).display_name} {d['integration']}" + (f" n={d['elements']}" if n else "")
 
 
+def advised_time(entry: dict) -> float:
+    """The advised configuration's time as the sweep's rows are timed (files of older runs: the verified run)."""
+    return entry.get("advised_time_s", entry["advice"]["verified_time_s"])
+
+
 def comparison_table(results: dict) -> str:
     """Per scene, tolerance and option set: the advice, its verified error and time against the sweep's cheapest."""
     body = []
@@ -129,7 +134,7 @@ def comparison_table(results: dict) -> str:
         for tol, entry in sc["advice"].items():
             for name, e in entry.items():
                 d, best, tol_f, sweep_time = e["advice"], e["cheapest"], float(tol), sc["sweep_time_s"][name]
-                advised = e.get("advised_time_s", d["verified_time_s"])  # (files of older runs: the verified run)
+                advised = advised_time(e)
                 ratio = advised / best["time_s"] if best else float("nan")
                 cheapest = [_config(best), f"{best['time_s']:.4f}", f"{ratio:.2f}"] if best else \
                     ["none meets it", "-", "-"]
@@ -148,11 +153,12 @@ def option_table(results: dict) -> str:
     for scene, sc in results["scenes"].items():
         for tol, entry in sc["advice"].items():
             f, b = entry["full"]["advice"], entry["both"]["advice"]
+            tf, tb = advised_time(entry["full"]), advised_time(entry["both"])
             same = (f["element"], f["integration"], f["elements"]) == (b["element"], b["integration"], b["elements"])
             body.append([scene, f"{float(tol):g}"]
-                        + [x for d in (f, b) for x in (_config(d), f"{d['predicted_error']:.2e}",
-                                                       f"{d['verified_error']:.2e}", f"{d['verified_time_s']:.3f}")]
-                        + ["same pick" if same else f"{b['verified_time_s'] / f['verified_time_s']:.2f}",
+                        + [x for d, t in ((f, tf), (b, tb)) for x in (_config(d), f"{d['predicted_error']:.2e}",
+                                                                     f"{d['verified_error']:.2e}", f"{t:.4f}")]
+                        + ["same pick" if same else f"{tb / tf:.2f}",
                            f"{len(entry['full']['candidates'])} / {len(entry['both']['candidates'])}",
                            f"{b['probe_time_s'] / f['probe_time_s']:.2f}"])
     return markdown_table(["scene", "tol", "full only: pick", "predicted error", "verified error", "time (s)",

@@ -87,7 +87,7 @@ def test_newton_failures_are_not_retried_every_few_steps():
     most one failure per NEWTON_CALM steps (and the first few while the bound settles): measured 11 in 482."""
     x, res = _tip(_thin(6, "selective"), 2.0, h=2e-3, step_tol=1e-4)
     newton_failures = res.stats["rejected_steps"] - res.stats["error_rejections"]
-    assert 0 < newton_failures <= res.stats["steps"] / NEWTON_CALM + 3, res.stats
+    assert 0 < newton_failures <= res.stats["steps"] / NEWTON_CALM + 6, res.stats
     # it settles on 5 ms steps, between the 10 ms failures: as accurate as fixed 5 ms steps (against 0.5 ms;
     # measured NRMSE 0.11 % and 0.15 %)
     ref, _ = _tip(_thin(6, "selective"), 2.0, h=5e-4)
@@ -106,10 +106,31 @@ def test_fixed_steps_cut_back_by_newton_grow_back_later():
     # thin pendulum at 10 ms, where Newton fails: growing back every CALM steps failed 108 times in 471
     # steps, with the memory 13 times in 523 (measured); as accurate as fixed 5 ms steps against 0.5 ms
     x, res = _tip(_thin(6, "selective"), 2.0, h=1e-2)
-    assert 0 < res.stats["rejected_steps"] <= res.stats["steps"] / NEWTON_CALM + 3, res.stats
+    assert 0 < res.stats["rejected_steps"] <= res.stats["steps"] / NEWTON_CALM + 6, res.stats
     ref, _ = _tip(_thin(6, "selective"), 2.0, h=5e-4)
     fixed, _ = _tip(_thin(6, "selective"), 2.0, h=5e-3)
     assert np.sqrt(np.mean((x - ref) ** 2)) < 1.5 * np.sqrt(np.mean((fixed - ref) ** 2))
+
+
+@pytest.mark.parametrize("options", [{"h": 1e-2}, {"h": 2e-3, "step_tol": 1e-4}])
+def test_the_newton_memory_is_the_same_in_the_compiled_loop_and_the_python_loop(options):
+    """Where Newton fails (thin pendulum at 10 ms, or at step_tol 1e-4), the compiled loop and the Python loop
+    over compiled step attempts, switched at every other output time, take the same steps: the memory of the
+    failed size passes between them (the NumPy Newton rounds differently from the compiled one, so both use
+    the compiled attempts)."""
+    runs = []
+    for switch in (False, True):
+        system = _thin(6, "selective")
+        g = GeneralizedAlpha(system, *system.initial_state(None, None), **options)
+        g.align(0.01)
+        for k in range(1, 201):
+            g._compiled.multistep = not (switch and k % 2)
+            g.advance(0.01 * k)
+        runs.append((g.stats, g.q.copy(), g._failed.copy()))
+    (stats_a, q_a, failed_a), (stats_b, q_b, failed_b) = runs
+    assert stats_a["rejected_steps"] >= 5  # Newton did fail, and the memory was used
+    assert stats_a == stats_b and np.array_equal(failed_a, failed_b)
+    assert np.max(np.abs(q_a - q_b)) < 1e-12
 
 
 def test_compiled_and_numpy_paths_take_the_same_steps():

@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from benchmarks.advisor_sweep import comparison_table, option_table
+from benchmarks.advisor_sweep import advised_time, comparison_table, option_table
 from skfem_crbf.studies.pages.common import fill_file, page_main
 
 HERE = Path(__file__).resolve().parent
@@ -21,7 +21,7 @@ def summary(results: dict) -> str:
                                          e["full"]["advice"]["elements"]) !=
                (e["both"]["advice"]["element"], e["both"]["advice"]["integration"], e["both"]["advice"]["elements"])]
     selective = sum(e["both"]["advice"]["integration"] == "selective" for _, e in entries)
-    faster = sum(e["both"]["advice"]["verified_time_s"] < e["full"]["advice"]["verified_time_s"] for e in changed)
+    faster = sum(advised_time(e["both"]) < advised_time(e["full"]) for e in changed)
     met = sum(e[k]["advice"]["verified_error"] <= tol for tol, e in entries for k in ("full", "both"))
     return (f"With both options the advisor picks `selective` in {selective} of the {len(entries)} scene and "
             f"tolerance pairs; its pick differs from the `full`-only pick in {len(changed)}, and the verified run "
@@ -34,12 +34,12 @@ def acceptance(results: dict) -> str:
     rows = [(float(tol), sc, name, e) for sc in results["scenes"].values() for tol, entry in sc["advice"].items()
             for name, e in entry.items()]
     met = sum(e["advice"]["verified_error"] <= tol for tol, _, _, e in rows)
-    ratios = [e.get("advised_time_s", e["advice"]["verified_time_s"]) / e["cheapest"]["time_s"]
-              for _, _, _, e in rows if e["cheapest"]]
+    ratios = [advised_time(e) / e["cheapest"]["time_s"] for _, _, _, e in rows if e["cheapest"]]
     probes = [e["advice"]["probe_time_s"] / sc["sweep_time_s"][name] for _, sc, name, e in rows]
     return (f"Met: the tolerance in {met} of {len(rows)} rows, the time ratio at most 2 in "
-            f"{sum(r <= 2 for r in ratios)} of {len(ratios)} (largest {max(ratios):.2f}), probe / sweep at most "
-            f"0.2 in {sum(p <= 0.2 for p in probes)} of {len(probes)} (largest {max(probes):.2f}).")
+            f"{sum(r <= 2 for r in ratios)} of {len(ratios)} (largest {max(ratios, default=float('nan')):.2f}), "
+            f"probe / sweep at most 0.2 in {sum(p <= 0.2 for p in probes)} of {len(probes)} "
+            f"(largest {max(probes, default=float('nan')):.2f}).")
 
 
 def charts(results: dict) -> str:

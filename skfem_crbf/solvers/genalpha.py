@@ -230,13 +230,14 @@ class GeneralizedAlpha:
                         if self.h < self.h_min:
                             raise StepFailure(local_error_message(self.t, h, self.h_min))
                         continue
-                    self.h = on_ladder(next_step(h, self.h, factor, self.h_max, self._good, self._failed, self.steps),
-                                       self._dt_out)
+                    self.h = on_ladder(next_step(h, self.h, factor, self.h_max, self._good, self._failed,
+                                                 self.steps + 1), self._dt_out)
                 self.t = t_target if abs(t_target - self.t - h) <= 1e-9 * self.h_nominal else self.t + h
                 check_state(self.system, self.q, self.t)
                 self.steps += 1
                 self._good += 1
-                h_new = self.h if self.step_tol else regrow(self.h, self.h_nominal, self._good, self._failed, self.steps)
+                h_new = regrow(self.h, self.h_nominal, self._good, self._failed, self.steps) if not self.step_tol \
+                    else self.h
                 if h_new > self.h:
                     self.h, self._good = h_new, 0
             else:

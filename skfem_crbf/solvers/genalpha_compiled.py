@@ -220,7 +220,7 @@ def advance_steps(d, free, state, p, pd, pdd, F, nl_scale, clock, t_target, tols
                     clock[4] = h
                     return LOCAL_ERROR
                 continue
-            clock[1] = on_ladder(next_step(h, clock[1], factor, tols[4], counts[4], clock[5:], counts[0]), tols[5])
+            clock[1] = on_ladder(next_step(h, clock[1], factor, tols[4], counts[4], clock[5:], counts[0] + 1), tols[5])
         if code == CONVERGED:
             state[:] = out
             clock[0] = t_target if abs(t_target - clock[0] - h) <= 1e-9 * clock[2] else clock[0] + h

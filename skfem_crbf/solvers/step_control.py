@@ -132,8 +132,9 @@ def next_step(h_used, h, factor, h_max, good, failed, steps):
     one (this one not counted): the size grows only after ``CALM`` of them,
     so that a step that failed (Newton or the estimate) is not tried again
     at once.  ``failed`` is the Newton memory (:func:`newton_memory`) and
-    ``steps`` the accepted steps so far: within ``NEWTON_CALM`` steps of a
-    Newton failure the size stays below the size that failed.
+    ``steps`` the accepted steps so far, this one included (as for
+    :func:`regrow`): within ``NEWTON_CALM`` steps of a Newton failure the
+    size stays below the size that failed.
     """
     if factor > 1.0 and good < CALM:
         factor = 1.0
@@ -164,7 +165,8 @@ def newton_memory() -> np.ndarray:
 @njit(cache=True)
 def note_newton_failure(failed, h, steps):
     """Remember that Newton failed at step size h after ``steps`` accepted steps (the smallest such size
-    within ``NEWTON_CALM`` steps of the last failure)."""
+    within ``NEWTON_CALM`` steps of the last failure: after a cascade, 10 ms failing and then 5 ms, the
+    bound is 5 ms, and 50 steps on the size may grow back to 10 ms, which is then tried again)."""
     failed[0] = min(failed[0], h) if steps - failed[1] < NEWTON_CALM else h
     failed[1] = steps
 

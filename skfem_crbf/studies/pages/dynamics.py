@@ -8,6 +8,7 @@ from ...model.beam import BeamModel
 from ...scenes.paper import GRAVITY, PENDULUM
 from ...solvers.dynamic import INTEGRATORS
 from ...solvers.genalpha import GeneralizedAlpha
+from ...solvers.step_control import CALM, NEWTON_CALM
 from ..cases import DEFAULTS, nrmse, run_case
 from ..dynamics import PAPER_COUNTS, REFERENCE, convergence_study, cpu_time_markdown, cpu_time_study
 from ..report import quick_counts
@@ -99,6 +100,7 @@ def render(results: dict) -> str:
         "step_tols": " ".join(f"{t:g}" for t in results["step_tols"]),
         "step_tols_text": " and ".join(f"{t:g}" for t in results["step_tols"]),
         "tolerance_table": tolerance_table(results["convergence"], results["step_tols"]),
+        "calm": CALM, "newton_calm": NEWTON_CALM,
         "convergence_table": conv,
         "adams_options": ", ".join(f"{k} = {sci(v)}" for k, v in results["adams_options"].items()),
         "pairs_table": pairs,
@@ -108,7 +110,8 @@ def render(results: dict) -> str:
 
 def tolerance_table(rows: list[dict], step_tols) -> str:
     """Each tolerance series against the fixed steps on the same meshes: time and tip-X NRMSE ratios."""
-    fixed = {(r["element"], r["elements"]): r for r in rows if r["step_tol"] is None and r["completed"]}
+    fixed = {(r["element"], r["elements"]): r for r in rows
+             if r["integrator"] == "genalpha" and r["step_tol"] is None and r["completed"]}
     body = []
     for tol in step_tols:
         pairs = [(r, fixed[(r["element"], r["elements"])]) for r in rows
