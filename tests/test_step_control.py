@@ -84,12 +84,12 @@ def test_a_tighter_step_tol_converges_to_the_fine_solution():
 def test_newton_failures_are_not_retried_every_few_steps():
     """Thin pendulum, 6 ANCF24 ECM selective, step_tol 1e-4: the estimate allows 10 ms steps, where Newton
     fails; growing back after CALM steps failed 60 times in 478 steps.  With the memory of the failed size at
-    most one failure per NEWTON_CALM steps (and the first few while the bound settles): measured 11 in 482."""
+    most one failure per NEWTON_CALM steps (and the first few while the bound settles): measured 11 in 507."""
     x, res = _tip(_thin(6, "selective"), 2.0, h=2e-3, step_tol=1e-4)
     newton_failures = res.stats["rejected_steps"] - res.stats["error_rejections"]
     assert 0 < newton_failures <= res.stats["steps"] / NEWTON_CALM + 6, res.stats
     # it settles on 5 ms steps, between the 10 ms failures: as accurate as fixed 5 ms steps (against 0.5 ms;
-    # measured NRMSE 0.11 % and 0.15 %)
+    # measured NRMSE 0.119 % and 0.124 %)
     ref, _ = _tip(_thin(6, "selective"), 2.0, h=5e-4)
     fixed, _ = _tip(_thin(6, "selective"), 2.0, h=5e-3)
     assert np.sqrt(np.mean((x - ref) ** 2)) < 1.5 * np.sqrt(np.mean((fixed - ref) ** 2))
@@ -104,7 +104,8 @@ def test_fixed_steps_cut_back_by_newton_grow_back_later():
     assert regrow(2.5e-3, 1e-2, CALM, failed, 20) == 5e-3  # below it
     assert regrow(5e-3, 1e-2, CALM, failed, 10 + NEWTON_CALM) == 1e-2
     # thin pendulum at 10 ms, where Newton fails: growing back every CALM steps failed 108 times in 471
-    # steps, with the memory 13 times in 523 (measured); as accurate as fixed 5 ms steps against 0.5 ms
+    # steps, with the memory 13 times in 523 (measured); about as accurate as fixed 5 ms steps against
+    # 0.5 ms (NRMSE 0.134 % and 0.124 %)
     x, res = _tip(_thin(6, "selective"), 2.0, h=1e-2)
     assert 0 < res.stats["rejected_steps"] <= res.stats["steps"] / NEWTON_CALM + 6, res.stats
     ref, _ = _tip(_thin(6, "selective"), 2.0, h=5e-4)
