@@ -81,3 +81,18 @@ def test_cheapest_and_first_within():
     assert study.cheapest(rows, 1e-3, exclude={("a", "full", 16)})["elements"] == 8
     assert study.cheapest(rows, 1e-6) is None
     assert study.first_within(rows, 1e-3) == {"a/full": 8}
+
+
+def test_an_older_results_file_names_the_remedy(tmp_path):
+    # --render-only on a results file written before the template gained a field: one clear error, no page
+    from types import SimpleNamespace
+
+    from skfem_crbf.studies.pages.common import TemplateError, make_page, write_results
+    work, docs = tmp_path / "work", tmp_path / "docs"
+    work.mkdir()
+    docs.mkdir()
+    write_results(work / "old.json", {"info": {}})
+    old = SimpleNamespace(CHARTS=(), collect=None, render=lambda results: f"{results['new_field']}")
+    with pytest.raises(TemplateError, match="without --render-only"):
+        make_page(old, "old", docs, work, render_only=True)
+    assert not (docs / "old.md").exists()

@@ -140,8 +140,13 @@ def make_page(page, name: str, docs, work, render_only: bool = False) -> Path:
         raise FileNotFoundError(f"{results_path}: no results to render; run without --render-only first")
     results = read_results(results_path)
     results.pop("charts", None)
+    try:
+        text = page.render(results)
+    except KeyError as exc:  # a results file of an older page script lacks what the template now shows
+        raise TemplateError(f"{results_path} has no {exc}: it is older than the page script; run without "
+                            "--render-only to collect the results again") from None
     path = docs / f"{name}.md"
-    path.write_text(page.render(results))
+    path.write_text(text)
     return path
 
 
