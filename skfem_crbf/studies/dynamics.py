@@ -104,7 +104,8 @@ def series_name(integrator: str, step_tol: float | None) -> str:
 
 
 def _curves(rows, quantity):
-    """``(element, series, rows)`` of every curve, in the rows' order; a colour per element, a style per series."""
+    """``(rows, style, colour, label)`` of every curve (element and series) with finite errors, in the rows'
+    order: a colour per element, a line style per series."""
     keys = dict.fromkeys((r["element"], r["series"]) for r in rows)
     styles = {s: ("o-", "s--", "^:", "v-.")[i % 4] for i, s in enumerate(dict.fromkeys(r["series"] for r in rows))}
     colours = {el: f"C{i % 10}" for i, el in enumerate(dict.fromkeys(r["element"] for r in rows))}
