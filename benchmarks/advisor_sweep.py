@@ -89,6 +89,7 @@ def main(argv=None) -> int:
            "scenes": {}, "charts": []}
     for scene in args.scenes:
         cache = Path(tempfile.mkdtemp(prefix="advisor-sweep-"))
+        kind, params = scene_spec(scene)
         rows = brute_force(scene, args.quantity, cache)
         sc = out["scenes"][scene] = {"sweep": rows, "advice": {},
                                      "sweep_time_s": {name: sum(r["first_time_s"] for r in rows
@@ -104,12 +105,11 @@ def main(argv=None) -> int:
                     out["charts"].append({"scene": scene, "tol": tol, "file": chart.name})
                 adv = advise(scene, args.quantity, tol, verify=True, integration=name, chart=chart,
                              cache_dir=tempfile.mkdtemp(prefix="advisor-probes-"))
-                kind = scene_spec(scene)[0]
                 entry[name] = {"advice": adv.as_dict(), "candidates": adv.candidates,
                                "cheapest": min(ok, key=lambda r: r["time_s"]) if ok else None,
                                # timed as the sweep's rows are (the verified run of a static scene: one solve)
-                               "advised_time_s": timed(kind, scene_spec(scene)[1], adv.element, adv.elements,
-                                                       args.quantity, cache, adv.integration)[1]
+                               "advised_time_s": timed(kind, params, adv.element, adv.elements, args.quantity,
+                                                       cache, adv.integration)[1]
                                if kind == "static" else adv.verified_time_s}
     print(comparison_table(out))
     print(option_table(out))

@@ -148,11 +148,10 @@ def report(scenes: list[dict]) -> None:
 
 
 def chart(scenes: list[dict], path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, len(scenes), figsize=(4.2 * len(scenes), 3.6))
-    for ax, s in zip(np.atleast_1d(axes), scenes):
+    from skfem_crbf.output.charts import pyplot, save_chart
+    fig, axes = pyplot().subplots(1, len(scenes), figsize=(4.2 * len(scenes), 3.6))
+    axes = list(np.atleast_1d(axes))
+    for ax, s in zip(axes, scenes):
         for kind, style, label in (("fixed", "o-", "fixed h"), ("step_tol", "s--", "step_tol")):
             rows = [r for r in s["rows"] if r["series"] == kind]
             ax.loglog([100 * r["error"] for r in rows], [r["time_s"] for r in rows], style, label=label)
@@ -162,11 +161,7 @@ def chart(scenes: list[dict], path) -> None:
         ax.set_title(s["title"], fontsize=8)
         ax.set_xlabel("time discretisation error (NRMSE) [%]")
         ax.set_ylabel("wall time [s]")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_chart(fig, axes, path, legend_size=7)
 
 
 def page(scenes: list[dict], command: str) -> str:

@@ -236,8 +236,8 @@ class GeneralizedAlpha:
                 check_state(self.system, self.q, self.t)
                 self.steps += 1
                 self._good += 1
-                h_new = regrow(self.h, self.h_nominal, self._good, self._failed, self.steps) if not self.step_tol \
-                    else self.h
+                h_new = self.h if self.step_tol is not None else \
+                    regrow(self.h, self.h_nominal, self._good, self._failed, self.steps)
                 if h_new > self.h:
                     self.h, self._good = h_new, 0
             else:

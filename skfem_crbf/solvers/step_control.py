@@ -139,8 +139,8 @@ def next_step(h_used, h, factor, h_max, good, failed, steps):
     if factor > 1.0 and good < CALM:
         factor = 1.0
     new = min(factor * h_used, h_max)
-    if new > h_used and steps - failed[1] < NEWTON_CALM:
-        new = max(h_used, min(new, failed[0] * (1.0 - 1e-6)))  # the ladder (on_ladder) then takes it below
+    if new > h_used:
+        new = max(h_used, min(new, held_below(failed, steps)))  # the ladder (on_ladder) then takes it below
     return max(h, new) if h_used < h else new
 
 
@@ -152,9 +152,20 @@ def regrow(h, h_nominal, good, failed, steps):
     if h >= h_nominal or good < CALM:
         return h
     new = min(2.0 * h, h_nominal)
-    if new >= failed[0] * (1.0 - 1e-6) and steps - failed[1] < NEWTON_CALM:
-        return h
-    return new
+    return h if new >= held_below(failed, steps) else new
+
+
+@njit(cache=True)
+def _within_calm(failed, steps):
+    """Fewer than ``NEWTON_CALM`` accepted steps since the Newton failure in ``failed``."""
+    return steps - failed[1] < NEWTON_CALM
+
+
+@njit(cache=True)
+def held_below(failed, steps):
+    """The bound a size must stay under after ``steps`` accepted steps: just below the failed size within
+    ``NEWTON_CALM`` steps of the Newton failure in ``failed`` (:func:`newton_memory`), else none (inf)."""
+    return failed[0] * (1.0 - 1e-6) if _within_calm(failed, steps) else np.inf
 
 
 def newton_memory() -> np.ndarray:
@@ -167,7 +178,7 @@ def note_newton_failure(failed, h, steps):
     """Remember that Newton failed at step size h after ``steps`` accepted steps (the smallest such size
     within ``NEWTON_CALM`` steps of the last failure: after a cascade, 10 ms failing and then 5 ms, the
     bound is 5 ms, and 50 steps on the size may grow back to 10 ms, which is then tried again)."""
-    failed[0] = min(failed[0], h) if steps - failed[1] < NEWTON_CALM else h
+    failed[0] = min(failed[0], h) if _within_calm(failed, steps) else h
     failed[1] = steps
 
 
